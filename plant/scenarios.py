@@ -1,0 +1,80 @@
+"""Named sailing scenarios of the seeds (DESIGN.md section 4).
+
+- Slides cases (page 41), all at 15 kn = 7.717 m/s with an ITTC sea:
+  A beam (90 deg), Hs 2.5 m, T1 7.5 s; B quartering (45 deg), Hs 2.5 m, T1 7.5 s;
+  C bow (135 deg), Hs 4 m, T1 9.5 s; and M (moderate), A with Hs 1.5 m.
+- The thesis grid (tables 5.1-6.6): 8 m/s, wave periods 6, 8, 10 s, quartering / beam / bow / head,
+  with the wave-induced roll modelled as the second-order output disturbance of thesis eq. 3.13,
+  ``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s + w0^2)``, ``lambda = 0.25``, ``w0`` the encounter
+  frequency of the wave period (thesis eq. 3.19).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+
+from plant.seaway import SeaState, encounter_frequency
+from plant.units import DEG, knots_to_ms
+
+SERVICE_SPEED = knots_to_ms(15.0)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A sea state met at a ship speed."""
+
+    name: str
+    sea: SeaState
+    speed: float
+
+
+SCENARIOS: dict[str, Scenario] = {
+    "A": Scenario("A", SeaState(2.5, 7.5, 90 * DEG), SERVICE_SPEED),
+    "B": Scenario("B", SeaState(2.5, 7.5, 45 * DEG), SERVICE_SPEED),
+    "C": Scenario("C", SeaState(4.0, 9.5, 135 * DEG), SERVICE_SPEED),
+    "M": Scenario("M", SeaState(1.5, 7.5, 90 * DEG), SERVICE_SPEED),
+}
+
+
+def scenario(name: str) -> Scenario:
+    """The named scenario ``"A"``, ``"B"``, ``"C"`` or ``"M"``."""
+    try:
+        return SCENARIOS[name.upper()]
+    except (KeyError, AttributeError):
+        raise ValueError(f"scenario must be one of {sorted(SCENARIOS)}, got {name!r}") from None
+
+
+THESIS_SPEED = 8.0
+THESIS_PERIODS = (6.0, 8.0, 10.0)
+THESIS_HEADINGS = {"quartering": 45 * DEG, "beam": 90 * DEG, "bow": 135 * DEG, "head": 180 * DEG}
+THESIS_LAMBDA = 0.25
+
+
+@dataclass(frozen=True)
+class ThesisCase:
+    """One cell of the thesis grid: wave period, heading and the disturbance filter of eq. 3.13."""
+
+    period: float
+    heading_name: str
+    heading: float
+    omega_e: float
+    damping: float = THESIS_LAMBDA
+
+    def disturbance_filter(self, sigma: float = 1.0) -> control.TransferFunction:
+        """``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s + w0^2)`` with ``w0 = omega_e``."""
+        w0 = self.omega_e
+        return control.tf([2 * self.damping * w0 * sigma, 0.0], [1.0, 2 * self.damping * w0, w0 * w0])
+
+
+def thesis_grid() -> list[ThesisCase]:
+    """The 12 cells of thesis tables 5.1-6.6 (periods 6/8/10 s x four headings at 8 m/s)."""
+    cases = []
+    for period in THESIS_PERIODS:
+        w = 2 * math.pi / period
+        for name, chi in THESIS_HEADINGS.items():
+            we = float(encounter_frequency(w, THESIS_SPEED, chi))
+            cases.append(ThesisCase(period, name, chi, we))
+    return cases

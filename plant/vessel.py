@@ -1,0 +1,252 @@
+"""Four-degree-of-freedom manoeuvring model of the 51.5 m multipurpose naval vessel.
+
+The model is the one of Blanke & Christensen (1993) as published in the MSS toolbox (``navalvessel.m``),
+which the thesis (seed 000, ch. 1-2, eq. 2.1-2.4 and appendix A) also uses. The parameter set and force
+expressions follow ``DESIGN.md`` section 1; the thesis appendix A differs in places and carries an Ixx
+typo (23.763e6 instead of 2.3763e6), which is why the MSS set is the default.
+
+State ``x = [u, v, p, r, phi, psi]`` (surge and sway speed, roll and yaw rate, roll and yaw angle) and
+external forces ``tau = [X, Y, K, N]`` in body axes (x forward, y starboard, z down, origin on the
+waterline 3.38 m forward of the centre of gravity). The equations are (thesis eq. 2.2)
+
+.. math::
+
+    (m - X_{\\dot u})\\,\\dot u = F_1, \\qquad
+    M \\begin{bmatrix}\\dot v\\\\ \\dot p\\\\ \\dot r\\end{bmatrix} =
+    \\begin{bmatrix}F_2\\\\ F_4\\\\ F_6\\end{bmatrix}, \\qquad \\dot\\phi = p, \\quad \\dot\\psi = r,
+
+with the (non-symmetric) mass matrix ``M`` of thesis eq. 2.3 and the nonlinear hydrodynamic, restoring
+and Coriolis terms ``F_i`` of DESIGN.md section 1, each including the matching component of ``tau``.
+This is the bare hull: propeller thrust, rudder and wave forces all come in through ``tau``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+G = 9.81
+
+
+def _check_vector(name: str, value, size: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (size,):
+        raise ValueError(f"{name} must have shape ({size},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr}")
+    return arr
+
+
+@dataclass(frozen=True)
+class NavalVessel:
+    """Parameters and equations of motion of the multipurpose naval vessel (DESIGN.md section 1).
+
+    A frozen dataclass: build variants with ``dataclasses.replace(NavalVessel(), Kp=-6e5)``. All
+    coefficients are dimensional (SI); the names follow the thesis appendix A and MSS ``navalvessel.m``.
+
+    Raises
+    ------
+    ValueError
+        If the mass, inertias, displacement, metacentric height or density are not positive and finite,
+        or if any coefficient is not finite.
+    """
+
+    rho: float = 1014.0
+    g: float = G
+    disp: float = 357.0
+    Ixx: float = 2.3763e6
+    Izz: float = 47.934e6
+    GM: float = 1.1
+    xG: float = -3.38
+    zG: float = -1.06
+    Lpp: float = 51.5
+    beam: float = 8.6
+    draught: float = 2.3
+    U_nominal: float = 8.0
+    Xud: float = -17400.0
+    Xuu: float = -1960.0
+    Xvr_factor: float = 0.33  # Xvr = Xvr_factor * m
+    Yvd: float = -393000.0
+    Ypd: float = -296000.0
+    Yrd: float = -1.4e6
+    Yuv: float = -11800.0
+    Yur: float = 131000.0
+    Yvv: float = -3700.0
+    Yvr: float = -794000.0
+    Yrv: float = -182000.0
+    Yphiuv: float = 10800.0
+    Yphiur: float = 251000.0
+    Yphiuu: float = -74.0
+    Kvd: float = 296000.0
+    Kpd: float = -774000.0
+    Krd: float = 0.0
+    Kuv: float = 9260.0
+    Kur: float = -102000.0
+    Kvv: float = 29300.0
+    Kvr: float = 621000.0
+    Krv: float = 142000.0
+    Kphiuv: float = -8400.0
+    Kphiur: float = -196000.0
+    Kphiuu: float = -1180.0
+    Kup: float = -15500.0
+    Kpp: float = -416000.0
+    Kp: float = -500000.0
+    Kphiphiphi_factor: float = -0.325  # Kphiphiphi = factor * m * g
+    Nvd: float = 538000.0
+    Npd: float = 0.0
+    Nrd: float = -38.7e6
+    Nuv: float = -92000.0
+    Nur: float = -4.71e6
+    Nrr: float = -202e6
+    Nrv: float = -15.6e6
+    Nphiuv: float = -214000.0
+    Nphiur: float = -4.98e6
+    Nphiuu: float = -8000.0
+    _Minv: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name.startswith("_"):
+                continue
+            value = getattr(self, f.name)
+            if not math.isfinite(value):
+                raise ValueError(f"NavalVessel.{f.name} must be finite, got {value}")
+        for name in ("rho", "g", "disp", "Ixx", "Izz", "GM", "Lpp", "beam", "draught", "U_nominal"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"NavalVessel.{name} must be positive, got {getattr(self, name)}")
+        if self.m - self.Xud <= 0:
+            raise ValueError("NavalVessel: surge mass m - Xud must be positive")
+        M = self.mass_matrix
+        if abs(np.linalg.det(M)) < 1e-12 * abs(np.prod(np.diag(M))):
+            raise ValueError("NavalVessel: the sway/roll/yaw mass matrix is singular")
+        object.__setattr__(self, "_Minv", np.linalg.inv(M))
+
+    @property
+    def m(self) -> float:
+        """Mass ``rho * disp`` in kg."""
+        return self.rho * self.disp
+
+    @property
+    def Xvr(self) -> float:
+        return self.Xvr_factor * self.m
+
+    @property
+    def Kphiphiphi(self) -> float:
+        return self.Kphiphiphi_factor * self.m * self.g
+
+    @property
+    def restoring(self) -> float:
+        """Linear roll restoring coefficient ``rho g disp GM`` in N m/rad."""
+        return self.rho * self.g * self.disp * self.GM
+
+    @property
+    def mass_matrix(self) -> np.ndarray:
+        """3x3 mass matrix over (v, p, r), thesis eq. 2.3 (rows sway, roll, yaw; not symmetric)."""
+        m = self.m
+        return np.array(
+            [
+                [m - self.Yvd, -(m * self.zG + self.Ypd), m * self.xG - self.Yrd],
+                [-(m * self.zG + self.Kvd), self.Ixx - self.Kpd, -self.Krd],
+                [m * self.xG - self.Nvd, -self.Npd, self.Izz - self.Nrd],
+            ]
+        )
+
+    @property
+    def mass_matrix_inverse(self) -> np.ndarray:
+        return self._Minv.copy()
+
+    def forces(self, x, tau) -> np.ndarray:
+        """Right-hand sides ``[F1, F2, F4, F6]`` (DESIGN.md section 1), vectorised over trailing axes.
+
+        Parameters
+        ----------
+        x : array_like, shape (6, ...)
+            States ``[u, v, p, r, phi, psi]``.
+        tau : array_like, shape (4, ...)
+            External forces ``[X, Y, K, N]``.
+        """
+        u, v, p, r, phi = x[0], x[1], x[2], x[3], x[4]
+        X, Y, K, N = tau[0], tau[1], tau[2], tau[3]
+        m = self.m
+        a = np.abs(u)
+        av, ar, ap = np.abs(v), np.abs(r), np.abs(p)
+        auv, aur = np.abs(u * v), np.abs(u * r)
+        F1 = self.Xuu * u * a + self.Xvr * v * r + m * (v * r + self.xG * r * r - self.zG * p * r) + X
+        F2 = (
+            self.Yuv * a * v + self.Yur * u * r + self.Yvv * v * av + self.Yvr * v * ar + self.Yrv * r * av
+            + self.Yphiuv * phi * auv + self.Yphiur * phi * aur + self.Yphiuu * phi * u * u - m * u * r + Y
+        )
+        F4 = (
+            self.Kuv * a * v + self.Kur * u * r + self.Kvv * v * av + self.Kvr * v * ar + self.Krv * r * av
+            + self.Kphiuv * phi * auv + self.Kphiur * phi * aur + self.Kphiuu * phi * u * u
+            + self.Kup * a * p + self.Kpp * p * ap + self.Kp * p + self.Kphiphiphi * phi**3
+            - self.restoring * phi + m * self.zG * u * r + K
+        )
+        F6 = (
+            self.Nuv * a * v + self.Nur * a * r + self.Nrr * r * ar + self.Nrv * r * av
+            + self.Nphiuv * phi * auv + self.Nphiur * phi * u * ar + self.Nphiuu * phi * u * a
+            - m * self.xG * u * r + N
+        )
+        return np.array([F1, F2, F4, F6])
+
+    def derivatives(self, x, tau) -> np.ndarray:
+        """State derivative ``dx/dt`` of the bare hull (thesis eq. 2.2, DESIGN.md section 1).
+
+        Parameters
+        ----------
+        x : array_like, shape (6,)
+            ``[u, v, p, r, phi, psi]`` in m/s, m/s, rad/s, rad/s, rad, rad.
+        tau : array_like, shape (4,)
+            ``[X, Y, K, N]`` in N, N, N m, N m.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6,)
+            ``[u', v', p', r', phi', psi']``.
+
+        Raises
+        ------
+        ValueError
+            If ``x`` or ``tau`` has the wrong shape or a non-finite entry.
+        """
+        x = _check_vector("x", x, 6)
+        tau = _check_vector("tau", tau, 4)
+        return self.derivatives_many(x, tau)
+
+    def derivatives_many(self, x, tau) -> np.ndarray:
+        """``derivatives`` over many states at once: ``x`` (6, n), ``tau`` (4, n), no input checks.
+
+        This is the hot path of the simulator, so it trusts its caller.
+        """
+        F = self.forces(x, tau)
+        udot = F[0] / (self.m - self.Xud)
+        vpr = np.tensordot(self._Minv, F[1:], axes=(1, 0))
+        return np.array([udot, vpr[0], vpr[1], vpr[2], x[2], x[3]])
+
+
+@dataclass(frozen=True)
+class PropellerThrust:
+    """Constant propeller thrust that balances the calm-water surge resistance at a service speed.
+
+    ``X_prop = -Xuu * U0 * |U0|`` (DESIGN.md section 1), so the bare hull sailing straight at ``U0``
+    is in equilibrium, and rudder drag slows the ship a little, as the thesis observes.
+    """
+
+    thrust: float
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.thrust):
+            raise ValueError(f"PropellerThrust.thrust must be finite, got {self.thrust}")
+
+    @classmethod
+    def for_speed(cls, vessel: NavalVessel, speed: float) -> PropellerThrust:
+        """The thrust that holds ``speed`` (m/s, > 0) in calm water with the rudder amidships."""
+        if not (math.isfinite(speed) and speed > 0):
+            raise ValueError(f"speed must be a positive finite number in m/s, got {speed}")
+        return cls(thrust=-vessel.Xuu * speed * abs(speed))
+
+    def tau(self) -> np.ndarray:
+        """The thrust as an external-force vector ``[X, 0, 0, 0]``."""
+        return np.array([self.thrust, 0.0, 0.0, 0.0])

@@ -1,0 +1,172 @@
+"""Spectra, encounter frequency, realisations, RAO loads and the linear roll calibration (seaway issue)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from plant import (
+    NavalVessel,
+    Rudder,
+    SeaState,
+    WaveLoads,
+    WaveRealisation,
+    encounter_frequency,
+    encounter_roll_spectrum,
+    harmonic_sum,
+    ittc_spectrum,
+    jonswap_spectrum,
+    load_force_rao,
+    pierson_moskowitz_spectrum,
+    roll_disturbance,
+    roll_variance,
+    scenario,
+    spectral_moment,
+    thesis_grid,
+)
+from plant.spectra import ITTC_TP_OVER_T1
+from plant.units import DEG
+
+W = np.linspace(1e-3, 40.0, 400_000)
+
+
+@pytest.mark.parametrize("hs,t1", [(2.5, 7.5), (4.0, 9.5), (1.0, 5.0)])
+def test_ittc_height_and_mean_period(hs, t1):
+    s = ittc_spectrum(W, hs, t1)
+    m0, m1 = spectral_moment(W, s, 0), spectral_moment(W, s, 1)
+    assert 4 * math.sqrt(m0) == pytest.approx(hs, rel=5e-3)
+    assert 2 * math.pi * m0 / m1 == pytest.approx(t1, rel=5e-3)
+
+
+def test_jonswap_gamma_one_is_pierson_moskowitz_and_ittc_is_pm():
+    np.testing.assert_allclose(jonswap_spectrum(W, 3.0, 9.0, 1.0), pierson_moskowitz_spectrum(W, 3.0, 9.0))
+    np.testing.assert_allclose(ittc_spectrum(W, 3.0, 7.0), pierson_moskowitz_spectrum(W, 3.0, ITTC_TP_OVER_T1 * 7.0),
+                               rtol=1e-9, atol=1e-14)
+    s = jonswap_spectrum(W, 3.0, 9.0, 3.3)
+    assert 4 * math.sqrt(spectral_moment(W, s, 0)) == pytest.approx(3.0, rel=0.03)
+    assert W[np.argmax(s)] == pytest.approx(2 * math.pi / 9.0, rel=1e-3)
+
+
+def test_encounter_frequency_mapping():
+    w = np.linspace(0.2, 2.5, 50)
+    np.testing.assert_allclose(encounter_frequency(w, 7.717, 90 * DEG), w, atol=1e-12)
+    assert np.all(encounter_frequency(w, 7.717, 180 * DEG) > w)
+    assert np.all(encounter_frequency(w, 7.717, 0.0) < w)
+    # Case B (quartering): the encounter roll spectrum peaks near 0.41 rad/s.
+    sc = scenario("B")
+    grid, s = encounter_roll_spectrum(NavalVessel(), Rudder(), sc.speed, sc.sea, np.linspace(0.01, 2.0, 400))
+    assert grid[np.argmax(s)] == pytest.approx(0.41, abs=0.04)
+    # Thesis tables 5.1-5.3 list these encounter frequencies at 8 m/s.
+    printed = {(6.0, "quartering"): 0.415, (6.0, "bow"): 1.679, (8.0, "head"): 1.288, (10.0, "bow"): 0.856}
+    for case in thesis_grid():
+        if (case.period, case.heading_name) in printed:
+            assert case.omega_e == pytest.approx(printed[(case.period, case.heading_name)], abs=2e-3)
+
+
+def test_realisation_variance_over_seeds():
+    sea = SeaState(2.5, 7.5, 90 * DEG)
+    t = np.arange(0.0, 1800.0, 0.5)
+    ratios = []
+    for seed in range(8):
+        r = WaveRealisation.sample(sea, 7.717, seed)
+        assert r.omega.size >= 1000
+        ratios.append(np.var(r.elevation(t)) / (sea.hs / 4) ** 2)
+    # A 30 min record of a narrow-band process holds about T/(2 Tcorr) ~ 60 independent samples of the
+    # variance, so one ratio scatters by ~ +-20 %; the mean of eight by ~ 7 %. Both bounds at ~3 sigma.
+    assert np.all(np.abs(np.array(ratios) - 1) < 0.45)
+    assert abs(np.mean(ratios) - 1) < 0.15
+    # The realisation's own variance is the spectrum's m0 up to the band cut-off and the jitter.
+    assert WaveRealisation.sample(sea, 7.717, 3).variance == pytest.approx((sea.hs / 4) ** 2, rel=0.05)
+
+
+def test_realisation_does_not_repeat_within_30_min_and_is_reproducible():
+    sea = SeaState(2.5, 7.5, 90 * DEG)
+    r = WaveRealisation.sample(sea, 7.717, 11)
+    lags = np.arange(100.0, 1800.0, 0.25)
+    a2 = r.amplitude**2
+    rho = (np.cos(np.outer(lags, r.omega)) @ a2) / a2.sum()
+    assert np.abs(rho).max() < 0.3
+    # A regular grid with the same bin width would repeat at 2 pi / dw inside 30 min.
+    assert 2 * math.pi / r.d_omega < 1800.0
+    t = np.linspace(0, 100, 401)
+    np.testing.assert_array_equal(r.elevation(t), WaveRealisation.sample(sea, 7.717, 11).elevation(t))
+    gen = np.random.default_rng(5)
+    assert not np.array_equal(WaveRealisation.sample(sea, 7.717, gen).phase,
+                              WaveRealisation.sample(sea, 7.717, gen).phase)
+
+
+def test_harmonic_sum_fast_path_equals_direct():
+    rng = np.random.default_rng(0)
+    omega = rng.uniform(-1, 3, 300)
+    c = rng.normal(size=(3, 300)) + 1j * rng.normal(size=(3, 300))
+    t = np.arange(0, 200, 0.05)
+    direct = np.real(c @ np.exp(1j * np.outer(omega, t)))
+    np.testing.assert_allclose(harmonic_sum(t, omega, c), direct, atol=1e-9)
+    ts = rng.uniform(0, 200, 77)
+    np.testing.assert_allclose(harmonic_sum(ts, omega, c), np.real(c @ np.exp(1j * np.outer(omega, ts))), atol=1e-9)
+
+
+def test_rao_loader_grid_values_continuity_and_symmetry():
+    rao = load_force_rao()
+    assert rao.values.shape == (6, 5, 12, 40)
+    i, j, k = 3, 5, 17
+    g = rao.gain(rao.speeds[i], rao.headings[j], rao.omegas[k], dofs=("sway", "roll", "yaw"))
+    np.testing.assert_array_equal(g, rao.values[[1, 3, 5], i, j, k])
+    # Continuity: a tiny step in any argument gives a tiny change.
+    base = rao.gain(7.0, 70 * DEG, 0.9)
+    for args in ((7.0 + 1e-7, 70 * DEG, 0.9), (7.0, 70 * DEG + 1e-7, 0.9), (7.0, 70 * DEG, 0.9 + 1e-7)):
+        assert np.abs(rao.gain(*args) - base).max() < 1e-4 * np.abs(base).max()
+    # Mirror symmetry about 180 deg: lateral loads flip sign, vertical ones do not.
+    a = rao.gain(5.0, 120 * DEG, np.array([0.5, 1.0]), dofs=("surge", "sway", "heave", "roll", "pitch", "yaw"))
+    b = rao.gain(5.0, 240 * DEG, np.array([0.5, 1.0]), dofs=("surge", "sway", "heave", "roll", "pitch", "yaw"))
+    np.testing.assert_allclose(b, a * np.array([1, -1, 1, -1, 1, -1])[:, None])
+
+
+def test_bad_input_names_the_argument():
+    with pytest.raises(ValueError, match="hs"):
+        SeaState(-1.0, 7.0, 1.0)
+    with pytest.raises(ValueError, match="t1"):
+        SeaState(2.0, 0.0, 1.0)
+    with pytest.raises(ValueError, match="heading"):
+        SeaState(2.0, 7.0, 7.0)
+    with pytest.raises(ValueError, match="hs"):
+        SeaState(float("nan"), 7.0, 1.0)
+    with pytest.raises(ValueError, match="speed"):
+        load_force_rao().gain(10.0, 1.0, 1.0)
+    with pytest.raises(ValueError, match="t1"):
+        ittc_spectrum(1.0, 2.0, -3.0)
+    with pytest.raises(ValueError, match="scenario"):
+        scenario("Z")
+
+
+def test_case_a_linear_open_loop_roll_rms_calibration():
+    sc = scenario("A")
+    rms = math.sqrt(roll_variance(NavalVessel(), Rudder(), 7.7, sc.sea)) / DEG
+    assert rms == pytest.approx(9.3, rel=0.03)
+
+
+def test_time_domain_roll_disturbance_matches_spectral_integral():
+    sc = scenario("A")
+    vessel, rudder = NavalVessel(), Rudder()
+    target = roll_variance(vessel, rudder, sc.speed, sc.sea)
+    t = np.arange(0.0, 1800.0, 0.25)
+    ratios = []
+    for seed in range(6):
+        r = WaveRealisation.sample(sc.sea, sc.speed, seed)
+        phi, p = roll_disturbance(r, t, vessel, rudder)
+        ratios.append(np.var(phi) / target)
+        # p_w is the time derivative of phi_w.
+        np.testing.assert_allclose(np.gradient(phi, t)[10:-10], p[10:-10], atol=0.02 * np.abs(p).max())
+    # Roll is narrow-band (zeta ~ 0.1): ~ 1800 s / (2 * 1/(zeta wn)) ~ 100 independent samples per record.
+    assert abs(np.mean(ratios) - 1) < 0.15
+
+
+def test_wave_loads_time_series_match_component_sum():
+    sc = scenario("C")
+    r = WaveRealisation.sample(sc.sea, sc.speed, 2)
+    loads = WaveLoads.from_realisation(r)
+    t = np.array([0.0, 13.7, 250.05])
+    direct = np.array([[np.sum(np.abs(loads.gain[d] * r.amplitude)
+                               * np.cos(r.omega_e * tk + np.angle(loads.gain[d]) + r.phase)) for tk in t]
+                       for d in range(3)])
+    np.testing.assert_allclose(loads.forces(t), direct, rtol=1e-9, atol=1e-6)
