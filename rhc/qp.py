@@ -1,0 +1,110 @@
+"""The condensed quadratic programme of the receding-horizon controller (slides eq. (16) and pages 36-38).
+
+With ``U = [u_0, ..., u_{N-1}]`` and the predictions ``X = [x_1 .. x_N] = Omega x_0 + Gamma U`` and
+``Xbar = [x_0 .. x_{N-1}] = Omegabar x_0 + Gammabar U``, the cost (13) is ``1/2 U'HU + U'F x_0`` plus a
+constant, with (slides eq. (16))
+
+.. math::
+
+    H_1 = \\Gamma^T \\mathbf{Q} \\Gamma + \\mathbf{R},\\quad H_2 = \\mathbf{T}\\bar\\Gamma + \\bar\\Gamma^T\\mathbf{T}^T,
+    \\quad F_1 = \\Gamma^T\\mathbf{Q}\\Omega,\\quad F_2 = \\mathbf{T}\\bar\\Omega,
+
+``bold Q = diag(Qbar, ..., Qbar, P)``, ``bold R = diag(Rbar, ...)``, ``bold T = diag(Tbar, ...)``, and
+``H = H_1 + H_2``, ``F = F_1 + F_2``. The rudder limits ``|u_j| <= u_max`` and
+``|u_j - u_{j-1}| <= du_max`` with ``u_{-1} = u_prev`` are ``L U <= W`` with ``L = [I; E; -I; -E]`` and
+``W = [M_mag; M_rate; M_mag; M_rate']``, where ``E`` is the first-difference matrix,
+``M_rate = [u_prev + du_max, du_max, ...]`` and ``M_rate' = [-u_prev + du_max, du_max, ...]``. (The
+slides print ``M_rate`` twice; the lower block must carry ``-u_prev``.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _check_horizon(N) -> int:
+    if isinstance(N, bool) or not float(N).is_integer() or int(N) < 1:
+        raise ValueError(f"N (horizon) must be an integer >= 1, got {N}")
+    return int(N)
+
+
+def prediction_matrices(A, B, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(Gamma, Omega, Gammabar, Omegabar)`` of slides page 37 for horizon ``N``."""
+    N = _check_horizon(N)
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    m = B.shape[1]
+    powers = [np.eye(n)]
+    for _ in range(N):
+        powers.append(A @ powers[-1])
+    Omega = np.vstack(powers[1:])
+    Omegabar = np.vstack(powers[:-1])
+    Gamma = np.zeros((N * n, N * m))
+    for i in range(N):
+        for j in range(i + 1):
+            Gamma[i * n:(i + 1) * n, j * m:(j + 1) * m] = powers[i - j] @ B
+    Gammabar = np.zeros_like(Gamma)
+    Gammabar[n:, :] = Gamma[:-n, :]
+    return Gamma, Omega, Gammabar, Omegabar
+
+
+def condense(A, B, Qbar, Rbar, Tbar, P, N: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(H, F)`` of slides eq. (16): the cost is ``1/2 U'HU + U'F x0`` (+ const) for ``U = [u_0..u_{N-1}]``.
+
+    Returns
+    -------
+    H : ndarray (N m, N m), symmetric positive definite
+    F : ndarray (N m, n)
+    """
+    N = _check_horizon(N)
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    m = B.shape[1]
+    Qbar, P = np.asarray(Qbar, float), np.asarray(P, float)
+    Rbar, Tbar = np.atleast_2d(Rbar).astype(float), np.asarray(Tbar, float).reshape(m, n)
+    Gamma, Omega, Gammabar, Omegabar = prediction_matrices(A, B, N)
+    Qblk = np.zeros((N * n, N * n))
+    for i in range(N - 1):
+        Qblk[i * n:(i + 1) * n, i * n:(i + 1) * n] = Qbar
+    Qblk[(N - 1) * n:, (N - 1) * n:] = P
+    Rblk = np.kron(np.eye(N), Rbar)
+    Tblk = np.kron(np.eye(N), Tbar)
+    H1 = Gamma.T @ Qblk @ Gamma + Rblk
+    H2 = Tblk @ Gammabar + Gammabar.T @ Tblk.T
+    F1 = Gamma.T @ Qblk @ Omega
+    F2 = Tblk @ Omegabar
+    H = H1 + H2
+    return 0.5 * (H + H.T), F1 + F2
+
+
+def difference_matrix(N: int) -> np.ndarray:
+    """``E`` of slides page 38: ones on the diagonal, minus ones below it."""
+    N = _check_horizon(N)
+    return np.eye(N) - np.eye(N, k=-1)
+
+
+def constraints(N: int, u_max: float, du_max: float, u_prev: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(L, W)`` with ``L U <= W`` encoding ``|u_j| <= u_max`` and ``|u_j - u_{j-1}| <= du_max``, ``u_{-1} = u_prev``.
+
+    Raises
+    ------
+    ValueError
+        If ``N < 1``, a bound is not positive, or ``u_prev`` is not finite.
+    """
+    N = _check_horizon(N)
+    if not (np.isfinite(u_max) and u_max > 0):
+        raise ValueError(f"u_max must be positive, got {u_max}")
+    if not (np.isfinite(du_max) and du_max > 0):
+        raise ValueError(f"du_max must be positive, got {du_max}")
+    if not np.isfinite(u_prev):
+        raise ValueError(f"u_prev must be finite, got {u_prev}")
+    eye, E = np.eye(N), difference_matrix(N)
+    L = np.vstack([eye, E, -eye, -E])
+    M_mag = np.full(N, float(u_max))
+    M_rate = np.full(N, float(du_max))
+    M_rate_lower = M_rate.copy()
+    M_rate[0] += u_prev
+    M_rate_lower[0] -= u_prev
+    return L, np.concatenate([M_mag, M_rate, M_mag, M_rate_lower])

@@ -1,0 +1,135 @@
+"""RHCController: OSQP against a second solver, KKT conditions, and bound safety in every case."""
+
+import numpy as np
+import pytest
+import qpsolvers
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from plant.units import DEG
+from rhc import RHCController, constraints
+
+TIGHT = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polishing": True, "check_termination": 1}
+UMAX, DU = 25 * DEG, 20 * DEG * 0.25
+
+
+def active_instance(rng):
+    """A state large enough that the unconstrained plan violates magnitude and rate bounds."""
+    x0 = rng.normal(size=7) * np.array([0.5, 0.1, 0.02, 0.3, 0.1, 0.3, 0.2]) * rng.uniform(0.5, 3.0)
+    return x0, rng.uniform(-UMAX, UMAX)
+
+
+@pytest.mark.parametrize("solver", ["quadprog", "daqp"])
+@pytest.mark.parametrize("N", [1, 5, 10, 20])
+def test_osqp_matches_second_solver_and_kkt(beam_model, noise, solver, N):
+    ctrl = RHCController(beam_model, *noise, horizon=N, osqp_settings=TIGHT)
+    rng = np.random.default_rng(N)
+    n_active = 0
+    for _ in range(15):
+        x0, u_prev = active_instance(rng)
+        U = ctrl.solve(x0, u_prev)
+        assert ctrl.last_status == "solved"
+        L, W = constraints(N, UMAX, DU, u_prev)
+        q = ctrl.F @ x0
+        sol = qpsolvers.solve_problem(qpsolvers.Problem(ctrl.H, q, L, W), solver=solver)
+        assert sol.found
+        ref = sol.x
+        obj = lambda z: 0.5 * z @ ctrl.H @ z + q @ z  # noqa: E731
+        assert abs(obj(U) - obj(ref)) <= 1e-6 * max(1.0, abs(obj(ref)))
+        np.testing.assert_allclose(U, ref, atol=1e-6)
+        # KKT from the reference multipliers: stationarity, dual feasibility, complementarity.
+        z = sol.z
+        assert np.abs(ctrl.H @ ref + q + L.T @ z).max() < 1e-6 * max(1.0, np.abs(q).max())
+        assert z.min() > -1e-8
+        slack = W - L @ ref
+        assert slack.min() > -1e-8
+        assert np.abs(z * slack).max() < 1e-8
+        n_active += int(np.sum(slack < 1e-9))
+    assert n_active > 0  # the instances really exercise the constraints
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    x=st.lists(st.floats(-2.0, 2.0), min_size=7, max_size=7),
+    u_prev=st.floats(-UMAX, UMAX),
+    N=st.integers(1, 20),
+)
+def test_command_respects_bounds_and_qp_is_feasible(beam_model, noise, x, u_prev, N):
+    ctrl = RHCController(beam_model, *noise, horizon=N)
+    plan = ctrl.solve(np.array(x), u_prev)
+    assert ctrl.last_status == "solved" and not ctrl.last_used_fallback
+    assert abs(plan[0]) <= UMAX and abs(plan[0] - u_prev) <= DU
+    steps = np.diff(np.concatenate(([u_prev], plan)))
+    assert np.all(np.abs(plan) <= UMAX) and np.all(np.abs(steps) <= DU + 1e-5)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    ys=st.lists(st.lists(st.one_of(st.floats(-1.0, 1.0), st.just(np.nan)), min_size=4, max_size=4),
+                min_size=1, max_size=15),
+    overrides=st.lists(st.one_of(st.none(), st.floats(-2.0, 2.0), st.just(np.nan)), min_size=1, max_size=15),
+)
+def test_step_never_leaves_bounds_with_dropouts_and_overrides(beam_model, noise, ys, overrides):
+    ctrl = RHCController(beam_model, *noise, horizon=10)
+    prev = 0.0
+    for k, y in enumerate(ys):
+        ov = overrides[k % len(overrides)]
+        if ov is not None and np.isfinite(ov):
+            prev = min(max(ov, -UMAX), UMAX)  # documented: an out-of-range previous command is clipped
+        u = ctrl.step(y, u_prev=ov)
+        assert np.isfinite(u)
+        assert abs(u) <= UMAX
+        assert abs(u - prev) <= DU
+        assert np.all(np.isfinite(ctrl.kalman.x))
+        prev = u
+
+
+def test_solver_failure_uses_fallback_within_bounds(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise, horizon=10, osqp_settings={"max_iter": 1, "check_termination": 1})
+    prev = 0.0
+    y = np.array([0.05, 0.0, 0.3, 0.0])
+    for _ in range(20):
+        u = ctrl.step(y)
+        assert ctrl.last_used_fallback and ctrl.last_status != "solved"
+        assert abs(u) <= UMAX and abs(u - prev) <= DU
+        prev = u
+    assert ctrl.fallback_count == 20
+    # With no plan to shift, the fallback holds the rudder at zero.
+    assert prev == 0.0
+
+
+def test_fallback_shifts_previous_plan_then_moves_toward_zero(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise, horizon=5)
+    u_prev = 0.2
+    ctrl._plan = np.array([0.2, 0.25, 0.3, 0.35, 0.4])
+    shifted = ctrl._fallback(u_prev)
+    np.testing.assert_allclose(shifted, [0.25, 0.3, 0.35, 0.4, 0.4])
+    toward_zero = ctrl._fallback(-0.3)  # shifted plan infeasible from -0.3
+    np.testing.assert_allclose(toward_zero, [min(0.0, -0.3 + DU * (j + 1)) for j in range(5)])
+
+
+def test_out_of_range_previous_command_is_clipped_not_propagated(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise)
+    u = ctrl.step([0.0, 0.0, -0.2, 0.0], u_prev=40 * DEG)
+    assert UMAX - DU <= u <= UMAX
+
+
+def test_bad_construction_arguments(beam_model, noise):
+    with pytest.raises(ValueError, match="horizon"):
+        RHCController(beam_model, *noise, horizon=0)
+    with pytest.raises(ValueError, match="u_max"):
+        RHCController(beam_model, *noise, u_max=0.0)
+    with pytest.raises(ValueError, match="rate"):
+        RHCController(beam_model, *noise, rate=-1.0)
+    with pytest.raises(ValueError, match="y must be"):
+        RHCController(beam_model, *noise).step([0.0, 0.0])
+
+
+def test_reset_gives_identical_runs(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise)
+    rng = np.random.default_rng(3)
+    ys = rng.normal(size=(30, 4)) * 0.05
+    first = [ctrl.step(y) for y in ys]
+    ctrl.reset()
+    second = [ctrl.step(y) for y in ys]
+    np.testing.assert_allclose(first, second, atol=1e-12)
