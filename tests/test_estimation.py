@@ -1,0 +1,166 @@
+"""Shaping-filter identification (slides (5)) and the augmented Kalman filter (slides (17)-(18))."""
+
+import control
+import numpy as np
+import pytest
+from scipy import stats
+
+from estimation import AugmentedKalmanFilter, ShapingFilterEstimator
+from plant import NavalVessel, Rudder, WaveRealisation, encounter_roll_spectrum, roll_disturbance, scenario
+
+A_TRUE = np.array([[0.9663, 0.2458], [-0.2637, 0.9575]])
+SW_TRUE = np.array([[1e-5, 2e-6], [2e-6, 4e-5]])
+
+
+def synthetic_record(seed, n=801, A=A_TRUE, Sw=SW_TRUE):
+    rng = np.random.default_rng(seed)
+    L = np.linalg.cholesky(Sw)
+    x = np.zeros(2)
+    out = np.empty((n, 2))
+    for k in range(n):
+        out[k] = x
+        x = A @ x + L @ rng.normal(size=2)
+    return out
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_synthetic_identification_recovers_theta_and_noise(seed):
+    est = ShapingFilterEstimator()
+    for phi, p in synthetic_record(seed):
+        est.update(phi, p)
+    assert est.n_samples == 800
+    assert np.abs(est.theta - A_TRUE.ravel()).max() < 0.03
+    Sw = est.process_noise_covariance()
+    assert np.linalg.norm(Sw - SW_TRUE) / np.linalg.norm(SW_TRUE) < 0.2
+    assert est.settled()
+    np.testing.assert_allclose(est.theta_average(10), np.mean(est.history[-10:], axis=0))
+
+
+def test_nan_samples_are_skipped_and_counted():
+    rec = synthetic_record(0)
+    rec[100:110, 0] = np.nan
+    rec[300, 1] = np.inf
+    est = ShapingFilterEstimator()
+    for phi, p in rec:
+        est.update(phi, p)
+    assert est.skipped == 11
+    assert np.all(np.isfinite(est.theta))
+    assert np.abs(est.theta - A_TRUE.ravel()).max() < 0.03
+
+
+def test_unstable_estimate_is_reported_not_returned():
+    est = ShapingFilterEstimator()
+    grow = np.array([[1.02, 0.25], [-0.25, 1.02]])
+    x = np.array([1e-3, 0.0])
+    for _ in range(300):
+        est.update(*x)
+        x = grow @ x
+    assert not est.is_stable
+    with pytest.raises(ValueError, match="unstable"):
+        est.stable_A_w()
+
+
+def test_n_step_predictor_is_matrix_power():
+    est = ShapingFilterEstimator(theta0=A_TRUE.ravel(), P0=1e-12)
+    x = np.array([0.1, -0.02])
+    np.testing.assert_allclose(est.predict(x, 5), np.linalg.matrix_power(A_TRUE, 5) @ x, rtol=1e-9)
+    np.testing.assert_allclose(est.predict(x, 0), x)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_beam_sea_identification_matches_roll_spectrum_peak(seed):
+    sc = scenario("A")
+    vessel, rudder = NavalVessel(), Rudder()
+    t = np.arange(0.0, 200.0, 0.25)
+    r = WaveRealisation.sample(sc.sea, sc.speed, seed)
+    phi, p = roll_disturbance(r, t, vessel, rudder)
+    rng = np.random.default_rng(seed)
+    phi_m = phi + rng.normal(0, np.deg2rad(0.05), phi.size)
+    p_m = p + rng.normal(0, np.deg2rad(0.05), p.size)
+    est = ShapingFilterEstimator()
+    for a, b in zip(phi_m, p_m, strict=True):
+        est.update(a, b)
+    assert est.is_stable
+    grid, s = encounter_roll_spectrum(vessel, rudder, sc.speed, sc.sea, np.linspace(0.01, 2.5, 500))
+    peak = grid[np.argmax(s)]
+    assert est.continuous_frequencies()[0] == pytest.approx(peak, rel=0.15)
+    err5 = est.prediction_error(phi_m, p_m, 5)[:, 0]
+    assert np.sqrt(np.mean(err5**2)) < 0.5 * np.std(phi_m)
+
+
+def random_augmented(rng):
+    from rhc import AugmentedModel
+
+    Ac = np.eye(5) + 0.05 * rng.normal(size=(5, 5))
+    Ac *= 0.97 / max(abs(np.linalg.eigvals(Ac)))
+    Bc = rng.normal(size=(5, 1))
+    model = AugmentedModel.build(Ac, Bc, A_TRUE)
+    Gq = rng.normal(size=(7, 7)) * 0.1
+    Q = Gq @ Gq.T + 1e-3 * np.eye(7)
+    R = np.diag(rng.uniform(0.01, 0.1, 4))
+    return model, Q, R
+
+
+def test_nees_and_nis_within_chi_square_bounds():
+    rng = np.random.default_rng(7)
+    model, Q, R = random_augmented(rng)
+    runs, steps, n, p = 40, 150, 7, 4
+    LQ, LR = np.linalg.cholesky(Q), np.linalg.cholesky(R)
+    nees = np.zeros((runs, steps))
+    nis = np.zeros((runs, steps))
+    for run in range(runs):
+        kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
+        P0 = kf.P
+        x = np.linalg.cholesky(P0) @ rng.normal(size=n)
+        for k in range(steps):
+            y = model.C @ x + LR @ rng.normal(size=p)
+            kf.update(y)
+            e = x - kf.x
+            nees[run, k] = e @ np.linalg.solve(kf.P, e)
+            nu = kf.innovation
+            nis[run, k] = nu @ np.linalg.solve(kf.innovation_covariance, nu)
+            u = rng.normal()
+            kf.predict(u)
+            x = model.A @ x + model.B[:, 0] * u + LQ @ rng.normal(size=n)
+    lo_x, hi_x = stats.chi2.ppf([0.025, 0.975], runs * n) / runs
+    lo_y, hi_y = stats.chi2.ppf([0.025, 0.975], runs * p) / runs
+    inside_x = np.mean((nees.mean(0) > lo_x) & (nees.mean(0) < hi_x))
+    inside_y = np.mean((nis.mean(0) > lo_y) & (nis.mean(0) < hi_y))
+    assert inside_x > 0.9 and inside_y > 0.9
+    assert abs(nees.mean() / n - 1) < 0.05 and abs(nis.mean() / p - 1) < 0.05
+
+
+def test_steady_state_gain_matches_dlqe():
+    rng = np.random.default_rng(1)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, P0=np.eye(7))
+    L_pred, P_pred, _ = control.dlqe(model.A, np.eye(7), model.C, Q, R)
+    # dlqe gives the predictor-form gain A L of the filter-form gain L of slides (18).
+    np.testing.assert_allclose(L_pred, model.A @ kf.steady_state_gain(), rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(P_pred, kf.steady_state_prior_covariance, rtol=1e-6, atol=1e-9)
+    for _ in range(300):
+        kf.update(np.zeros(4))
+        kf.predict(0.0)
+    np.testing.assert_allclose(kf._kf.K, kf.steady_state_gain(), rtol=1e-6, atol=1e-9)
+
+
+def test_partial_and_missing_measurements_never_propagate_nan():
+    rng = np.random.default_rng(2)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
+    P0 = kf.P
+    kf.update([0.1, np.nan, 0.2, np.nan])
+    assert np.all(np.isfinite(kf.x)) and kf.partial_updates == 1
+    # A partial update equals a full update with the missing channels' noise made infinite.
+    ref = AugmentedKalmanFilter(model.A, model.B, model.C, Q, np.diag(np.diag(R) * [1, 1e12, 1, 1e12]), P0=P0)
+    ref.update([0.1, 0.0, 0.2, 0.0])
+    np.testing.assert_allclose(kf.x, ref.x, rtol=1e-6, atol=1e-9)
+    P_before = kf.P
+    kf.update([np.nan] * 4)
+    kf.update(None)
+    assert kf.skipped_updates == 2
+    np.testing.assert_array_equal(kf.P, P_before)
+    with pytest.raises(ValueError, match="4 entries"):
+        kf.update([1.0, 2.0])
+    with pytest.raises(ValueError, match="u must be finite"):
+        kf.predict(np.nan)
