@@ -1,0 +1,74 @@
+"""PD course autopilot (DESIGN.md section 5).
+
+While the stabiliser is off (identification phase, open-loop reference runs) a PD autopilot keeps the
+heading, and it is added to the comparators' roll command, as in fielded rudder-roll systems. It is designed
+on the first-order Nomoto approximation ``r/delta = K / (T s + 1)`` of the linearised hull (``K`` the yaw-rate
+DC gain, ``T`` the time constant of the slow hull pole): with ``delta = kp (psi - psi_ref) + kd r`` the
+heading loop ``T psi'' + psi' = K delta`` has the characteristic polynomial
+``T s^2 + (1 - K kd) s - K kp``, so ``kp = -wn^2 T / K`` and ``kd = -(2 zeta wn T - 1) / K`` place it at
+natural frequency ``wn`` and damping ``zeta``. ``K < 0`` for this hull (positive rudder turns to port),
+so both gains are positive.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from plant.linearize import linear_matrices
+from plant.rudder import Rudder
+from plant.vessel import NavalVessel
+
+
+@dataclass
+class CourseAutopilot:
+    """``delta = kp (psi - psi_ref) + kd r`` (rad), the heading-keeping rudder command.
+
+    Parameters
+    ----------
+    kp : float
+        Heading gain (rad rudder per rad heading error).
+    kd : float
+        Yaw-rate gain (rad rudder per rad/s).
+    psi_ref : float
+        Reference heading (rad).
+    """
+
+    kp: float
+    kd: float
+    psi_ref: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "kd", "psi_ref"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"CourseAutopilot.{name} must be finite")
+
+    @classmethod
+    def design(cls, vessel: NavalVessel, rudder: Rudder, speed: float, bandwidth: float = 0.06,
+               damping: float = 1.0) -> CourseAutopilot:
+        """Pole placement on the Nomoto model of the hull at ``speed`` (see the module docstring)."""
+        if not (math.isfinite(bandwidth) and bandwidth > 0 and math.isfinite(damping) and damping > 0):
+            raise ValueError("bandwidth and damping must be positive")
+        A, B = linear_matrices(vessel, rudder, speed)
+        # Yaw-rate DC gain of the 4-state (v, p, r, phi) subsystem.
+        K = float(-(np.linalg.solve(A[:4, :4], B[:4]))[2, 0])
+        ev = np.linalg.eigvals(A[:4, :4])
+        slow = ev[np.abs(ev.imag) < 1e-9].real
+        T = 1.0 / float(np.min(np.abs(slow)))
+        return cls(kp=-bandwidth**2 * T / K, kd=-(2 * damping * bandwidth * T - 1.0) / K)
+
+    def command(self, y) -> float:
+        """Rudder command (rad) for a measurement ``y = [p, r, phi, psi]``; NaN entries count as zero."""
+        r, psi = float(y[1]), float(y[3])
+        r = r if math.isfinite(r) else 0.0
+        e = psi - self.psi_ref if math.isfinite(psi) else 0.0
+        return self.kp * e + self.kd * r
+
+    def step(self, y) -> float:
+        """Same as ``command``; the controller calling convention of the simulator."""
+        return self.command(y)
+
+    def reset(self) -> None:
+        """The autopilot is static; nothing to reset."""

@@ -1,0 +1,158 @@
+"""The thesis controllers: reproduction of eq. 5.29/5.30, 6.10/6.11, 6.19/6.20 and loop properties."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+from scipy import integrate
+
+from plant import NavalVessel, Rudder, rudder_to_roll, thesis_rudder_to_roll
+from rhc.autopilot import CourseAutopilot
+from rhc.comparators import (
+    DiscreteController,
+    cheap_control,
+    check_on_plant,
+    double_notch,
+    is_stabilising,
+    mirrored_plant,
+    sensitivity,
+    single_notch,
+)
+
+G = thesis_rudder_to_roll()
+
+# Printed factors: gain, numerator and denominator factors (monic polynomials).
+PRINTED = {
+    "5.29": (-67.3329, [[1, 0], [1, 0.4387], [1, 0.3404], [1, 0.04306], [1, 0.1945, 1.074]],
+             [[1, 0.3493], [1, 0.01429], [1, 0.3926, 0.6166], [1, 2.5], [1, 2.5]]),
+    "5.30": (1.0, [[1, 0.01429], [1, 2.5], [1, 2.5], [1, 0.3926, 0.6166]],
+             [[1, 0.01685], [1, 0.3656, 0.2079], [1, 5.024, 15.72]]),
+    "6.10": (-21.2733, [[1, 0], [1, 0.04306], [1, 0.4387], [1, 0.1945, 1.074]],
+             [[1, 0.3493], [1, 0.1808], [1, 3], [1, 0.6283, 0.6169]]),
+    "6.11": (1.0, [[1, 0.1808], [1, 3], [1, 0.6283, 0.6169]], [[1, 0.3234, 0.06987], [1, 3.486, 4.788]]),
+    "6.19": (-31.6003, [[1, 0], [1, 0.4387], [1, 0.04306], [1, 1.386, 0.84], [1, 0.1945, 1.074]],
+             [[1, 0.3493], [1, 0.1808], [1, 3], [1, 0.78, 0.36], [1, 1.82, 1.96]]),
+    "6.20": (1.0, [[1, 0.1808], [1, 3], [1, 0.78, 0.36], [1, 1.82, 1.96]],
+             [[1, 0.2758, 0.05559], [1, 1.554, 0.8397], [1, 3.951, 8.197]]),
+}
+
+
+def designed():
+    return {
+        "5.29": cheap_control(G, math.pi / 4, 0.25, 2.5, 10, 70),
+        "6.10": single_notch(G, math.pi / 4, 0.4, 3),
+        "6.19": double_notch(G, 0.6, 1.4, 0.65, 3),
+    }
+
+
+def assert_factors_match(roots, factors, rtol):
+    """Every printed monic factor has a matching factor among ``roots`` (coefficients within rtol)."""
+    roots = list(np.asarray(roots, dtype=complex))
+    for f in factors:
+        target = np.roots(f)
+        picked = []
+        for t in target:
+            j = int(np.argmin([abs(r - t) for r in roots]))
+            picked.append(roots.pop(j))
+        ours = np.real(np.poly(picked))
+        np.testing.assert_allclose(ours[1:], f[1:], rtol=rtol, atol=1e-4 if f[-1] == 0 else 0)
+    assert not roots, f"unmatched roots {roots}"
+
+
+# Cheap control: the thesis rounded intermediate values (its D(s) = s^2 + 0.3926 s + 0.6166 is not exactly
+# pi/4), which leaves differences up to 5.5e-4 relative; the notch designs agree within 4e-4.
+TOL = {"5.29": 1e-3, "5.30": 1e-3, "6.10": 5e-4, "6.11": 5e-4, "6.19": 5e-4, "6.20": 5e-4}
+PAIRS = {"5.29": "5.30", "6.10": "6.11", "6.19": "6.20"}
+
+
+@pytest.mark.parametrize("eq", ["5.29", "6.10", "6.19"])
+def test_reproduces_printed_controllers_and_sensitivities(eq):
+    C = designed()[eq]
+    gain, num, den = PRINTED[eq]
+    assert C.num[0][0][0] / C.den[0][0][0] == pytest.approx(gain, rel=TOL[eq])
+    assert_factors_match(C.zeros(), num, TOL[eq])
+    assert_factors_match(C.poles(), den, TOL[eq])
+    S = sensitivity(C, G)
+    s_eq = PAIRS[eq]
+    _, snum, sden = PRINTED[s_eq]
+    assert S.num[0][0][0] / S.den[0][0][0] == pytest.approx(1.0, rel=1e-9)
+    assert_factors_match(S.zeros(), snum, TOL[s_eq])
+    assert_factors_match(S.poles(), sden, TOL[s_eq])
+    assert is_stabilising(C, G)
+
+
+@pytest.mark.parametrize("eq,w_min", [("5.29", 0.9), ("6.10", 0.8), ("6.19", 1.0)])
+def test_sensitivity_minimum_and_poisson_integral(eq, w_min):
+    C = designed()[eq]
+    S = sensitivity(C, G)
+    w = np.logspace(-2, 2, 20000)
+    mag = np.abs(S(1j * w))
+    assert w[np.argmin(mag)] == pytest.approx(w_min, rel=0.2)
+    # Poisson integral for the RHP zero q of a stable loop: int log|S(jw)| q/(q^2 + w^2) dw = 0.
+    q = 0.1808
+    val, _ = integrate.quad(lambda x: math.log(abs(complex(S(1j * x)))) * q / (q * q + x * x), 0, np.inf,
+                            limit=500)
+    scale, _ = integrate.quad(lambda x: abs(math.log(abs(complex(S(1j * x))))) * q / (q * q + x * x), 0, np.inf,
+                              limit=500)
+    assert abs(val) < 1e-3 * scale
+    # Bode's integral (relative degree of C G >= 2): int_0^inf log|S| dw = 0.
+    f = lambda x: math.log(abs(complex(S(1j * x))))  # noqa: E731
+    bode = sum(integrate.quad(f, a, b, limit=500)[0] for a, b in ((0, 1), (1, 10), (10, 1e3), (1e3, np.inf)))
+    bode_scale = sum(integrate.quad(lambda x: abs(f(x)), a, b, limit=500)[0] for a, b in ((0, 1), (1, 10), (10, 1e3)))
+    assert abs(bode) < 2e-3 * bode_scale
+
+
+@pytest.mark.parametrize("eq,prewarp", [("5.29", math.pi / 4), ("6.10", math.pi / 4), ("6.19", 1.0)])
+def test_discrete_versions_track_continuous(eq, prewarp):
+    C = designed()[eq]
+    dc = DiscreteController(C, 0.25, prewarp=prewarp)
+    w = np.linspace(0.01, 2.0, 400)
+    cont = np.abs(C(1j * w))
+    disc = np.abs(dc.discrete(np.exp(1j * w * 0.25)))
+    assert np.max(np.abs(20 * np.log10(disc / cont))) < 1.0
+    # The state-space realisation run sample by sample equals the discrete transfer function.
+    rng = np.random.default_rng(0)
+    phi = rng.normal(size=200)
+    out = np.array([dc.roll_command(x) for x in phi])
+    _, ref = control.forced_response(dc.discrete, T=np.arange(200) * 0.25, U=phi)
+    np.testing.assert_allclose(out, -ref, rtol=1e-8, atol=1e-10)
+
+
+def test_mirroring_and_redesign_on_our_hull():
+    Gt = mirrored_plant(G)
+    np.testing.assert_allclose(np.sort(Gt.zeros().real), [-0.3493, -0.1808], rtol=1e-10)
+    ours = rudder_to_roll(NavalVessel(), Rudder(), 7.717)
+    for C in (cheap_control(ours, math.pi / 4, 0.25, 2.5, 10, 70), single_notch(ours, math.pi / 4, 0.4, 3),
+              double_notch(ours, 0.6, 1.4, 0.65, 3)):
+        assert check_on_plant(C, ours)
+    with pytest.raises(ValueError, match="right-half-plane zero"):
+        single_notch(control.tf([1, 1], [1, 2, 1]), 1.0, 0.4, 3)
+    with pytest.raises(ValueError, match="wn"):
+        single_notch(G, -1.0, 0.4, 3)
+
+
+def test_thesis_designs_checked_on_our_hull():
+    ours = rudder_to_roll(NavalVessel(), Rudder(), 7.717)
+    results = {}
+    for eq, C in designed().items():
+        with pytest.warns(RuntimeWarning) if not is_stabilising(C, ours) else _NoWarn():
+            results[eq] = check_on_plant(C, ours, eq)
+    assert results == {eq: is_stabilising(C, ours) for eq, C in designed().items()}
+
+
+class _NoWarn:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_discrete_controller_adds_autopilot_and_ignores_nan():
+    ap = CourseAutopilot(kp=0.5, kd=2.0)
+    dc = DiscreteController(single_notch(G, math.pi / 4, 0.4, 3), 0.25, prewarp=math.pi / 4, autopilot=ap)
+    dc2 = DiscreteController(single_notch(G, math.pi / 4, 0.4, 3), 0.25, prewarp=math.pi / 4)
+    y = np.array([0.01, 0.002, 0.05, 0.03])
+    assert dc.step(y) == pytest.approx(dc2.step(y) + 0.5 * 0.03 + 2.0 * 0.002)
+    assert np.isfinite(dc.step([np.nan, np.nan, np.nan, np.nan]))
