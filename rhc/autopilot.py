@@ -46,8 +46,8 @@ class CourseAutopilot:
                 raise ValueError(f"CourseAutopilot.{name} must be finite")
 
     @classmethod
-    def design(cls, vessel: NavalVessel, rudder: Rudder, speed: float, bandwidth: float = 0.06,
-               damping: float = 1.0) -> CourseAutopilot:
+    def design(cls, vessel: NavalVessel, rudder: Rudder, speed: float, bandwidth: float = 0.05,
+               damping: float = 0.8) -> CourseAutopilot:
         """Pole placement on the Nomoto model of the hull at ``speed`` (see the module docstring)."""
         if not (math.isfinite(bandwidth) and bandwidth > 0 and math.isfinite(damping) and damping > 0):
             raise ValueError("bandwidth and damping must be positive")

@@ -1,0 +1,350 @@
+"""Closed-loop time-domain simulation of the ship in a seaway (thesis fig. 2.1; slides pages 41-50).
+
+The plant is the nonlinear 4-DOF hull (``plant.vessel``), the rudder (``plant.rudder``) and its steering
+machinery, a constant propeller thrust, and the wave loads of one realisation:
+
+- ``wave_input="force"`` (default): force superposition, the sway force and roll and yaw moments of
+  ``plant.wave_loads`` act on the nonlinear hull;
+- ``wave_input="motion"``: motion superposition as on the slides, the hull sees only the rudder and the
+  wave-induced roll angle and rate of ``plant.wave_response.roll_disturbance`` are added at the output.
+
+The hull is integrated with the classical fixed-step Runge-Kutta scheme (RK4, default step 0.05 s; the
+convergence test halves it). The rudder angle inside a step is the machinery's *exact* trajectory at the
+RK4 stages (``RudderMachinery.advance``), and the wave loads are evaluated beforehand on the half-step grid
+by ``harmonic_sum``. A controller is sampled every ``Ts`` (0.25 s): it receives ``y = [p, r, phi, psi]``
+from the sensors and its command is held (zero-order hold) until the next sample.
+
+The right-hand side is evaluated in plain Python floats on this hot path (one RK4 stage is a few
+microseconds); ``tests/test_simulation.py`` checks it against ``NavalVessel.derivatives``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from plant.rudder import Rudder, RudderMachinery
+from plant.sensors import Sensors
+from plant.vessel import NavalVessel, PropellerThrust
+from plant.wave_loads import WaveLoads
+from plant.wave_response import motion_gain
+
+
+class Controller(Protocol):
+    """Anything with ``step(y) -> float`` (rudder command in rad) and ``reset()``."""
+
+    def step(self, y) -> float: ...
+
+    def reset(self) -> None: ...
+
+
+def hull_rhs(vessel: NavalVessel, rudder: Rudder, thrust: float):
+    """A fast scalar right-hand side ``f(u, v, p, r, phi, delta, Y, K, N) -> (u', v', p', r')``.
+
+    Same equations as ``NavalVessel.derivatives`` with the rudder forces and a constant surge thrust,
+    specialised to Python floats.
+    """
+    m = vessel.m
+    xG, zG = vessel.xG, vessel.zG
+    Xuu, Xvr = vessel.Xuu, vessel.Xvr
+    Yuv, Yur, Yvv, Yvr, Yrv = vessel.Yuv, vessel.Yur, vessel.Yvv, vessel.Yvr, vessel.Yrv
+    Yphiuv, Yphiur, Yphiuu = vessel.Yphiuv, vessel.Yphiur, vessel.Yphiuu
+    Kuv, Kur, Kvv, Kvr, Krv = vessel.Kuv, vessel.Kur, vessel.Kvv, vessel.Kvr, vessel.Krv
+    Kphiuv, Kphiur, Kphiuu = vessel.Kphiuv, vessel.Kphiur, vessel.Kphiuu
+    Kup, Kpp, Kp, K3, restoring = vessel.Kup, vessel.Kpp, vessel.Kp, vessel.Kphiphiphi, vessel.restoring
+    Nuv, Nur, Nrr, Nrv = vessel.Nuv, vessel.Nur, vessel.Nrr, vessel.Nrv
+    Nphiuv, Nphiur, Nphiuu = vessel.Nphiuv, vessel.Nphiur, vessel.Nphiuu
+    inv_mx = 1.0 / (m - vessel.Xud)
+    (a11, a12, a13), (a21, a22, a23), (a31, a32, a33) = vessel.mass_matrix_inverse.tolist()
+    q_coef = 0.5 * rudder.rho * rudder.area
+    slope, stall = rudder.lift_slope, rudder.stall_angle
+    cl_stall = slope * stall
+    drop = rudder.stall == "drop"
+    induced = 1.0 / (0.9 * math.pi * rudder.aspect_ratio)
+    cd0, zr, xr = rudder.cd0, rudder.roll_arm, rudder.yaw_arm
+    ten_deg = 10.0 * math.pi / 180.0
+
+    def f(u, v, p, r, phi, delta, Y, K, N):
+        ad = abs(delta)
+        if ad <= stall:
+            cl = slope * delta
+        else:
+            c = cl_stall * min(max(1.0 - 0.5 * (ad - stall) / ten_deg, 0.5), 1.0) if drop else cl_stall
+            cl = c if delta > 0 else -c
+        qd = q_coef * u * u
+        lift = qd * cl
+        a = abs(u)
+        av, ar = abs(v), abs(r)
+        auv, aur = abs(u * v), abs(u * r)
+        F1 = Xuu * u * a + Xvr * v * r + m * (v * r + xG * r * r - zG * p * r) + thrust - qd * (cd0 + cl * cl * induced)
+        F2 = (Yuv * a * v + Yur * u * r + Yvv * v * av + Yvr * v * ar + Yrv * r * av + Yphiuv * phi * auv
+              + Yphiur * phi * aur + Yphiuu * phi * u * u - m * u * r + Y + lift)
+        F4 = (Kuv * a * v + Kur * u * r + Kvv * v * av + Kvr * v * ar + Krv * r * av + Kphiuv * phi * auv
+              + Kphiur * phi * aur + Kphiuu * phi * u * u + Kup * a * p + Kpp * p * abs(p) + Kp * p
+              + K3 * phi * phi * phi - restoring * phi + m * zG * u * r + K - zr * lift)
+        F6 = (Nuv * a * v + Nur * a * r + Nrr * r * ar + Nrv * r * av + Nphiuv * phi * auv + Nphiur * phi * u * ar
+              + Nphiuu * phi * u * a - m * xG * u * r + N - xr * lift)
+        return (F1 * inv_mx, a11 * F2 + a12 * F4 + a13 * F6, a21 * F2 + a22 * F4 + a23 * F6,
+                a31 * F2 + a32 * F4 + a33 * F6)
+
+    return f
+
+
+@dataclass
+class SimulationResult:
+    """Time series of one run.
+
+    Attributes
+    ----------
+    t : (n,) s, at the integration step
+    state : (n, 6) ``[u, v, p, r, phi, psi]`` (with the wave-induced roll added under motion superposition)
+    accel : (n, 3) ``[v', p', r']`` from the model derivative (not differenced)
+    delta, delta_rate : (n,) actual rudder angle (rad) and rate (rad/s)
+    t_ctrl : (m,) controller sample times; ``y`` (m, 4) measurements; ``command`` (m,) commands (rad)
+    status : list of str, per controller sample (``"solved"``, ``"fallback"`` or ``"n/a"``)
+    fallbacks : int, controller fallbacks during the run
+    meta : dict, what was simulated (scenario, controller, seeds)
+    """
+
+    t: np.ndarray
+    state: np.ndarray
+    accel: np.ndarray
+    delta: np.ndarray
+    delta_rate: np.ndarray
+    t_ctrl: np.ndarray
+    y: np.ndarray
+    command: np.ndarray
+    status: list
+    fallbacks: int = 0
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def roll(self) -> np.ndarray:
+        return self.state[:, 4]
+
+    @property
+    def roll_rate(self) -> np.ndarray:
+        return self.state[:, 2]
+
+    @property
+    def roll_acceleration(self) -> np.ndarray:
+        return self.accel[:, 1]
+
+    @property
+    def yaw(self) -> np.ndarray:
+        return self.state[:, 5]
+
+    @property
+    def speed(self) -> np.ndarray:
+        return self.state[:, 0]
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The integration-step time series by name (SI units, radians)."""
+        return {"t": self.t, "u": self.state[:, 0], "v": self.state[:, 1], "p": self.state[:, 2],
+                "r": self.state[:, 3], "phi": self.state[:, 4], "psi": self.state[:, 5], "v_dot": self.accel[:, 0],
+                "p_dot": self.accel[:, 1], "r_dot": self.accel[:, 2], "delta": self.delta,
+                "delta_rate": self.delta_rate}
+
+    def to_csv(self, path=None) -> str:
+        """Write the integration-step series as CSV (to ``path`` if given); returns the text."""
+        cols = self.columns()
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(list(cols))
+        for row in zip(*cols.values(), strict=True):
+            w.writerow([f"{x:.9g}" for x in row])
+        text = buf.getvalue()
+        if path is not None:
+            with open(path, "w", newline="") as fh:
+                fh.write(text)
+        return text
+
+    def to_json(self, path=None) -> str:
+        """Write the whole result (series, controller samples, meta) as JSON; returns the text."""
+        data = {k: v.tolist() for k, v in self.columns().items()}
+        data.update({"t_ctrl": self.t_ctrl.tolist(), "y": self.y.tolist(), "command": self.command.tolist(),
+                     "status": list(self.status), "fallbacks": self.fallbacks, "meta": self.meta})
+        text = json.dumps(data)
+        if path is not None:
+            with open(path, "w") as fh:
+                fh.write(text)
+        return text
+
+
+@dataclass
+class ShipSimulator:
+    """The simulated ship: hull, rudder, machinery, thrust and the waves of one realisation.
+
+    Parameters
+    ----------
+    vessel, rudder : NavalVessel, Rudder
+    speed : float
+        Service speed (m/s); sets the propeller thrust and the initial surge speed.
+    loads : WaveLoads or None
+        Wave loads of a realisation; ``None`` for calm water.
+    wave_input : {"force", "motion"}
+    dt : float
+        RK4 step (s), a divisor of ``Ts``.
+    machinery : dict
+        Keyword arguments of ``RudderMachinery`` (``max_angle``, ``max_rate``, ``time_constant``).
+    """
+
+    vessel: NavalVessel = field(default_factory=NavalVessel)
+    rudder: Rudder = field(default_factory=Rudder)
+    speed: float = 7.717
+    loads: WaveLoads | None = None
+    wave_input: str = "force"
+    dt: float = 0.05
+    machinery: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.wave_input not in ("force", "motion"):
+            raise ValueError(f"wave_input must be 'force' or 'motion', got {self.wave_input!r}")
+        if not (math.isfinite(self.dt) and self.dt > 0):
+            raise ValueError(f"dt must be positive, got {self.dt}")
+        self.thrust = PropellerThrust.for_speed(self.vessel, self.speed).thrust
+        self._f = hull_rhs(self.vessel, self.rudder, self.thrust)
+        RudderMachinery(**self.machinery)  # validate early
+
+    def initial_state(self) -> np.ndarray:
+        return np.array([self.speed, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+    def _wave_series(self, t_half: np.ndarray):
+        if self.loads is None:
+            z = np.zeros_like(t_half)
+            return z, z, z, None
+        if self.wave_input == "force":
+            Y, K, N = self.loads.forces(t_half)
+            return Y, K, N, None
+        r = self.loads.realisation
+        g = motion_gain(self.vessel, self.rudder, r.speed, r.sea.heading, r.omega)
+        jw = 1j * r.omega_e
+        # phi_w, p_w and p_w' of the linear roll response (slides eq. (7)).
+        out = r.response(t_half, np.vstack([g[3], g[1], jw * g[1], jw * g[0], jw * g[2]]))
+        z = np.zeros_like(t_half)
+        return z, z, z, out
+
+    def run(self, controller: Controller | None, duration: float, t0: float = 0.0, x0=None,
+            delta0: float = 0.0, sensors: Sensors | None = None, Ts: float = 0.25,
+            deck_point=None) -> tuple[SimulationResult, np.ndarray, float]:
+        """Simulate ``duration`` seconds from time ``t0`` and state ``x0``.
+
+        Parameters
+        ----------
+        controller : Controller or None
+            Sampled every ``Ts``; ``None`` keeps the rudder at ``delta0``.
+        duration : float
+            Length of the run (s), a multiple of ``Ts``.
+        t0 : float
+            Start time in the wave realisation (s).
+        x0 : (6,) array, optional
+            Initial ``[u, v, p, r, phi, psi]`` of the hull (without motion-superposed waves).
+        delta0 : float
+            Initial rudder angle (rad).
+        sensors : Sensors, optional
+            Default: noiseless.
+
+        Returns
+        -------
+        (SimulationResult, final hull state (6,), final rudder angle)
+        """
+        if not (math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration must be positive, got {duration}")
+        if not (math.isfinite(Ts) and Ts > 0):
+            raise ValueError(f"Ts must be positive, got {Ts}")
+        sub = int(round(Ts / self.dt))
+        if sub < 1 or abs(sub * self.dt - Ts) > 1e-9:
+            raise ValueError(f"Ts ({Ts}) must be a whole multiple of dt ({self.dt})")
+        n_ctrl = int(round(duration / Ts))
+        if abs(n_ctrl * Ts - duration) > 1e-9:
+            raise ValueError(f"duration ({duration}) must be a whole multiple of Ts ({Ts})")
+        sensors = sensors or Sensors(noise_std=(0.0, 0.0, 0.0, 0.0), seed=0)
+        mach = RudderMachinery(**self.machinery, delta=float(np.clip(delta0, -np.inf, np.inf)))
+        n = n_ctrl * sub
+        h = self.dt
+        t_half = t0 + 0.5 * h * np.arange(2 * n + 1)
+        Yw, Kw, Nw, motion = self._wave_series(t_half)
+        Yw, Kw, Nw = Yw.tolist(), Kw.tolist(), Nw.tolist()
+        x = self.initial_state() if x0 is None else np.asarray(x0, dtype=float).copy()
+        if x.shape != (6,) or not np.all(np.isfinite(x)):
+            raise ValueError("x0 must be 6 finite numbers [u, v, p, r, phi, psi]")
+        u, v, p, r, phi, psi = x.tolist()
+        f = self._f
+        states = np.empty((n + 1, 6))
+        accel = np.empty((n + 1, 3))
+        deltas = np.empty(n + 1)
+        t_ctrl = t0 + Ts * np.arange(n_ctrl)
+        Y_meas = np.empty((n_ctrl, 4))
+        commands = np.empty(n_ctrl)
+        status = []
+        mp = None if motion is None else motion.T
+        command = float(delta0)
+        fallbacks0 = getattr(controller, "fallback_count", 0)
+        k = 0
+        for j in range(n_ctrl):
+            if mp is None:
+                y = sensors.measure(p, r, phi, psi)
+            else:
+                y = sensors.measure(p + mp[2 * k, 1], r, phi + mp[2 * k, 0], psi)
+            Y_meas[j] = y
+            if controller is not None:
+                command = float(controller.step(y))
+                st = "fallback" if getattr(controller, "last_used_fallback", False) else (
+                    "solved" if hasattr(controller, "last_status") else "n/a")
+            else:
+                st = "n/a"
+            status.append(st)
+            commands[j] = command
+            for _ in range(sub):
+                i2 = 2 * k
+                d0 = mach.delta
+                d1 = mach.advance(command, 0.5 * h)
+                d2 = mach.advance(command, 0.5 * h)
+                k1 = f(u, v, p, r, phi, d0, Yw[i2], Kw[i2], Nw[i2])
+                states[k] = (u, v, p, r, phi, psi)
+                accel[k] = k1[1:]
+                deltas[k] = d0
+                hh = 0.5 * h
+                k2 = f(u + hh * k1[0], v + hh * k1[1], p + hh * k1[2], r + hh * k1[3], phi + hh * p, d1,
+                       Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
+                p2, r2 = p + hh * k1[2], r + hh * k1[3]
+                k3 = f(u + hh * k2[0], v + hh * k2[1], p + hh * k2[2], r + hh * k2[3], phi + hh * p2, d1,
+                       Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
+                p3, r3 = p + hh * k2[2], r + hh * k2[3]
+                k4 = f(u + h * k3[0], v + h * k3[1], p + h * k3[2], r + h * k3[3], phi + h * p3, d2,
+                       Yw[i2 + 2], Kw[i2 + 2], Nw[i2 + 2])
+                p4, r4 = p + h * k3[2], r + h * k3[3]
+                s6 = h / 6.0
+                phi += s6 * (p + 2 * p2 + 2 * p3 + p4)
+                psi += s6 * (r + 2 * r2 + 2 * r3 + r4)
+                u += s6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+                v += s6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+                p += s6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+                r += s6 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+                k += 1
+        i2 = 2 * k
+        kf = f(u, v, p, r, phi, mach.delta, Yw[i2], Kw[i2], Nw[i2])
+        states[k] = (u, v, p, r, phi, psi)
+        accel[k] = kf[1:]
+        deltas[k] = mach.delta
+        final = states[k].copy()
+        t = t0 + h * np.arange(n + 1)
+        if mp is not None:
+            w = mp[::2]
+            states[:, 4] += w[:, 0]
+            states[:, 2] += w[:, 1]
+            accel[:, 1] += w[:, 2]
+            states[:, 1] += w[:, 3]
+            states[:, 3] += w[:, 4]
+        rate = np.empty_like(deltas)
+        rate[:-1] = np.diff(deltas) / h
+        rate[-1] = rate[-2] if n > 0 else 0.0
+        fallbacks = getattr(controller, "fallback_count", 0) - fallbacks0
+        res = SimulationResult(t, states, accel, deltas, rate, t_ctrl, Y_meas, commands, status, fallbacks)
+        return res, final, mach.delta

@@ -1,0 +1,259 @@
+"""The seeds' simulation procedure for one realisation (slides pages 15-23 and 39-44).
+
+1. Open-loop identification: the ship sails the realisation for ``identification_time`` (default 200 s)
+   with the stabiliser off and only the PD course autopilot on the rudder; every 0.25 s the measured roll
+   angle and rate feed the ``ShapingFilterEstimator`` (slides eq. (5)).
+2. Controller design: the augmented model (slides eq. (15)) from the linearised hull and the identified
+   ``A_w``; the augmented Kalman filter's wave process noise from the identification residuals; the
+   RHC of slides eq. (16). The comparators are designed on the hull's linearisation (or eq. 2.13).
+3. Evaluation: from the state reached at the end of step 1, each controller sails the same realisation for
+   ``duration`` (default 300 s) with the same sensor-noise sequence; the open-loop reference is the
+   autopilot alone on the same realisation.
+
+Every random draw (wave phases and frequencies, sensor noise) comes from ``numpy.random.SeedSequence(seed)``,
+so a seed reproduces a run exactly, serially or in a process pool.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy import linalg
+
+from estimation.shaping_filter import ShapingFilterEstimator
+from plant import seakeeping as sk
+from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
+from plant.rudder import Rudder
+from plant.scenarios import Scenario, scenario
+from plant.seaway import WaveRealisation
+from plant.sensors import DEFAULT_NOISE_STD, Sensors
+from plant.simulation import ShipSimulator, SimulationResult
+from plant.units import DEG
+from plant.vessel import NavalVessel
+from plant.wave_loads import WaveLoads
+from plant.wave_response import encounter_roll_spectrum
+from rhc.autopilot import CourseAutopilot
+from rhc.comparators import DiscreteController, check_on_plant, cheap_control, double_notch, single_notch
+from rhc.controller import RHCController
+from rhc.cost import RHCWeights
+from rhc.model import AugmentedModel
+
+CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
+# Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
+# for the wave forces on sway and yaw and for the linear model's error on the nonlinear hull.
+SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """Everything that defines a run except the seed.
+
+    ``comparator_plant`` selects the plant the thesis controllers are designed on: ``"hull"`` (our hull's
+    linearisation at the scenario speed, the default) or ``"thesis"`` (eq. 2.13).
+    """
+
+    scenario: Scenario = field(default_factory=lambda: scenario("A"))
+    vessel: NavalVessel = field(default_factory=NavalVessel)
+    rudder: Rudder = field(default_factory=Rudder)
+    horizon: int = 10
+    weights: RHCWeights = field(default_factory=RHCWeights)
+    identification_time: float = 200.0
+    duration: float = 300.0
+    Ts: float = 0.25
+    dt: float = 0.05
+    u_max: float = 25 * DEG
+    rate: float = 20 * DEG
+    wave_input: str = "force"
+    n_components: int = 1000
+    sensor_noise: tuple = DEFAULT_NOISE_STD
+    ship_process_noise: tuple = SHIP_PROCESS_NOISE
+    comparator_plant: str = "hull"
+    deck_point: tuple = sk.DEFAULT_DECK_POINT
+
+    def __post_init__(self) -> None:
+        if not (self.identification_time > 0 and self.duration > 0):
+            raise ValueError("identification_time and duration must be positive")
+        if self.duration > 1800.0 + 1e-9:
+            raise ValueError(f"duration must be at most 1800 s (30 min), got {self.duration}")
+        if self.comparator_plant not in ("hull", "thesis"):
+            raise ValueError(f"comparator_plant must be 'hull' or 'thesis', got {self.comparator_plant!r}")
+        if int(self.horizon) < 1:
+            raise ValueError(f"horizon must be >= 1, got {self.horizon}")
+
+
+@dataclass
+class RunMeasures:
+    """Seakeeping measures of one controller on one realisation (SI units, radians)."""
+
+    controller: str
+    roll_rms: float
+    roll_rms_open: float
+    roll_var_reduction_pct: float
+    mii_per_min: float
+    mii_open_per_min: float
+    mii_rice_per_min: float
+    roll_acc_rms: float
+    yaw_rms: float
+    rudder_rms: float
+    max_abs_rudder: float
+    max_abs_rudder_rate: float
+    fraction_at_angle_limit: float
+    fraction_at_rate_limit: float
+    bound_violations: int
+    fallbacks: int
+    rro_5deg_pct: float
+
+    @property
+    def roll_rms_reduction_pct(self) -> float:
+        return sk.reduction(self.roll_rms, self.roll_rms_open)
+
+    @property
+    def mii_reduction_pct(self) -> float:
+        return sk.reduction(self.mii_per_min, self.mii_open_per_min) if self.mii_open_per_min > 0 else float("nan")
+
+
+@dataclass
+class RealisationOutcome:
+    """Results of all controllers on one realisation."""
+
+    seed: int
+    theta: np.ndarray
+    identification_stable: bool
+    measures: dict
+    results: dict
+    wall_time: dict
+
+
+def comparator_plant(config: ExperimentConfig):
+    """The rudder-to-roll TF the comparators are designed on (``config.comparator_plant``)."""
+    if config.comparator_plant == "thesis":
+        return thesis_rudder_to_roll()
+    return rudder_to_roll(config.vessel, config.rudder, config.scenario.speed)
+
+
+def make_comparator(name: str, config: ExperimentConfig, autopilot: CourseAutopilot) -> DiscreteController:
+    """Discrete comparator ``name`` with the thesis design parameters (eq. 5.29, 6.10, 6.19)."""
+    G = comparator_plant(config)
+    if name == "cheap":
+        C, w = cheap_control(G, math.pi / 4, 0.25, 2.5, 10.0, 70.0), math.pi / 4
+    elif name == "notch":
+        C, w = single_notch(G, math.pi / 4, 0.4, 3.0), math.pi / 4
+    elif name == "double-notch":
+        C, w = double_notch(G, 0.6, 1.4, 0.65, 3.0), 1.0
+    else:
+        raise ValueError(f"unknown comparator {name!r}; choose from cheap, notch, double-notch")
+    check_on_plant(C, rudder_to_roll(config.vessel, config.rudder, config.scenario.speed), name)
+    return DiscreteController(C, config.Ts, prewarp=w, autopilot=autopilot)
+
+
+def make_rhc(config: ExperimentConfig, estimator: ShapingFilterEstimator, sensors_cov: np.ndarray) -> RHCController:
+    """The RHC of slides eq. (16) on the augmented model with the identified shaping filter."""
+    A_w = estimator.A_w
+    rho = estimator.spectral_radius
+    if rho >= 1.0:
+        # Recorded in the outcome (identification_stable = False); the controller must get a stable model.
+        A_w = A_w * (0.995 / rho)
+    model = AugmentedModel.for_ship(config.vessel, config.rudder, config.scenario.speed, A_w, config.Ts)
+    Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
+    return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate)
+
+
+def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,
+            u_prev: float) -> RunMeasures:
+    """Seakeeping measures of ``res`` against the open-loop reference ``open_res``."""
+    ratio = sk.tipping_ratio(res.state, res.accel, config.deck_point)
+    ratio_open = sk.tipping_ratio(open_res.state, open_res.accel, config.deck_point)
+    lat, _ = sk.lateral_force_estimator(res.state, res.accel, config.deck_point)
+    roll, roll_open = sk.rms(res.roll), sk.rms(open_res.roll)
+    return RunMeasures(
+        controller=name,
+        roll_rms=roll,
+        roll_rms_open=roll_open,
+        roll_var_reduction_pct=sk.reduction(roll**2, roll_open**2),
+        mii_per_min=sk.mii_per_minute(ratio, res.t),
+        mii_open_per_min=sk.mii_per_minute(ratio_open, open_res.t),
+        mii_rice_per_min=sk.rice_mii_per_minute(lat, res.t),
+        roll_acc_rms=sk.rms(res.roll_acceleration),
+        yaw_rms=sk.rms(res.yaw),
+        rudder_rms=sk.rms(res.delta),
+        max_abs_rudder=float(np.max(np.abs(res.delta))),
+        max_abs_rudder_rate=float(np.max(np.abs(res.delta_rate))),
+        fraction_at_angle_limit=sk.fraction_at_limit(res.delta, config.u_max),
+        fraction_at_rate_limit=sk.fraction_at_limit(res.delta_rate, config.rate, tol=1e-3),
+        bound_violations=sk.bound_violations(res.command, config.u_max, config.rate * config.Ts, u_prev),
+        fallbacks=res.fallbacks,
+        rro_5deg_pct=sk.rro(5 * DEG, roll**2, roll_open**2),
+    )
+
+
+def run_realisation(config: ExperimentConfig, seed: int, controllers=CONTROLLERS) -> RealisationOutcome:
+    """Identification, design and evaluation of ``controllers`` on realisation ``seed``."""
+    unknown = set(controllers) - set(CONTROLLERS)
+    if unknown:
+        raise ValueError(f"unknown controllers {sorted(unknown)}; choose from {CONTROLLERS}")
+    waves_seed, ident_noise_seed, eval_noise_seed = np.random.SeedSequence(int(seed)).spawn(3)
+    sc = config.scenario
+    realisation = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(waves_seed), config.n_components)
+    loads = WaveLoads.from_realisation(realisation)
+    machinery = {"max_angle": config.u_max, "max_rate": config.rate}
+    sim = ShipSimulator(config.vessel, config.rudder, sc.speed, loads, config.wave_input, config.dt, machinery)
+    autopilot = CourseAutopilot.design(config.vessel, config.rudder, sc.speed)
+    sensors = Sensors(config.sensor_noise, np.random.default_rng(ident_noise_seed))
+    ident, x_id, d_id = sim.run(autopilot, config.identification_time, 0.0, None, 0.0, sensors, config.Ts)
+    estimator = ShapingFilterEstimator(Ts=config.Ts)
+    for y in ident.y:
+        estimator.update(y[2], y[0])
+    t_eval = config.identification_time
+    results, measures, wall = {}, {}, {}
+    eval_state = np.random.default_rng(eval_noise_seed).bit_generator.state
+
+    def evaluate(name, ctrl):
+        noise = np.random.default_rng()
+        noise.bit_generator.state = eval_state
+        t0 = time.perf_counter()
+        res, _, _ = sim.run(ctrl, config.duration, t_eval, x_id, d_id, Sensors(config.sensor_noise, noise), config.Ts)
+        wall[name] = time.perf_counter() - t0
+        res.meta = {"scenario": sc.name, "controller": name, "seed": int(seed), "horizon": config.horizon}
+        results[name] = res
+
+    evaluate("open", autopilot)
+    for name in controllers:
+        if name == "open":
+            continue
+        if name == "rhc":
+            ctrl = make_rhc(config, estimator, Sensors(config.sensor_noise).covariance)
+            y_last = ident.y[-1]
+            ctrl.reset(np.array([0.0, 0.0, 0.0, 0.0, y_last[3], y_last[2], y_last[0]]))
+            ctrl.u_prev = float(np.clip(ident.command[-1], -config.u_max, config.u_max))
+        else:
+            ctrl = make_comparator(name, config, autopilot)
+        evaluate(name, ctrl)
+    u_prev = float(ident.command[-1])
+    for name, res in results.items():
+        measures[name] = measure(res, results["open"], name, config, u_prev)
+    return RealisationOutcome(int(seed), estimator.theta, estimator.is_stable, measures, results, wall)
+
+
+def cheap_control_bound(config: ExperimentConfig) -> float:
+    """Lower bound on the roll-variance ratio for the scenario (thesis eq. 5.8), from a fit of eq. 3.13.
+
+    The scenario's encounter-domain roll spectrum (linear hull) is fitted with the thesis filter H(s); the
+    returned ratio ``2 q |H(q)|^2 / var`` uses our hull's RHP zero ``q``. The best achievable roll RMS
+    reduction by any linear controller with unlimited rudder is then ``100 (1 - sqrt(ratio))``.
+    """
+    sc = config.scenario
+    w, s = encounter_roll_spectrum(config.vessel, config.rudder, sc.speed, sc.sea, np.linspace(0.02, 3.0, 600))
+    w0, lam, _ = sk.fit_shaping_filter(w, s)
+    zeros = rudder_to_roll(config.vessel, config.rudder, sc.speed).zeros()
+    q = float(np.max(zeros.real))
+    return sk.cheap_control_variance_ratio(q, w0, lam)
+
+
+def with_overrides(config: ExperimentConfig, **kw) -> ExperimentConfig:
+    """``dataclasses.replace`` that also accepts a scenario name."""
+    if isinstance(kw.get("scenario"), str):
+        kw["scenario"] = scenario(kw["scenario"])
+    return replace(config, **kw)
