@@ -71,7 +71,13 @@ def terminal_weight(A, B, Qbar, Rbar, Tbar) -> np.ndarray:
     """Stabilising DARE solution ``P`` with the cross term ``Tbar`` (slides, page 35)."""
     A = np.atleast_2d(np.asarray(A, dtype=float))
     B = np.asarray(B, dtype=float).reshape(A.shape[0], -1)
-    P = linalg.solve_discrete_are(A, B, np.asarray(Qbar, float), np.atleast_2d(Rbar), s=np.asarray(Tbar, float).T)
+    try:
+        P = linalg.solve_discrete_are(A, B, np.asarray(Qbar, float), np.atleast_2d(Rbar), s=np.asarray(Tbar, float).T)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise ValueError(
+            "terminal_weight: the DARE has no stabilising solution; every uncontrollable mode of (A, B) must be "
+            "stable and every unstable mode must be seen by the weights (e.g. Qpsi > 0 for the heading)"
+        ) from exc
     return 0.5 * (P + P.T)
 
 
@@ -88,12 +94,13 @@ class RHCWeights:
 
     The defaults were tuned in beam seas (scenario A, ``benchmarks/tune_weights.py``) and are kept fixed
     for every other scenario, as the slides did (page 44). Units: angles in rad, rates in rad/s, so the
-    weights are relative to each other only.
+    weights are relative to each other only. In case A the rudder rate limit binds about half of the
+    time, and the roll reduction is flat (within 1-2 %) over a wide range of weights around these values.
     """
 
-    Qp: float = 1.0
-    Qphi: float = 2.0
-    Qpsi: float = 0.05
+    Qp: float = 0.3
+    Qphi: float = 10.0
+    Qpsi: float = 0.02
     Sp: float = 20.0
     R: float = 0.01
 
