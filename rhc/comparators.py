@@ -187,22 +187,25 @@ def _cancel(zeros: np.ndarray, poles: np.ndarray, tol: float = 1e-6) -> tuple[np
     return np.array(zeros), np.array(poles), cancelled
 
 
-def sensitivity(controller: control.TransferFunction, plant: control.TransferFunction) -> control.TransferFunction:
-    """``S = 1/(1 + C G)`` with the exact pole-zero cancellations of ``C G`` removed (thesis eq. 4.1)."""
+def _loop(controller: control.TransferFunction, plant: control.TransferFunction):
+    """Zeros, poles (after exact cancellations), cancelled poles and gain of ``L = C G``."""
     cn, cd = _tf_coeffs(controller)
     gn, gd = _tf_coeffs(plant)
-    zeros, poles, _ = _cancel(np.concatenate((np.roots(cn), np.roots(gn))), np.concatenate((np.roots(cd), np.roots(gd))))
-    gain = cn[0] * gn[0] / (cd[0] * gd[0])
+    zeros, poles, cancelled = _cancel(np.concatenate((np.roots(cn), np.roots(gn))),
+                                      np.concatenate((np.roots(cd), np.roots(gd))))
+    return zeros, poles, cancelled, cn[0] * gn[0] / (cd[0] * gd[0])
+
+
+def sensitivity(controller: control.TransferFunction, plant: control.TransferFunction) -> control.TransferFunction:
+    """``S = 1/(1 + C G)`` with the exact pole-zero cancellations of ``C G`` removed (thesis eq. 4.1)."""
+    zeros, poles, _, gain = _loop(controller, plant)
     num_l, den_l = gain * _poly(zeros), _poly(poles)
     return control.tf(den_l, np.polyadd(den_l, num_l))
 
 
 def closed_loop_poles(controller: control.TransferFunction, plant: control.TransferFunction) -> np.ndarray:
     """Poles of the nominal loop, including any pole of ``C G`` cancelled by a zero (internal stability)."""
-    cn, cd = _tf_coeffs(controller)
-    gn, gd = _tf_coeffs(plant)
-    _, _, cancelled = _cancel(np.concatenate((np.roots(cn), np.roots(gn))),
-                              np.concatenate((np.roots(cd), np.roots(gd))))
+    cancelled = _loop(controller, plant)[2]
     S = sensitivity(controller, plant)
     return np.concatenate((np.asarray(S.poles()), np.asarray(cancelled, dtype=complex)))
 

@@ -36,7 +36,7 @@ from plant.vessel import NavalVessel
 from plant.wave_loads import WaveLoads
 from plant.wave_response import encounter_roll_spectrum
 from rhc.autopilot import CourseAutopilot
-from rhc.comparators import DiscreteController, check_on_plant, cheap_control, double_notch, single_notch
+from rhc.comparators import DiscreteController, cheap_control, check_on_plant, double_notch, single_notch
 from rhc.controller import RHCController
 from rhc.cost import RHCWeights
 from rhc.model import AugmentedModel

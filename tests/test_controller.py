@@ -34,8 +34,8 @@ def test_osqp_matches_second_solver_and_kkt(beam_model, noise, solver, N):
         sol = qpsolvers.solve_problem(qpsolvers.Problem(ctrl.H, q, L, W), solver=solver)
         assert sol.found
         ref = sol.x
-        obj = lambda z: 0.5 * z @ ctrl.H @ z + q @ z  # noqa: E731
-        assert abs(obj(U) - obj(ref)) <= 1e-6 * max(1.0, abs(obj(ref)))
+        obj_u, obj_ref = 0.5 * U @ ctrl.H @ U + q @ U, 0.5 * ref @ ctrl.H @ ref + q @ ref
+        assert abs(obj_u - obj_ref) <= 1e-6 * max(1.0, abs(obj_ref))
         np.testing.assert_allclose(U, ref, atol=1e-6)
         # KKT from the reference multipliers: stationarity, dual feasibility, complementarity.
         z = sol.z

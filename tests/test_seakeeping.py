@@ -8,8 +8,8 @@ import pytest
 from scipy import linalg
 
 from plant import seakeeping as sk
-from rhc.comparators import cheap_control, disturbance_filter, minimum_variance, sensitivity
 from plant import thesis_rudder_to_roll
+from rhc.comparators import cheap_control, disturbance_filter, minimum_variance, sensitivity
 
 
 def test_rms_significant_amplitude_and_reductions_of_a_sinusoid():

@@ -1,0 +1,93 @@
+"""Closed-loop simulator and the seeds' procedure."""
+
+import json
+
+import numpy as np
+import pytest
+
+from plant import NavalVessel, PropellerThrust, Rudder, WaveLoads, WaveRealisation, roll_disturbance, scenario
+from plant.simulation import ShipSimulator, hull_rhs
+from plant.units import DEG
+from rhc.autopilot import CourseAutopilot
+from rhc.experiment import ExperimentConfig, run_realisation
+
+
+def test_fast_rhs_equals_vessel_derivatives():
+    vessel = NavalVessel()
+    for rudder in (Rudder(), Rudder(stall="drop"), Rudder.table_2_1()):
+        thrust = PropellerThrust.for_speed(vessel, 7.717)
+        f = hull_rhs(vessel, rudder, thrust.thrust)
+        rng = np.random.default_rng(0)
+        for _ in range(50):
+            x = np.array([7.7, 0.3, 0.1, 0.02, 0.2, 0.1]) * rng.normal(size=6)
+            delta = rng.uniform(-0.6, 0.6)
+            w = rng.normal(size=3) * np.array([1e5, 1e5, 1e6])
+            tau = thrust.tau() + rudder.forces(delta, x[0]) + np.concatenate(([0.0], w))
+            ref = vessel.derivatives(x, tau)
+            got = f(x[0], x[1], x[2], x[3], x[4], delta, *w)
+            np.testing.assert_allclose(got, ref[:4], rtol=1e-10, atol=1e-13)
+
+
+def test_calm_water_equilibrium_is_kept():
+    sim = ShipSimulator(speed=7.717)
+    res, final, _ = sim.run(None, 50.0)
+    np.testing.assert_allclose(res.state[:, 1:], 0.0, atol=1e-15)
+    # Only the rudder's profile drag decelerates the ship.
+    assert res.speed[-1] < 7.717 and res.speed[-1] > 7.70
+
+
+def test_rk4_step_is_converged():
+    sc = scenario("A")
+    loads = WaveLoads.from_realisation(WaveRealisation.sample(sc.sea, sc.speed, 4))
+    ap = CourseAutopilot.design(NavalVessel(), Rudder(), sc.speed)
+    coarse, _, _ = ShipSimulator(speed=sc.speed, loads=loads, dt=0.05).run(ap, 100.0)
+    fine, _, _ = ShipSimulator(speed=sc.speed, loads=loads, dt=0.025).run(ap, 100.0)
+    err = np.abs(coarse.roll - fine.roll[::2]).max()
+    assert err < 1e-3 * np.abs(fine.roll).max()
+    assert coarse.roll.std() == pytest.approx(fine.roll.std(), rel=5e-4)
+
+
+def test_motion_superposition_adds_the_linear_roll_disturbance():
+    sc = scenario("A")
+    r = WaveRealisation.sample(sc.sea, sc.speed, 9)
+    sim = ShipSimulator(speed=sc.speed, loads=WaveLoads.from_realisation(r), wave_input="motion")
+    res, _, _ = sim.run(None, 60.0, t0=30.0)
+    phi_w, p_w = roll_disturbance(r, res.t)
+    np.testing.assert_allclose(res.roll, phi_w, atol=1e-12)
+    np.testing.assert_allclose(res.roll_rate, p_w, atol=1e-12)
+
+
+def test_run_is_reproducible_and_rhc_respects_bounds():
+    cfg = ExperimentConfig(identification_time=100.0, duration=60.0)
+    a = run_realisation(cfg, 3, controllers=("open", "rhc", "notch"))
+    b = run_realisation(cfg, 3, controllers=("open", "rhc", "notch"))
+    for name in ("open", "rhc", "notch"):
+        np.testing.assert_array_equal(a.results[name].roll, b.results[name].roll)
+    m = a.measures["rhc"]
+    assert m.bound_violations == 0
+    assert m.max_abs_rudder <= 25 * DEG
+    assert m.max_abs_rudder_rate <= 20 * DEG + 1e-9
+    # The open-loop reference and every controller start from the same state at the same time.
+    assert a.results["rhc"].t[0] == a.results["open"].t[0] == 100.0
+    np.testing.assert_array_equal(a.results["rhc"].state[0], a.results["open"].state[0])
+
+
+def test_result_serialisation_roundtrip(tmp_path):
+    sim = ShipSimulator(speed=7.717)
+    res, _, _ = sim.run(CourseAutopilot(kp=0.1, kd=1.0), 5.0)
+    data = json.loads(res.to_json(tmp_path / "r.json"))
+    np.testing.assert_allclose(data["phi"], res.roll)
+    text = res.to_csv(tmp_path / "r.csv")
+    assert text.splitlines()[0].startswith("t,u,v,p,r,phi,psi")
+    assert len(text.splitlines()) == res.t.size + 1
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="wave_input"):
+        ShipSimulator(wave_input="both")
+    with pytest.raises(ValueError, match="multiple"):
+        ShipSimulator().run(None, 1.1)
+    with pytest.raises(ValueError, match="duration"):
+        ExperimentConfig(duration=4000.0)
+    with pytest.raises(ValueError, match="unknown controllers"):
+        run_realisation(ExperimentConfig(), 0, controllers=("lqr",))
