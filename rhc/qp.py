@@ -7,7 +7,8 @@ constant, with (slides eq. (16))
 .. math::
 
     H_1 = \\Gamma^T \\mathbf{Q} \\Gamma + \\mathbf{R},\\quad
-    H_2 = \\mathbf{T}\\bar\\Gamma + \\bar\\Gamma^T\\mathbf{T}^T,\\quad F_1 = \\Gamma^T\\mathbf{Q}\\Omega,\\quad F_2 = \\mathbf{T}\\bar\\Omega,
+    H_2 = \\mathbf{T}\\bar\\Gamma + \\bar\\Gamma^T\\mathbf{T}^T,\\quad
+    F_1 = \\Gamma^T\\mathbf{Q}\\Omega,\\quad F_2 = \\mathbf{T}\\bar\\Omega,
 
 ``bold Q = diag(Qbar, ..., Qbar, P)``, ``bold R = diag(Rbar, ...)``, ``bold T = diag(Tbar, ...)``, and
 ``H = H_1 + H_2``, ``F = F_1 + F_2``. The rudder limits ``|u_j| <= u_max`` and
