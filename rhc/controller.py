@@ -69,11 +69,14 @@ class RHCController:
         Rudder rate bound (rad/s, > 0), default 20 deg/s; ``du_max = rate * Ts``.
     osqp_settings : dict, optional
         Overrides of ``DEFAULT_OSQP_SETTINGS``.
+    solver : {"osqp", "daqp"}
+        QP backend. OSQP (the default, as the design calls for) or a persistent ``daqp.Model`` (dual
+        active-set, exact on these small QPs and about ten times faster; ``benchmarks/solver_timing.py``).
     """
 
     def __init__(self, model: AugmentedModel, process_noise, measurement_noise,
                  weights: RHCWeights | None = None, horizon: int = 10, u_max: float = 25 * DEG,
-                 rate: float = 20 * DEG, osqp_settings: dict | None = None) -> None:
+                 rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "osqp") -> None:
         if not isinstance(model, AugmentedModel):
             raise ValueError("model must be an AugmentedModel")
         self.N = _check_horizon(horizon)
@@ -81,6 +84,9 @@ class RHCController:
             raise ValueError(f"u_max must be positive, got {u_max}")
         if not (math.isfinite(rate) and rate > 0):
             raise ValueError(f"rate must be positive, got {rate}")
+        if solver not in ("osqp", "daqp"):
+            raise ValueError(f"solver must be 'osqp' or 'daqp', got {solver!r}")
+        self.solver = solver
         self.model = model
         self.weights = weights or RHCWeights()
         self.u_max = float(u_max)
@@ -107,8 +113,19 @@ class RHCController:
         The OSQP problem is set up afresh so that its adapted step size and duals do not carry over, and a
         reset controller repeats a run exactly.
         """
-        self._solver = osqp.OSQP()
-        self._solver.setup(P=self._P_csc, q=np.zeros(self.N), A=self._A_csc, l=self._l, u=self._u, **self._settings)
+        if self.solver == "osqp":
+            self._solver = osqp.OSQP()
+            self._solver.setup(P=self._P_csc, q=np.zeros(self.N), A=self._A_csc, l=self._l, u=self._u,
+                               **self._settings)
+        else:
+            try:
+                import daqp
+            except ImportError as exc:
+                raise ValueError("solver='daqp' needs the daqp package (pip install daqp)") from exc
+            # DAQP takes the first N bounds as simple bounds on U and the rest as rows of E.
+            self._solver = daqp.Model()
+            self._solver.setup(np.array(self.H), np.zeros(self.N), difference_matrix(self.N), self._u.copy(),
+                               self._l.copy(), np.zeros(2 * self.N, dtype=np.int32))
         self.kalman.reset(x0)
         self.u_prev = 0.0
         self._plan = np.zeros(self.N)
@@ -162,14 +179,22 @@ class RHCController:
         self._l[self.N], self._u[self.N] = u_prev - self.du_max, u_prev + self.du_max
         q = self.F @ x0
         t0 = time.perf_counter()
-        self._solver.update(q=q, l=self._l, u=self._u)
-        self._solver.warm_start(x=np.concatenate((self._plan[1:], self._plan[-1:])))
-        res = self._solver.solve(raise_error=False)
-        self.last_solve_time = time.perf_counter() - t0
-        self.last_status = res.info.status
-        self.last_iterations = int(res.info.iter)
-        x = res.x
-        if res.info.status_val == OSQP_SOLVED and x is not None and np.all(np.isfinite(x)):
+        if self.solver == "osqp":
+            self._solver.update(q=q, l=self._l, u=self._u)
+            self._solver.warm_start(x=np.concatenate((self._plan[1:], self._plan[-1:])))
+            res = self._solver.solve(raise_error=False)
+            self.last_solve_time = time.perf_counter() - t0
+            self.last_status = res.info.status
+            self.last_iterations = int(res.info.iter)
+            x, solved = res.x, res.info.status_val == OSQP_SOLVED
+        else:
+            self._solver.update(f=q, bupper=self._u, blower=self._l)
+            x, _, flag, info = self._solver.solve()
+            self.last_solve_time = time.perf_counter() - t0
+            solved = flag == 1
+            self.last_status = "solved" if solved else f"daqp exitflag {flag}"
+            self.last_iterations = int(info.get("iterations", 0))
+        if solved and x is not None and np.all(np.isfinite(x)):
             plan = np.clip(np.asarray(x, dtype=float), -self.u_max, self.u_max)
             plan[0] = self.project(plan[0], u_prev)
             self.last_used_fallback = False

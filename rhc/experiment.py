@@ -72,6 +72,7 @@ class ExperimentConfig:
     ship_process_noise: tuple = SHIP_PROCESS_NOISE
     comparator_plant: str = "hull"
     deck_point: tuple = sk.DEFAULT_DECK_POINT
+    solver: str = "osqp"
 
     def __post_init__(self) -> None:
         if not (self.identification_time > 0 and self.duration > 0):
@@ -158,7 +159,8 @@ def make_rhc(config: ExperimentConfig, estimator: ShapingFilterEstimator, sensor
         A_w = A_w * (0.995 / rho)
     model = AugmentedModel.for_ship(config.vessel, config.rudder, config.scenario.speed, A_w, config.Ts)
     Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
-    return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate)
+    return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate,
+                         solver=config.solver)
 
 
 def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,
@@ -189,52 +191,86 @@ def measure(res: SimulationResult, open_res: SimulationResult, name: str, config
     )
 
 
+class Realisation:
+    """One realisation after the identification phase, ready to evaluate any number of controllers.
+
+    Construction runs steps 1 (identification) of the module docstring; ``evaluate`` runs step 3 for one
+    controller, always from the same state and with the same sensor-noise sequence.
+    """
+
+    def __init__(self, config: ExperimentConfig, seed: int) -> None:
+        self.config, self.seed = config, int(seed)
+        waves_seed, ident_noise_seed, eval_noise_seed = np.random.SeedSequence(self.seed).spawn(3)
+        sc = config.scenario
+        realisation = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(waves_seed),
+                                             config.n_components)
+        machinery = {"max_angle": config.u_max, "max_rate": config.rate}
+        self.sim = ShipSimulator(config.vessel, config.rudder, sc.speed, WaveLoads.from_realisation(realisation),
+                                 config.wave_input, config.dt, machinery)
+        self.autopilot = CourseAutopilot.design(config.vessel, config.rudder, sc.speed)
+        sensors = Sensors(config.sensor_noise, np.random.default_rng(ident_noise_seed))
+        self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification_time, 0.0, None, 0.0,
+                                                        sensors, config.Ts)
+        self.estimator = ShapingFilterEstimator(Ts=config.Ts)
+        for y in self.ident.y:
+            self.estimator.update(y[2], y[0])
+        self._eval_state = np.random.default_rng(eval_noise_seed).bit_generator.state
+        self.results: dict[str, SimulationResult] = {}
+        self.wall_time: dict[str, float] = {}
+
+    def controller(self, name: str, horizon: int | None = None):
+        """A fresh controller ``name`` (one of ``CONTROLLERS``) for this realisation."""
+        config = self.config if horizon is None else replace(self.config, horizon=int(horizon))
+        if name == "open":
+            return self.autopilot
+        if name == "rhc":
+            ctrl = make_rhc(config, self.estimator, Sensors(config.sensor_noise).covariance)
+            y_last = self.ident.y[-1]
+            # The roll at hand-over is attributed to the waves, the heading to the ship.
+            ctrl.reset(np.array([0.0, 0.0, 0.0, 0.0, y_last[3], y_last[2], y_last[0]]))
+            ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
+            return ctrl
+        return make_comparator(name, config, self.autopilot)
+
+    def evaluate(self, name: str, horizon: int | None = None, label: str | None = None) -> SimulationResult:
+        """Run controller ``name`` over the evaluation window; stored under ``label`` (default ``name``)."""
+        if name not in CONTROLLERS:
+            raise ValueError(f"unknown controller {name!r}; choose from {CONTROLLERS}")
+        config = self.config
+        ctrl = self.controller(name, horizon)
+        noise = np.random.default_rng()
+        noise.bit_generator.state = self._eval_state
+        t0 = time.perf_counter()
+        res, _, _ = self.sim.run(ctrl, config.duration, config.identification_time, self.x_id, self.d_id,
+                                 Sensors(config.sensor_noise, noise), config.Ts)
+        label = label or name
+        self.wall_time[label] = time.perf_counter() - t0
+        res.meta = {"scenario": config.scenario.name, "controller": name, "seed": self.seed,
+                    "horizon": int(horizon or config.horizon)}
+        self.results[label] = res
+        return res
+
+    def measures(self, label: str) -> RunMeasures:
+        """Measures of the stored run ``label`` against the open-loop reference (evaluated on demand)."""
+        if "open" not in self.results:
+            self.evaluate("open")
+        name = self.results[label].meta["controller"]
+        return measure(self.results[label], self.results["open"], name, self.config, float(self.ident.command[-1]))
+
+
 def run_realisation(config: ExperimentConfig, seed: int, controllers=CONTROLLERS) -> RealisationOutcome:
     """Identification, design and evaluation of ``controllers`` on realisation ``seed``."""
     unknown = set(controllers) - set(CONTROLLERS)
     if unknown:
         raise ValueError(f"unknown controllers {sorted(unknown)}; choose from {CONTROLLERS}")
-    waves_seed, ident_noise_seed, eval_noise_seed = np.random.SeedSequence(int(seed)).spawn(3)
-    sc = config.scenario
-    realisation = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(waves_seed), config.n_components)
-    loads = WaveLoads.from_realisation(realisation)
-    machinery = {"max_angle": config.u_max, "max_rate": config.rate}
-    sim = ShipSimulator(config.vessel, config.rudder, sc.speed, loads, config.wave_input, config.dt, machinery)
-    autopilot = CourseAutopilot.design(config.vessel, config.rudder, sc.speed)
-    sensors = Sensors(config.sensor_noise, np.random.default_rng(ident_noise_seed))
-    ident, x_id, d_id = sim.run(autopilot, config.identification_time, 0.0, None, 0.0, sensors, config.Ts)
-    estimator = ShapingFilterEstimator(Ts=config.Ts)
-    for y in ident.y:
-        estimator.update(y[2], y[0])
-    t_eval = config.identification_time
-    results, measures, wall = {}, {}, {}
-    eval_state = np.random.default_rng(eval_noise_seed).bit_generator.state
-
-    def evaluate(name, ctrl):
-        noise = np.random.default_rng()
-        noise.bit_generator.state = eval_state
-        t0 = time.perf_counter()
-        res, _, _ = sim.run(ctrl, config.duration, t_eval, x_id, d_id, Sensors(config.sensor_noise, noise), config.Ts)
-        wall[name] = time.perf_counter() - t0
-        res.meta = {"scenario": sc.name, "controller": name, "seed": int(seed), "horizon": config.horizon}
-        results[name] = res
-
-    evaluate("open", autopilot)
+    real = Realisation(config, seed)
+    real.evaluate("open")
     for name in controllers:
-        if name == "open":
-            continue
-        if name == "rhc":
-            ctrl = make_rhc(config, estimator, Sensors(config.sensor_noise).covariance)
-            y_last = ident.y[-1]
-            ctrl.reset(np.array([0.0, 0.0, 0.0, 0.0, y_last[3], y_last[2], y_last[0]]))
-            ctrl.u_prev = float(np.clip(ident.command[-1], -config.u_max, config.u_max))
-        else:
-            ctrl = make_comparator(name, config, autopilot)
-        evaluate(name, ctrl)
-    u_prev = float(ident.command[-1])
-    for name, res in results.items():
-        measures[name] = measure(res, results["open"], name, config, u_prev)
-    return RealisationOutcome(int(seed), estimator.theta, estimator.is_stable, measures, results, wall)
+        if name != "open":
+            real.evaluate(name)
+    measures = {name: real.measures(name) for name in real.results}
+    est = real.estimator
+    return RealisationOutcome(real.seed, est.theta, est.is_stable, measures, real.results, real.wall_time)
 
 
 def cheap_control_bound(config: ExperimentConfig) -> float:

@@ -84,6 +84,19 @@ def test_step_never_leaves_bounds_with_dropouts_and_overrides(beam_model, noise,
         prev = u
 
 
+def test_daqp_backend_gives_the_same_commands(beam_model, noise):
+    a = RHCController(beam_model, *noise, osqp_settings=TIGHT)
+    b = RHCController(beam_model, *noise, solver="daqp")
+    rng = np.random.default_rng(8)
+    for _ in range(40):
+        y = rng.normal(size=4) * np.array([0.1, 0.01, 0.2, 0.05])
+        ua, ub = a.step(y), b.step(y)
+        assert b.last_status == "solved"
+        assert ua == pytest.approx(ub, abs=1e-7)
+    with pytest.raises(ValueError, match="solver"):
+        RHCController(beam_model, *noise, solver="cvxopt")
+
+
 def test_solver_failure_uses_fallback_within_bounds(beam_model, noise):
     ctrl = RHCController(beam_model, *noise, horizon=10, osqp_settings={"max_iter": 1, "check_termination": 1})
     prev = 0.0

@@ -1,0 +1,64 @@
+"""How the default RHC weights were chosen: a grid in beam seas (scenario A), as the slides tuned (page 44).
+
+Each weight set runs the RHC (N = 10) on 4 realisations of case A (seeds 200-203, not those of the studies)
+and reports the mean roll RMS and MII reductions and the yaw RMS. The defaults of ``RHCWeights`` are a
+point of the plateau with low yaw interference; they are then kept fixed for every scenario.
+
+Usage: python benchmarks/tune_weights.py [--json PATH] [--realisations 4]
+"""
+
+import argparse
+import itertools
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from plant.units import to_deg
+from rhc.cost import RHCWeights
+from rhc.experiment import ExperimentConfig, Realisation
+
+
+def score(args):
+    w, realisations = args
+    cfg = ExperimentConfig(weights=RHCWeights(**w))
+    red, mii, yaw = [], [], []
+    for seed in range(200, 200 + realisations):
+        real = Realisation(cfg, seed)
+        real.evaluate("open")
+        real.evaluate("rhc")
+        m = real.measures("rhc")
+        red.append(m.roll_rms_reduction_pct)
+        mii.append(m.mii_reduction_pct)
+        yaw.append(float(to_deg(m.yaw_rms)))
+    return {"weights": w, "roll_rms_reduction_pct": float(np.mean(red)), "mii_reduction_pct": float(np.nanmean(mii)),
+            "yaw_rms_deg": float(np.mean(yaw))}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--json", default="benchmarks/results/tune_weights.json")
+    p.add_argument("--realisations", type=int, default=4)
+    args = p.parse_args()
+    grid = [dict(Qp=a, Qphi=b, Sp=c, R=d, Qpsi=0.02)
+            for a, b, c, d in itertools.product([0.0, 0.3], [1.0, 10.0, 30.0], [0.0, 20.0], [0.001, 0.01, 0.1])]
+    with ProcessPoolExecutor() as pool:
+        rows = list(pool.map(score, [(w, args.realisations) for w in grid]))
+    rows.sort(key=lambda r: -r["roll_rms_reduction_pct"])
+    print(f"RHC weights in case A, N = 10, {args.realisations} realisations each (best first)")
+    print("   Qp   Qphi    Sp      R | roll RMS red [%] | MII red [%] | yaw RMS [deg]")
+    for r in rows:
+        w = r["weights"]
+        print(f"{w['Qp']:5.1f} {w['Qphi']:6.1f} {w['Sp']:5.1f} {w['R']:6.3f} | {r['roll_rms_reduction_pct']:16.1f} | "
+              f"{r['mii_reduction_pct']:11.1f} | {r['yaw_rms_deg']:8.2f}")
+    d = RHCWeights()
+    print(f"Defaults: Qp={d.Qp}, Qphi={d.Qphi}, Sp={d.Sp}, R={d.R}, Qpsi={d.Qpsi}")
+    os.makedirs(os.path.dirname(args.json) or ".", exist_ok=True)
+    with open(args.json, "w") as fh:
+        json.dump(rows, fh, indent=1)
+    print(f"JSON in {os.path.abspath(args.json)}")
+
+
+if __name__ == "__main__":
+    main()

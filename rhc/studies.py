@@ -1,0 +1,202 @@
+"""Studies over many realisations: the horizon study, the comparator study and the thesis grid.
+
+These functions are what ``benchmarks/*.py`` and the ``rrs`` command run. Each realisation is an
+independent task (identification, open-loop reference, then the controllers), so the studies run in a
+process pool over all cores; a realisation's seed fixes everything random in it, so the pool gives the
+same numbers as a serial run. Records use degrees, percent and MII per minute (converted here, at the edge).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+
+import control
+import numpy as np
+from scipy import linalg
+
+from plant.linearize import thesis_rudder_to_roll
+from plant.rudder import Rudder
+from plant.scenarios import scenario, thesis_grid
+from plant.units import to_deg
+from rhc.comparators import cheap_control, double_notch, sensitivity, single_notch
+from rhc.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
+
+RECORD_FIELDS = ("controller", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
+                 "roll_rms_reduction_pct", "mii_per_min", "mii_open_per_min", "mii_reduction_pct", "yaw_rms_deg",
+                 "rudder_rms_deg", "max_abs_rudder_deg", "max_abs_rudder_rate_deg_s", "bound_violations",
+                 "fallbacks")
+EXTRA_FIELDS = ("roll_var_reduction_pct", "mii_rice_per_min", "fraction_at_angle_limit", "fraction_at_rate_limit",
+                "rro_5deg_pct", "roll_acc_rms_deg_s2")
+SLIDES_CASE_A = {"roll_rms_reduction_pct": (55.0, 60.0), "mii_reduction_pct": (80.0, 90.0), "n10_over_n1_pct": 10.0}
+
+
+def _finite_or_none(x):
+    return None if isinstance(x, float) and not math.isfinite(x) else x
+
+
+def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name: str) -> dict:
+    """One run as a flat dict in display units (the ``rrs --json`` record)."""
+    rec = {
+        "scenario": scenario_name,
+        "controller": m.controller,
+        "horizon": horizon if m.controller == "rhc" else None,
+        "realisation": realisation,
+        "roll_rms_deg": float(to_deg(m.roll_rms)),
+        "roll_rms_open_deg": float(to_deg(m.roll_rms_open)),
+        "roll_rms_reduction_pct": m.roll_rms_reduction_pct,
+        "mii_per_min": m.mii_per_min,
+        "mii_open_per_min": m.mii_open_per_min,
+        "mii_reduction_pct": m.mii_reduction_pct,
+        "yaw_rms_deg": float(to_deg(m.yaw_rms)),
+        "rudder_rms_deg": float(to_deg(m.rudder_rms)),
+        "max_abs_rudder_deg": float(to_deg(m.max_abs_rudder)),
+        "max_abs_rudder_rate_deg_s": float(to_deg(m.max_abs_rudder_rate)),
+        "bound_violations": m.bound_violations,
+        "fallbacks": m.fallbacks,
+        "roll_var_reduction_pct": m.roll_var_reduction_pct,
+        "mii_rice_per_min": m.mii_rice_per_min,
+        "fraction_at_angle_limit": m.fraction_at_angle_limit,
+        "fraction_at_rate_limit": m.fraction_at_rate_limit,
+        "rro_5deg_pct": m.rro_5deg_pct,
+        "roll_acc_rms_deg_s2": float(to_deg(m.roll_acc_rms)),
+    }
+    return {k: _finite_or_none(v) for k, v in rec.items()}
+
+
+def summarise(records: list[dict], key=("controller",)) -> dict:
+    """Means (and standard deviations, suffix ``_std``) of the numeric fields, grouped by ``key`` fields."""
+    groups: dict = {}
+    for r in records:
+        groups.setdefault(tuple(r[k] for k in key), []).append(r)
+    out = {}
+    for k, rs in groups.items():
+        entry = {"n": len(rs)}
+        for f in RECORD_FIELDS[3:] + EXTRA_FIELDS:
+            vals = np.array([np.nan if r[f] is None else r[f] for r in rs], dtype=float)
+            ok = vals[np.isfinite(vals)]
+            entry[f] = float(ok.mean()) if ok.size else None
+            entry[f + "_std"] = float(ok.std()) if ok.size > 1 else None
+        entry["bound_violations"] = int(sum(r["bound_violations"] for r in rs))
+        entry["fallbacks"] = int(sum(r["fallbacks"] for r in rs))
+        out[" ".join(str(x) for x in k)] = entry
+    return out
+
+
+def _config(scenario_name: str, base: ExperimentConfig | None, rudder_area: float | None) -> ExperimentConfig:
+    cfg = replace(base or ExperimentConfig(), scenario=scenario(scenario_name))
+    if rudder_area is not None:
+        cfg = replace(cfg, rudder=replace(cfg.rudder if base else Rudder(), area=float(rudder_area)))
+    return cfg
+
+
+def _realisation_task(args) -> tuple[list[dict], dict]:
+    scenario_name, seed, index, controllers, horizons, base, rudder_area, keep = args
+    cfg = _config(scenario_name, base, rudder_area)
+    real = Realisation(cfg, seed)
+    real.evaluate("open")
+    recs = [record(real.measures("open"), None, index, scenario_name)]
+    for name in controllers:
+        if name == "open":
+            continue
+        if name == "rhc":
+            for N in horizons:
+                label = f"rhc-N{N}"
+                real.evaluate("rhc", horizon=N, label=label)
+                recs.append(record(real.measures(label), N, index, scenario_name))
+        else:
+            real.evaluate(name)
+            recs.append(record(real.measures(name), None, index, scenario_name))
+    kept = dict(real.results) if keep and index == 0 else {}
+    wall = {k: v for k, v in real.wall_time.items()}
+    return recs, {"results": kept, "wall": wall}
+
+
+def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisations: int = 5, seed: int = 0,
+              workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
+              keep_results: bool = False, progress=None) -> dict:
+    """Run ``controllers`` (RHC at each horizon) on ``realisations`` realisations of each scenario.
+
+    Realisation ``i`` of every scenario uses seed ``seed + i``. ``workers=1`` runs serially; ``None`` uses
+    every core. Returns ``{"runs": [...], "summary": {...}, "results": {...}, "wall": [...]}``; with
+    ``keep_results`` the time series of the first realisation of each scenario are in ``results``.
+    """
+    if realisations < 1:
+        raise ValueError(f"realisations must be >= 1, got {realisations}")
+    for name in scenarios:
+        scenario(name)
+    tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), base, rudder_area, keep_results)
+             for name in scenarios for i in range(realisations)]
+    workers = workers or os.cpu_count() or 1
+    outs = []
+    if workers == 1:
+        for k, task in enumerate(tasks):
+            outs.append(_realisation_task(task))
+            if progress:
+                progress(k + 1, len(tasks))
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for k, out in enumerate(pool.map(_realisation_task, tasks)):
+                outs.append(out)
+                if progress:
+                    progress(k + 1, len(tasks))
+    runs = [r for recs, _ in outs for r in recs]
+    results = {(t[0], t[2]): o["results"] for t, (_, o) in zip(tasks, outs, strict=True)}
+    return {"runs": runs, "summary": summarise(runs, ("scenario", "controller", "horizon")), "results": results,
+            "wall": [o["wall"] for _, o in outs]}
+
+
+def scenario_bound(scenario_name: str, base: ExperimentConfig | None = None, rudder_area: float | None = None) -> float:
+    """Best roll RMS reduction (%) any linear controller with unlimited rudder could reach (thesis eq. 5.8)."""
+    return 100.0 * (1.0 - math.sqrt(cheap_control_bound(_config(scenario_name, base, rudder_area))))
+
+
+# Thesis tables 5.1-6.6: (RMS reduction %, variance reduction %) per (period, heading).
+THESIS_TABLES = {
+    "cheap": {(6, "quartering"): (12, 21), (6, "beam"): (65, 88), (6, "bow"): (26, 45), (6, "head"): (14, 25),
+              (8, "quartering"): (18, 33), (8, "beam"): (66, 88), (8, "bow"): (63, 86), (8, "head"): (57, 81),
+              (10, "quartering"): (10, 18), (10, "beam"): (57, 81), (10, "bow"): (68, 90), (10, "head"): (67, 89)},
+    "notch": {(6, "quartering"): (21, 37), (6, "beam"): (60, 84), (6, "bow"): (36, 54), (6, "head"): (21, 38),
+              (8, "quartering"): (25, 44), (8, "beam"): (61, 84), (8, "bow"): (57, 82), (8, "head"): (53, 78),
+              (10, "quartering"): (19, 35), (10, "beam"): (56, 81), (10, "bow"): (62, 85), (10, "head"): (61, 85)},
+    "double-notch": {(6, "quartering"): (34, 56), (6, "beam"): (56, 81), (6, "bow"): (43, 68),
+                     (6, "head"): (33, 56), (8, "quartering"): (36, 59), (8, "beam"): (55, 80),
+                     (8, "bow"): (55, 80), (8, "head"): (54, 79), (10, "quartering"): (32, 54),
+                     (10, "beam"): (52, 76), (10, "bow"): (55, 80), (10, "head"): (56, 81)},
+}
+
+
+def _h2_squared(tf: control.TransferFunction) -> float:
+    ss = control.ss(tf)
+    P = linalg.solve_continuous_lyapunov(ss.A, -ss.B @ ss.B.T)
+    return float((ss.C @ P @ ss.C.T)[0, 0])
+
+
+def thesis_grid_table() -> list[dict]:
+    """The thesis grid on the eq. 2.13 linear plant: ours beside tables 5.1-6.6 for each cell.
+
+    Each cell's roll disturbance is ``H(s)`` of thesis eq. 3.13 (``lambda = 0.25``, ``w0`` the encounter
+    frequency) added at the output of eq. 2.13; the variance with a controller is ``||S H||_2^2`` and without
+    ``||H||_2^2`` (Lyapunov equations), so the reductions are exact for the linear, unsaturated loop.
+    ``narrowband_rms_pct`` is the limit of a sinusoidal disturbance at ``w0``, ``100 (1 - |S(j w0)|)``.
+    """
+    G = thesis_rudder_to_roll()
+    designs = {"cheap": cheap_control(G, math.pi / 4, 0.25, 2.5, 10.0, 70.0),
+               "notch": single_notch(G, math.pi / 4, 0.4, 3.0),
+               "double-notch": double_notch(G, 0.6, 1.4, 0.65, 3.0)}
+    sens = {k: sensitivity(C, G) for k, C in designs.items()}
+    rows = []
+    for case in thesis_grid():
+        H = case.disturbance_filter()
+        off = _h2_squared(H)
+        row = {"period_s": case.period, "heading": case.heading_name, "omega_e": case.omega_e}
+        for name, S in sens.items():
+            ratio = _h2_squared(S * H) / off
+            printed = THESIS_TABLES[name][(int(case.period), case.heading_name)]
+            narrow = 100 * (1 - abs(complex(S(1j * case.omega_e))))
+            row[name] = {"rms_pct": 100 * (1 - math.sqrt(ratio)), "var_pct": 100 * (1 - ratio),
+                         "narrowband_rms_pct": narrow, "thesis_rms_pct": printed[0], "thesis_var_pct": printed[1]}
+        rows.append(row)
+    return rows
