@@ -121,8 +121,9 @@ def main() -> None:
     print("   N | step median | step p99 | OSQP median | OSQP p99 | DAQP median | DAQP p99 | max |du0| OSQP-DAQP "
           "| step, DAQP backend: median, p99 | fallbacks")
     for r in rows:
-        print(f"{r['N']:>4} | {r['step_median_us']:8.1f} us | {r['step_p99_us']:6.1f} us | {r['osqp_median_us']:8.1f} us "
-              f"| {r['osqp_p99_us']:6.1f} us | {r['daqp_median_us']:8.1f} us | {r['daqp_p99_us']:6.1f} us | "
+        print(f"{r['N']:>4} | {r['step_median_us']:8.1f} us | {r['step_p99_us']:6.1f} us | "
+              f"{r['osqp_median_us']:8.1f} us | {r['osqp_p99_us']:6.1f} us | {r['daqp_median_us']:8.1f} us | "
+              f"{r['daqp_p99_us']:6.1f} us | "
               f"{r['max_abs_u0_difference_rad'] or 0:.1e} rad | {r['step_daqp_backend_median_us']:7.1f} us, "
               f"{r['step_daqp_backend_p99_us']:6.1f} us | {r['fallbacks']}")
     print("Goal: step() median <= 100 us and p99 <= 300 us at N = 10.")

@@ -20,10 +20,9 @@ import sys
 import time
 from dataclasses import replace
 
-from plant.units import DEG
 from rhc import figures
 from rhc.experiment import CONTROLLERS, ExperimentConfig
-from rhc.studies import SLIDES_CASE_A, run_study, scenario_bound, thesis_grid_table
+from rhc.studies import SLIDES_CASE_A, run_study, scenario_bound, summarise, thesis_grid_table
 
 TABLE_COLUMNS = (
     ("controller", "controller  ", "{:<12}"),
@@ -116,11 +115,6 @@ def cmd_run(args) -> int:
     study = run_study((args.scenario,), controllers, (args.horizon,), args.realisations, args.seed,
                       args.workers, base, args.rudder_area, keep_results=True, progress=_progress)
     wall = time.perf_counter() - t0
-    by_controller = {}
-    for r in study["runs"]:
-        by_controller.setdefault(r["controller"], []).append(r)
-    from rhc.studies import summarise
-
     summary = summarise(study["runs"], ("controller",))
     names = [n for n in controllers if n in summary]
     print(f"Scenario {args.scenario}: {args.realisations} realisation(s) of {args.duration:g} s after "
@@ -185,8 +179,9 @@ def cmd_horizon_study(args) -> int:
     extra = {}
     for sc in scenarios:
         op = summary[f"{sc} open None"]
+        bound = scenario_bound(sc, base, args.rudder_area)
         print(f"\nCase {sc}: open-loop roll RMS {op['roll_rms_deg']:.2f} +- {op['roll_rms_deg_std'] or 0:.2f} deg, "
-              f"MII {op['mii_per_min']:.2f}/min; cheap-control limit {scenario_bound(sc, base, args.rudder_area):.1f} %")
+              f"MII {op['mii_per_min']:.2f}/min; cheap-control limit {bound:.1f} %")
         print("     N | roll RMS red [%] |    MII red [%]  | yaw RMS [deg] | rudder RMS [deg] | at rate lim | viol")
         for N in horizons:
             e = summary[f"{sc} rhc {N}"]
@@ -219,8 +214,6 @@ def cmd_compare(args) -> int:
     study = run_study(scenarios, CONTROLLERS, (args.horizon,), args.realisations, args.seed, args.workers, base,
                       args.rudder_area, progress=_progress)
     wall = time.perf_counter() - t0
-    from rhc.studies import summarise
-
     area = args.rudder_area or base.rudder.area
     print(f"Comparators (redesigned on our hull) vs RHC N = {args.horizon}, {args.realisations} realisations, "
           f"rudder {area:g} m^2, {wall:.1f} s wall")
