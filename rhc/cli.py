@@ -32,6 +32,7 @@ TABLE_COLUMNS = (
     ("mii_per_min", "MII/min", "{:>8.2f}"),
     ("mii_open_per_min", "MII open", "{:>8.2f}"),
     ("mii_reduction_pct", "MII red [%]", "{:>8.1f}"),
+    ("mii_rice_per_min", "MII Rice", "{:>8.2f}"),
     ("yaw_rms_deg", "yaw RMS [deg]", "{:>8.2f}"),
     ("rudder_rms_deg", "rudder RMS [deg]", "{:>8.2f}"),
     ("max_abs_rudder_deg", "max rudder [deg]", "{:>8.2f}"),
@@ -50,8 +51,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _fmt(fmt: str, value) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        width = int("".join(ch for ch in fmt if ch.isdigit()) or 8)
-        return "n/a".rjust(width)
+        return "n/a".rjust(len(fmt.format(0)))
     if "d" in fmt:
         value = int(value)
     return fmt.format(value)
