@@ -5,16 +5,7 @@ Writes JSON (--json, default benchmarks/results/comparators.json) and PNG bar ch
 ``rrs compare``; run ``python benchmarks/comparators.py --help``.
 """
 
-import os
-import sys
-
-from rhc.cli import main
+from _wrapper import run
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    os.makedirs("benchmarks/results", exist_ok=True)
-    if "--json" not in args:
-        args += ["--json", "benchmarks/results/comparators.json"]
-    if "--out" not in args:
-        args += ["--out", "benchmarks/results"]
-    raise SystemExit(main(["compare", *args]))
+    raise SystemExit(run("compare", "comparators"))

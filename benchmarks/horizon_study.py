@@ -6,16 +6,7 @@ benchmarks/results/horizon_study.json) and a PNG. Same options as ``rrs horizon-
 ``python benchmarks/horizon_study.py --help``.
 """
 
-import os
-import sys
-
-from rhc.cli import main
+from _wrapper import run
 
 if __name__ == "__main__":
-    args = sys.argv[1:]
-    os.makedirs("benchmarks/results", exist_ok=True)
-    if "--json" not in args:
-        args += ["--json", "benchmarks/results/horizon_study.json"]
-    if "--out" not in args:
-        args += ["--out", "benchmarks/results"]
-    raise SystemExit(main(["horizon-study", *args]))
+    raise SystemExit(run("horizon-study", "horizon_study"))

@@ -23,9 +23,8 @@ import numpy as np
 from rhc.experiment import ExperimentConfig, Realisation
 
 
-def step_times_with(real: Realisation, N: int) -> list:
-    """Full step() times of a controller run over the evaluation window."""
-    ctrl = real.controller("rhc", horizon=N)
+def closed_loop_step_times(real: Realisation, ctrl) -> list:
+    """Run ``ctrl`` over the evaluation window of ``real`` and return the wall time of each ``step``."""
     times = []
 
     class Timed:
@@ -59,23 +58,7 @@ def time_horizon(N: int, real: Realisation, real_daqp: Realisation) -> dict:
         return plan
 
     ctrl.solve = recording_solve
-    step_times = []
-
-    class Timed:
-        fallback_count = 0
-        last_used_fallback = False
-
-        def step(self, y):
-            t0 = time.perf_counter()
-            u = ctrl.step(y)
-            step_times.append(time.perf_counter() - t0)
-            return u
-
-        def reset(self):
-            pass
-
-    cfg = real.config
-    real.sim.run(Timed(), cfg.duration, cfg.identification_time, real.x_id, real.d_id, None, cfg.Ts)
+    step_times = closed_loop_step_times(real, ctrl)
     # DAQP on the same sequence of QPs: simple bounds |u| <= u_max, general rows E U in [l, u].
     E = np.eye(N) - np.eye(N, k=-1)
     model = daqp.Model()
@@ -93,7 +76,7 @@ def time_horizon(N: int, real: Realisation, real_daqp: Realisation) -> dict:
             diffs.append(abs(float(x[0]) - float(plan[0])))
     us = lambda a: (float(np.median(a) * 1e6), float(np.percentile(a, 99) * 1e6))  # noqa: E731
     st, os_, dq = us(step_times), us([c[3] for c in calls]), us(daqp_times)
-    sd = us(step_times_with(real_daqp, N))
+    sd = us(closed_loop_step_times(real_daqp, real_daqp.controller("rhc", horizon=N)))
     return {"N": N, "steps": len(step_times), "step_median_us": st[0], "step_p99_us": st[1],
             "osqp_median_us": os_[0], "osqp_p99_us": os_[1], "daqp_median_us": dq[0], "daqp_p99_us": dq[1],
             "step_daqp_backend_median_us": sd[0], "step_daqp_backend_p99_us": sd[1],
