@@ -4,6 +4,8 @@ from plant.linearize import linear_matrices, linearize, rudder_to_roll, thesis_r
 from plant.rudder import Rudder, RudderMachinery
 from plant.scenarios import SCENARIOS, SERVICE_SPEED, Scenario, ThesisCase, scenario, thesis_grid
 from plant.seaway import SeaState, WaveRealisation, encounter_frequency, harmonic_sum
+from plant.sensors import Sensors
+from plant.simulation import ShipSimulator, SimulationResult
 from plant.spectra import ittc_spectrum, jonswap_spectrum, pierson_moskowitz_spectrum, spectral_moment
 from plant.vessel import NavalVessel, PropellerThrust
 from plant.wave_loads import ForceRAO, WaveLoads, load_force_rao
@@ -17,7 +19,8 @@ from plant.wave_response import (
 
 __all__ = [
     "ForceRAO", "NavalVessel", "PropellerThrust", "Rudder", "RudderMachinery", "SCENARIOS", "SERVICE_SPEED",
-    "Scenario", "SeaState", "ThesisCase", "WaveLoads", "WaveRealisation", "encounter_frequency",
+    "Scenario", "SeaState", "Sensors", "ShipSimulator", "SimulationResult",
+    "ThesisCase", "WaveLoads", "WaveRealisation", "encounter_frequency",
     "encounter_roll_spectrum", "harmonic_sum", "ittc_spectrum", "jonswap_spectrum", "linear_matrices",
     "linearize", "load_force_rao", "motion_gain", "pierson_moskowitz_spectrum", "roll_disturbance",
     "roll_response_operator", "roll_variance", "rudder_to_roll", "scenario", "spectral_moment",

@@ -132,21 +132,17 @@ def test_mirroring_and_redesign_on_our_hull():
         single_notch(G, -1.0, 0.4, 3)
 
 
-def test_thesis_designs_checked_on_our_hull():
+def test_design_time_stability_check_warns_or_raises():
     ours = rudder_to_roll(NavalVessel(), Rudder(), 7.717)
-    results = {}
     for eq, C in designed().items():
-        with pytest.warns(RuntimeWarning) if not is_stabilising(C, ours) else _NoWarn():
-            results[eq] = check_on_plant(C, ours, eq)
-    assert results == {eq: is_stabilising(C, ours) for eq, C in designed().items()}
-
-
-class _NoWarn:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
+        # The thesis designs (on eq. 2.13) happen to stabilise our hull's linearisation too.
+        assert check_on_plant(C, ours, eq)
+        # With the rudder sign reversed (a wiring error) the loop is unstable: a warning, or an error if strict.
+        reversed_plant = -1 * ours
+        with pytest.warns(RuntimeWarning, match="does not stabilise"):
+            assert not check_on_plant(C, reversed_plant, eq)
+        with pytest.raises(ValueError, match="does not stabilise"):
+            check_on_plant(C, reversed_plant, eq, strict=True)
 
 
 def test_discrete_controller_adds_autopilot_and_ignores_nan():
