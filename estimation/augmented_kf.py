@@ -15,7 +15,11 @@ Measurement update (slides eq. (18)):
     \\hat x_{k|k} = \\hat x_{k|k-1} + L_k (y_k - C \\hat x_{k|k-1}),\\quad
     \\Sigma_{k|k} = (I - L_k C) \\Sigma_{k|k-1}.
 
-The recursion is filterpy's ``KalmanFilter`` (which uses the Joseph form of the covariance update). Here
+The recursion is filterpy's ``KalmanFilter`` (which uses the Joseph form of the covariance update). While
+the prior covariance equals the stationary one (the DARE solution, which is also the default ``P0``) the
+gain is constant, so filterpy's ``update_steadystate``/``predict_steadystate`` give the same estimate without
+recomputing ``P`` and ``K`` (a quarter of the cost, which matters on the 0.25 s control step); after a partial
+or skipped update the full recursion runs until ``P`` has returned to the stationary value. Here
 the process noise is called ``Q`` and the measurement noise ``R``, as filterpy names them (``R_w`` and
 ``R_v`` on the slides). A measurement with missing (NaN) entries updates with its finite entries only;
 with none it predicts only, so NaN never enters the state.
@@ -76,6 +80,11 @@ class AugmentedKalmanFilter:
         self.R = _covariance("R", R, p, definite=True)
         self.n, self.p = n, p
         self._P_ss = self._steady_prior()
+        S_ss = self.C @ self._P_ss @ self.C.T + self.R
+        self._S_ss = 0.5 * (S_ss + S_ss.T)
+        self._K_ss = self._P_ss @ self.C.T @ np.linalg.inv(self._S_ss)
+        I_KC = np.eye(n) - self._K_ss @ self.C
+        self._P_post_ss = I_KC @ self._P_ss @ I_KC.T + self._K_ss @ self.R @ self._K_ss.T
         self._kf = KalmanFilter(dim_x=n, dim_z=p, dim_u=1)
         self._kf.F, self._kf.B, self._kf.H = self.A, self.B, self.C
         self._kf.Q, self._kf.R = self.Q, self.R
@@ -92,10 +101,17 @@ class AugmentedKalmanFilter:
         P0 = self._P_ss.copy() if P0 is None else _covariance("P0", P0, self.n, definite=False)
         self._kf.x = x0.reshape(self.n, 1).copy()
         self._kf.P = P0.copy()
+        self._check_stationary()
         self.innovation = np.zeros(self.p)
         self.innovation_covariance = self.C @ P0 @ self.C.T + self.R
         self.skipped_updates = 0
         self.partial_updates = 0
+
+    def _check_stationary(self) -> None:
+        scale = np.abs(self._P_ss).max()
+        self.stationary = bool(np.abs(self._kf.P - self._P_ss).max() <= 1e-9 * scale)
+        if self.stationary:
+            self._kf.K = self._K_ss
 
     @property
     def x(self) -> np.ndarray:
@@ -112,7 +128,12 @@ class AugmentedKalmanFilter:
         u = float(u)
         if not np.isfinite(u):
             raise ValueError(f"u must be finite, got {u}")
-        self._kf.predict(u=np.array([[u]]))
+        if self.stationary:
+            self._kf.predict_steadystate(u=np.array([[u]]))
+            self._kf.P = self._P_ss
+        else:
+            self._kf.predict(u=np.array([[u]]))
+            self._check_stationary()
 
     def update(self, y) -> None:
         """Measurement update with ``y`` (slides eq. (18)); NaN entries are left out of the update.
@@ -124,18 +145,27 @@ class AugmentedKalmanFilter:
         """
         if y is None:
             self.skipped_updates += 1
+            self.stationary = False
             return
         y = np.asarray(y, dtype=float).ravel()
         if y.size != self.p:
             raise ValueError(f"y must have {self.p} entries, got {y.size}")
         ok = np.isfinite(y)
+        if ok.all() and self.stationary:
+            self._kf.update_steadystate(y.reshape(-1, 1))
+            self._kf.P = self._P_post_ss
+            self.innovation = self._kf.y[:, 0].copy()
+            self.innovation_covariance = self._S_ss.copy()
+            return
         if ok.all():
             self._kf.update(y.reshape(-1, 1))
         elif ok.any():
             self.partial_updates += 1
+            self.stationary = False
             self._kf.update(y[ok].reshape(-1, 1), R=self.R[np.ix_(ok, ok)], H=self.C[ok])
         else:
             self.skipped_updates += 1
+            self.stationary = False
             return
         innov = np.full(self.p, np.nan)
         innov[ok] = self._kf.y[:, 0]
@@ -144,8 +174,7 @@ class AugmentedKalmanFilter:
 
     def steady_state_gain(self) -> np.ndarray:
         """Steady-state filter gain ``L = Sigma C' (C Sigma C' + R)^{-1}`` of eq. (18) from the DARE."""
-        S = self.C @ self._P_ss @ self.C.T + self.R
-        return self._P_ss @ self.C.T @ np.linalg.inv(S)
+        return self._K_ss.copy()
 
     @property
     def steady_state_prior_covariance(self) -> np.ndarray:

@@ -164,3 +164,28 @@ def test_partial_and_missing_measurements_never_propagate_nan():
         kf.update([1.0, 2.0])
     with pytest.raises(ValueError, match="u must be finite"):
         kf.predict(np.nan)
+
+
+def test_stationary_fast_path_equals_the_full_recursion():
+    from filterpy.kalman import KalmanFilter
+
+    rng = np.random.default_rng(4)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
+    ref = KalmanFilter(dim_x=7, dim_z=4, dim_u=1)
+    ref.F, ref.B, ref.H, ref.Q, ref.R = model.A, model.B, model.C, Q, R
+    ref.x, ref.P = np.zeros((7, 1)), kf.P
+    assert kf.stationary
+    for k in range(200):
+        y = rng.normal(size=4)
+        if 50 <= k < 55:
+            y[1] = np.nan  # partial updates leave the stationary regime for a while
+        kf.update(y)
+        ok = np.isfinite(y)
+        ref.update(y[ok].reshape(-1, 1), R=R[np.ix_(ok, ok)], H=model.C[ok])
+        np.testing.assert_allclose(kf.x, ref.x[:, 0], rtol=1e-8, atol=1e-10)
+        np.testing.assert_allclose(kf.P, ref.P, rtol=1e-8, atol=1e-12)
+        u = rng.normal()
+        kf.predict(u)
+        ref.predict(u=np.array([[u]]))
+    assert kf.stationary and kf.partial_updates == 5
