@@ -231,8 +231,8 @@ class ShipSimulator:
         return z, z, z, out
 
     def run(self, controller: Controller | None, duration: float, t0: float = 0.0, x0=None,
-            delta0: float = 0.0, sensors: Sensors | None = None, Ts: float = 0.25,
-            deck_point=None) -> tuple[SimulationResult, np.ndarray, float]:
+            delta0: float = 0.0, sensors: Sensors | None = None,
+            Ts: float = 0.25) -> tuple[SimulationResult, np.ndarray, float]:
         """Simulate ``duration`` seconds from time ``t0`` and state ``x0``.
 
         Parameters
@@ -246,7 +246,7 @@ class ShipSimulator:
         x0 : (6,) array, optional
             Initial ``[u, v, p, r, phi, psi]`` of the hull (without motion-superposed waves).
         delta0 : float
-            Initial rudder angle (rad).
+            Initial rudder angle (rad); clipped to the machinery's magnitude limit.
         sensors : Sensors, optional
             Default: noiseless.
 
@@ -265,7 +265,8 @@ class ShipSimulator:
         if abs(n_ctrl * Ts - duration) > 1e-9:
             raise ValueError(f"duration ({duration}) must be a whole multiple of Ts ({Ts})")
         sensors = sensors or Sensors(noise_std=(0.0, 0.0, 0.0, 0.0), seed=0)
-        mach = RudderMachinery(**self.machinery, delta=float(np.clip(delta0, -np.inf, np.inf)))
+        mach = RudderMachinery(**self.machinery)
+        mach.reset(min(max(float(delta0), -mach.max_angle), mach.max_angle))
         n = n_ctrl * sub
         h = self.dt
         t_half = t0 + 0.5 * h * np.arange(2 * n + 1)

@@ -286,10 +286,3 @@ def cheap_control_bound(config: ExperimentConfig) -> float:
     zeros = rudder_to_roll(config.vessel, config.rudder, sc.speed).zeros()
     q = float(np.max(zeros.real))
     return sk.cheap_control_variance_ratio(q, w0, lam)
-
-
-def with_overrides(config: ExperimentConfig, **kw) -> ExperimentConfig:
-    """``dataclasses.replace`` that also accepts a scenario name."""
-    if isinstance(kw.get("scenario"), str):
-        kw["scenario"] = scenario(kw["scenario"])
-    return replace(config, **kw)

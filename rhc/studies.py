@@ -18,7 +18,6 @@ import numpy as np
 from scipy import linalg
 
 from plant.linearize import thesis_rudder_to_roll
-from plant.rudder import Rudder
 from plant.scenarios import scenario, thesis_grid
 from plant.units import to_deg
 from rhc.comparators import cheap_control, double_notch, sensitivity, single_notch
@@ -88,7 +87,7 @@ def summarise(records: list[dict], key=("controller",)) -> dict:
 def _config(scenario_name: str, base: ExperimentConfig | None, rudder_area: float | None) -> ExperimentConfig:
     cfg = replace(base or ExperimentConfig(), scenario=scenario(scenario_name))
     if rudder_area is not None:
-        cfg = replace(cfg, rudder=replace(cfg.rudder if base else Rudder(), area=float(rudder_area)))
+        cfg = replace(cfg, rudder=replace(cfg.rudder, area=float(rudder_area)))
     return cfg
 
 
