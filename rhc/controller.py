@@ -138,7 +138,11 @@ class RHCController:
 
     @property
     def predicted_inputs(self) -> np.ndarray:
-        """The plan ``[u_0 .. u_{N-1}]`` of the last step (rad), every entry within both bounds."""
+        """The plan ``[u_0 .. u_{N-1}]`` of the last step (rad).
+
+        Every entry is within ``+-u_max``; ``u_0`` meets the rate bound exactly, later steps of the plan to the
+        solver's tolerance.
+        """
         return self._plan.copy()
 
     def project(self, u: float, u_prev: float) -> float:
@@ -175,7 +179,18 @@ class RHCController:
         """Solve the QP (16) for state ``x0`` and previous command ``u_prev``; return a feasible plan.
 
         Updates ``last_status``, ``last_iterations``, ``last_solve_time`` and the fallback counters.
+
+        Raises
+        ------
+        ValueError
+            If ``x0`` is not a finite state of the model or ``u_prev`` is not finite and within ``+-u_max``
+            (OSQP would silently reject bounds with ``l > u`` or NaN).
         """
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (self.model.n,) or not np.all(np.isfinite(x0)):
+            raise ValueError(f"x0 must be {self.model.n} finite numbers")
+        if not (math.isfinite(u_prev) and abs(u_prev) <= self.u_max):
+            raise ValueError(f"u_prev must be finite and within +-u_max, got {u_prev}")
         self._l[self.N], self._u[self.N] = u_prev - self.du_max, u_prev + self.du_max
         q = self.F @ x0
         t0 = time.perf_counter()

@@ -136,6 +136,10 @@ def test_bad_construction_arguments(beam_model, noise):
         RHCController(beam_model, *noise, rate=-1.0)
     with pytest.raises(ValueError, match="y must be"):
         RHCController(beam_model, *noise).step([0.0, 0.0])
+    with pytest.raises(ValueError, match="u_prev"):
+        RHCController(beam_model, *noise).solve(np.zeros(7), np.nan)
+    with pytest.raises(ValueError, match="x0"):
+        RHCController(beam_model, *noise).solve(np.zeros(5), 0.0)
 
 
 def test_reset_gives_identical_runs(beam_model, noise):
