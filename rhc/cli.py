@@ -191,9 +191,12 @@ def cmd_horizon_study(args) -> int:
         if 1 in horizons and 10 in horizons:
             r1 = summary[f"{sc} rhc 1"]["roll_rms_reduction_pct"]
             r10 = summary[f"{sc} rhc 10"]["roll_rms_reduction_pct"]
-            rel = 100 * (r10 - r1) / abs(r1) if r1 else float("nan")
-            extra[sc] = {"n10_minus_n1_points": r10 - r1, "n10_over_n1_relative_pct": rel}
-            print(f"  N = 10 vs N = 1: {r10 - r1:+.1f} points ({rel:+.1f} % relative); slides: about +10 %")
+            # A relative gain is only meaningful over a positive N = 1 reduction.
+            rel = 100 * (r10 - r1) / r1 if r1 > 0 else None
+            extra[sc] = {"n1_pct": r1, "n10_pct": r10, "n10_minus_n1_points": r10 - r1, "n10_over_n1_relative_pct": rel}
+            rel_text = f"{rel:+.1f} % relative" if rel is not None else "N = 1 does not reduce roll"
+            print(f"  N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points ({rel_text}); "
+                  "slides: about +10 %")
     if "A" in scenarios:
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
