@@ -28,7 +28,8 @@ import math
 import numpy as np
 from scipy import optimize
 
-G = 9.81
+from plant.vessel import G
+
 MII_THRESHOLD = 0.25
 PERSON_HEIGHT = 0.91
 DEFAULT_DECK_POINT = (-3.38, -5.0)  # (x, z): centreline at the CG station, 5 m above the waterline
