@@ -173,6 +173,26 @@ def double_notch(plant: control.TransferFunction, wn: float, wn1: float, damping
     return _shaping_controller(plant, numerator, np.polymul(n1, n2), r)
 
 
+THESIS_DESIGN_NAMES = ("cheap", "notch", "double-notch")
+
+
+def thesis_design(name: str, plant: control.TransferFunction) -> tuple[control.TransferFunction, float]:
+    """Comparator ``name`` designed on ``plant`` with the thesis parameters, and its design frequency.
+
+    ``"cheap"``: eq. 5.29 parameters (w0 = pi/4, lambda = 0.25, p_f = 2.5, T = 10, T1 = 70);
+    ``"notch"``: eq. 6.10 (wn = pi/4, damping 0.4, r = 3); ``"double-notch"``: eq. 6.19 (0.6 and 1.4 rad/s,
+    damping 0.65, r = 3; design frequency taken as 1 rad/s, the centre of its notch). The frequency is
+    the Tustin pre-warping point of ``DiscreteController``.
+    """
+    if name == "cheap":
+        return cheap_control(plant, math.pi / 4, 0.25, 2.5, 10.0, 70.0), math.pi / 4
+    if name == "notch":
+        return single_notch(plant, math.pi / 4, 0.4, 3.0), math.pi / 4
+    if name == "double-notch":
+        return double_notch(plant, 0.6, 1.4, 0.65, 3.0), 1.0
+    raise ValueError(f"unknown comparator {name!r}; choose from {', '.join(THESIS_DESIGN_NAMES)}")
+
+
 def _cancel(zeros: np.ndarray, poles: np.ndarray, tol: float = 1e-6) -> tuple[np.ndarray, np.ndarray, list]:
     zeros, poles = list(zeros), list(poles)
     cancelled = []

@@ -191,6 +191,10 @@ class RHCController:
             raise ValueError(f"x0 must be {self.model.n} finite numbers")
         if not (math.isfinite(u_prev) and abs(u_prev) <= self.u_max):
             raise ValueError(f"u_prev must be finite and within +-u_max, got {u_prev}")
+        return self._solve(x0, u_prev)
+
+    def _solve(self, x0: np.ndarray, u_prev: float) -> np.ndarray:
+        # step() calls this directly: its x0 is the filter's (always finite) estimate, its u_prev is clipped.
         self._l[self.N], self._u[self.N] = u_prev - self.du_max, u_prev + self.du_max
         q = self.F @ x0
         t0 = time.perf_counter()
@@ -243,7 +247,7 @@ class RHCController:
         if u_prev is not None and math.isfinite(u_prev):
             self.u_prev = min(max(float(u_prev), -self.u_max), self.u_max)
         self.kalman.update(y)
-        plan = self.solve(self.kalman.x, self.u_prev)
+        plan = self._solve(self.kalman.x, self.u_prev)
         u = float(plan[0])
         self._plan = plan
         self.u_prev = u

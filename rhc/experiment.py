@@ -16,7 +16,6 @@ so a seed reproduces a run exactly, serially or in a process pool.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field, replace
 
@@ -36,7 +35,7 @@ from plant.vessel import NavalVessel
 from plant.wave_loads import WaveLoads
 from plant.wave_response import encounter_roll_spectrum
 from rhc.autopilot import CourseAutopilot
-from rhc.comparators import DiscreteController, cheap_control, check_on_plant, double_notch, single_notch
+from rhc.comparators import DiscreteController, check_on_plant, thesis_design
 from rhc.controller import RHCController
 from rhc.cost import RHCWeights
 from rhc.model import AugmentedModel
@@ -137,15 +136,7 @@ def comparator_plant(config: ExperimentConfig):
 
 def make_comparator(name: str, config: ExperimentConfig, autopilot: CourseAutopilot) -> DiscreteController:
     """Discrete comparator ``name`` with the thesis design parameters (eq. 5.29, 6.10, 6.19)."""
-    G = comparator_plant(config)
-    if name == "cheap":
-        C, w = cheap_control(G, math.pi / 4, 0.25, 2.5, 10.0, 70.0), math.pi / 4
-    elif name == "notch":
-        C, w = single_notch(G, math.pi / 4, 0.4, 3.0), math.pi / 4
-    elif name == "double-notch":
-        C, w = double_notch(G, 0.6, 1.4, 0.65, 3.0), 1.0
-    else:
-        raise ValueError(f"unknown comparator {name!r}; choose from cheap, notch, double-notch")
+    C, w = thesis_design(name, comparator_plant(config))
     check_on_plant(C, rudder_to_roll(config.vessel, config.rudder, config.scenario.speed), name)
     return DiscreteController(C, config.Ts, prewarp=w, autopilot=autopilot)
 

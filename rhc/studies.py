@@ -20,7 +20,7 @@ from scipy import linalg
 from plant.linearize import thesis_rudder_to_roll
 from plant.scenarios import scenario, thesis_grid
 from plant.units import to_deg
-from rhc.comparators import cheap_control, double_notch, sensitivity, single_notch
+from rhc.comparators import THESIS_DESIGN_NAMES, sensitivity, thesis_design
 from rhc.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
 
 RECORD_FIELDS = ("controller", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
@@ -182,10 +182,7 @@ def thesis_grid_table() -> list[dict]:
     ``narrowband_rms_pct`` is the limit of a sinusoidal disturbance at ``w0``, ``100 (1 - |S(j w0)|)``.
     """
     G = thesis_rudder_to_roll()
-    designs = {"cheap": cheap_control(G, math.pi / 4, 0.25, 2.5, 10.0, 70.0),
-               "notch": single_notch(G, math.pi / 4, 0.4, 3.0),
-               "double-notch": double_notch(G, 0.6, 1.4, 0.65, 3.0)}
-    sens = {k: sensitivity(C, G) for k, C in designs.items()}
+    sens = {k: sensitivity(thesis_design(k, G)[0], G) for k in THESIS_DESIGN_NAMES}
     rows = []
     for case in thesis_grid():
         H = case.disturbance_filter()
