@@ -1,6 +1,6 @@
 """The ship side of the world: hull, rudder, steering machinery, seaway, sensors and simulation."""
 
-from plant.linearize import linear_matrices, linearize, rudder_to_roll, thesis_rudder_to_roll
+from plant.linearize import linear_matrices, linearize, load_matrix, rudder_to_roll, thesis_rudder_to_roll
 from plant.rudder import Rudder, RudderMachinery
 from plant.scenarios import SCENARIOS, SERVICE_SPEED, Scenario, ThesisCase, scenario, thesis_grid
 from plant.seaway import SeaState, WaveRealisation, encounter_frequency, harmonic_sum
@@ -22,7 +22,7 @@ __all__ = [
     "Scenario", "SeaState", "Sensors", "ShipSimulator", "SimulationResult",
     "ThesisCase", "WaveLoads", "WaveRealisation", "encounter_frequency",
     "encounter_roll_spectrum", "harmonic_sum", "ittc_spectrum", "jonswap_spectrum", "linear_matrices",
-    "linearize", "load_force_rao", "motion_gain", "pierson_moskowitz_spectrum", "roll_disturbance",
+    "linearize", "load_force_rao", "load_matrix", "motion_gain", "pierson_moskowitz_spectrum", "roll_disturbance",
     "roll_response_operator", "roll_variance", "rudder_to_roll", "scenario", "spectral_moment",
     "thesis_grid", "thesis_rudder_to_roll",
 ]

@@ -52,6 +52,17 @@ def linear_matrices(vessel: NavalVessel, rudder: Rudder, speed: float) -> tuple[
     return A, B
 
 
+def load_matrix(vessel: NavalVessel) -> np.ndarray:
+    """Continuous-time input matrix ``E`` (5x3) of the lateral wave loads ``[Y, K, N]`` (N, N m, N m).
+
+    The loads enter the sway, roll and yaw equations like the rudder forces, ``x' = A x + B delta + E tau_w``
+    with ``E = [M^{-1}; 0; 0]`` over ``x = [v, p, r, phi, psi]`` (thesis eq. 2.3, 2.9).
+    """
+    E = np.zeros((5, 3))
+    E[:3] = vessel.mass_matrix_inverse
+    return E
+
+
 def linearize(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.StateSpace:
     """Continuous-time linear model from rudder angle to ``y = [p, r, phi, psi]`` (thesis eq. 2.9-2.10).
 

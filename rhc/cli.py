@@ -22,7 +22,8 @@ from dataclasses import replace
 
 from rhc import figures
 from rhc.experiment import CONTROLLERS, ExperimentConfig
-from rhc.studies import SLIDES_CASE_A, run_study, scenario_bound, summarise, thesis_grid_table
+from rhc.model import DISTURBANCE_MODELS
+from rhc.studies import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise, thesis_grid_table
 
 TABLE_COLUMNS = (
     ("controller", "controller  ", "{:<12}"),
@@ -99,7 +100,15 @@ def _base_config(args) -> ExperimentConfig:
         cfg = replace(cfg, identification_time=float(args.identification))
     if getattr(args, "wave_input", None):
         cfg = replace(cfg, wave_input=args.wave_input)
-    return cfg
+    disturbances = _disturbances(args)
+    return replace(cfg, disturbance=disturbances[0])
+
+
+def _disturbances(args) -> list[str]:
+    items = _csv_list(args.disturbance, DISTURBANCE_MODELS)
+    if len(items) > 1 and args.command != "horizon-study":
+        raise ValueError("--disturbance takes one model here (a list only for horizon-study)")
+    return items
 
 
 def cmd_run(args) -> int:
@@ -118,7 +127,8 @@ def cmd_run(args) -> int:
     summary = summarise(study["runs"], ("controller",))
     names = [n for n in controllers if n in summary]
     print(f"Scenario {args.scenario}: {args.realisations} realisation(s) of {args.duration:g} s after "
-          f"{base.identification_time:g} s of open-loop identification; RHC horizon N = {args.horizon}; "
+          f"{base.identification_time:g} s of open-loop identification; RHC horizon N = {args.horizon}, "
+          f"{base.disturbance} disturbance model; "
           f"rudder {args.rudder_area or base.rudder.area:g} m^2; {wall:.1f} s wall")
     print(format_table(summary, names))
     bound = scenario_bound(args.scenario, base, args.rudder_area)
@@ -132,7 +142,7 @@ def cmd_run(args) -> int:
     for name in names:
         if name == "open" or "open" not in results:
             continue
-        label = f"rhc-N{args.horizon}" if name == "rhc" else name
+        label = rhc_label(base.disturbance, args.horizon) if name == "rhc" else name
         if label in results:
             figures.time_series(results["open"], results[label], os.path.join(args.out, f"timeseries_{name}.png"),
                                 f"Scenario {args.scenario}, realisation 0: open loop vs {name}")
@@ -140,7 +150,8 @@ def cmd_run(args) -> int:
                            f"Scenario {args.scenario}: mean reductions over {args.realisations} realisation(s)")
     print(f"Figures in {os.path.abspath(args.out)}")
     if args.json:
-        payload = {"scenario": args.scenario.upper(), "runs": study["runs"], "summary": summary}
+        payload = {"scenario": args.scenario.upper(), "disturbance": base.disturbance, "runs": study["runs"],
+                   "summary": summary}
         with open(args.json, "w") as fh:
             json.dump(payload, fh, indent=1)
         print(f"JSON in {os.path.abspath(args.json)}")
@@ -167,9 +178,10 @@ def cmd_horizon_study(args) -> int:
     if min(horizons) < 1:
         raise ValueError("--horizons must all be >= 1")
     base = _base_config(args)
+    disturbances = _disturbances(args)
     t0 = time.perf_counter()
     study = run_study(scenarios, ("open", "rhc"), horizons, args.realisations, args.seed, args.workers, base,
-                      args.rudder_area, progress=_progress)
+                      args.rudder_area, progress=_progress, disturbances=disturbances)
     wall = time.perf_counter() - t0
     summary = study["summary"]
     area = args.rudder_area or base.rudder.area
@@ -178,34 +190,38 @@ def cmd_horizon_study(args) -> int:
           f"{args.workers or os.cpu_count()} worker(s)")
     extra = {}
     for sc in scenarios:
-        op = summary[f"{sc} open None"]
+        op = summary[f"{sc} open None None"]
         bound = scenario_bound(sc, base, args.rudder_area)
         print(f"\nCase {sc}: open-loop roll RMS {op['roll_rms_deg']:.2f} +- {op['roll_rms_deg_std'] or 0:.2f} deg, "
               f"MII {op['mii_per_min']:.2f}/min; cheap-control limit {bound:.1f} %")
-        print("     N | roll RMS red [%] |    MII red [%]  | yaw RMS [deg] | rudder RMS [deg] | at rate lim | viol")
-        for N in horizons:
-            e = summary[f"{sc} rhc {N}"]
-            print(f"{N:>6} | {_pm(e, 'roll_rms_reduction_pct')}   | {_pm(e, 'mii_reduction_pct')}  | "
-                  f"{_pm(e, 'yaw_rms_deg', '{:5.2f}')}| {_pm(e, 'rudder_rms_deg', '{:5.2f}')}   | "
-                  f"{e['fraction_at_rate_limit']:10.2f}  | {e['bound_violations']:4d}")
-        if 1 in horizons and 10 in horizons:
-            r1 = summary[f"{sc} rhc 1"]["roll_rms_reduction_pct"]
-            r10 = summary[f"{sc} rhc 10"]["roll_rms_reduction_pct"]
-            # A relative gain is only meaningful over a positive N = 1 reduction.
-            rel = 100 * (r10 - r1) / r1 if r1 > 0 else None
-            extra[sc] = {"n1_pct": r1, "n10_pct": r10, "n10_minus_n1_points": r10 - r1, "n10_over_n1_relative_pct": rel}
-            rel_text = f"{rel:+.1f} % relative" if rel is not None else "N = 1 does not reduce roll"
-            print(f"  N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points ({rel_text}); "
-                  "slides: about +10 %")
+        print(" model      N | roll RMS red [%] |    MII red [%]  | yaw RMS [deg] | rudder RMS [deg] | at rate lim | "
+              "viol | fallbacks")
+        for d in disturbances:
+            for N in horizons:
+                e = summary[f"{sc} rhc {d} {N}"]
+                print(f"{d:<7} {N:>4} | {_pm(e, 'roll_rms_reduction_pct')}   | {_pm(e, 'mii_reduction_pct')}  | "
+                      f"{_pm(e, 'yaw_rms_deg', '{:5.2f}')}| {_pm(e, 'rudder_rms_deg', '{:5.2f}')}   | "
+                      f"{e['fraction_at_rate_limit']:10.2f}  | {e['bound_violations']:4d} | {e['fallbacks']:9d}")
+            if 1 in horizons and 10 in horizons:
+                r1 = summary[f"{sc} rhc {d} 1"]["roll_rms_reduction_pct"]
+                r10 = summary[f"{sc} rhc {d} 10"]["roll_rms_reduction_pct"]
+                # A relative gain is only meaningful over a positive N = 1 reduction.
+                rel = 100 * (r10 - r1) / r1 if r1 > 0 else None
+                extra[f"{sc} {d}"] = {"n1_pct": r1, "n10_pct": r10, "n10_minus_n1_points": r10 - r1,
+                                      "n10_over_n1_relative_pct": rel}
+                rel_text = f"{rel:+.1f} % relative" if rel is not None else "N = 1 does not reduce roll"
+                print(f"  {d} model, N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points "
+                      f"({rel_text}); slides: about +10 %")
     if "A" in scenarios:
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
         print(f"\nSlides (their vessel, case A, N = 10): {lo:g}-{hi:g} % roll RMS, {mlo:g}-{mhi:g} % MII reduction")
     os.makedirs(args.out, exist_ok=True)
     png = os.path.join(args.out, "horizon_study.png")
-    figures.horizon_curves(summary, scenarios, horizons, png)
+    figures.horizon_curves(summary, scenarios, horizons, png, disturbances)
     print(f"Figure in {os.path.abspath(png)}")
-    _write_json(args.json, {"scenarios": scenarios, "horizons": horizons, "rudder_area": area,
+    _write_json(args.json, {"scenarios": scenarios, "horizons": horizons, "disturbances": disturbances,
+                            "rudder_area": area,
                             "wall_s": wall, "runs": study["runs"], "summary": summary, "n10_vs_n1": extra})
     return 0
 
@@ -259,6 +275,9 @@ def build_parser() -> argparse.ArgumentParser:
         q.add_argument("--rudder-area", type=float, default=None, help="rudder area in m^2 (default 2)")
         q.add_argument("--wave-input", choices=("force", "motion"), default=None)
         q.add_argument("--workers", type=int, default=None, help="processes (default: all cores; 1 = serial)")
+        q.add_argument("--disturbance", default="load",
+                       help="RHC disturbance model: load (wave loads through the hull, default) or slides "
+                            "(the slides' output shaping filter); horizon-study takes a list, e.g. slides,load")
         q.add_argument("--json", default=None, help="write the records as JSON here")
         q.add_argument("--out", default="rrs-results", help="directory for the figures")
 

@@ -22,6 +22,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import linalg
 
+from estimation.augmented_kf import AugmentedKalmanFilter
+from estimation.load_filter import LoadFilterEstimator
 from estimation.shaping_filter import ShapingFilterEstimator
 from plant import seakeeping as sk
 from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
@@ -38,12 +40,21 @@ from rhc.autopilot import CourseAutopilot
 from rhc.comparators import DiscreteController, check_on_plant, thesis_design
 from rhc.controller import RHCController
 from rhc.cost import RHCWeights
-from rhc.model import AugmentedModel
+from rhc.model import AugmentedModel, check_disturbance, ship_load_model
 
 CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
 # for the wave forces on sway and yaw and for the linear model's error on the nonlinear hull.
 SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
+# The same for the load-disturbance model, whose roll moment is a state of its own: only the sway force and
+# yaw moment of the waves and the model error remain (a sway variance of 1e-4 was too large for this model).
+LOAD_SHIP_PROCESS_NOISE = (1e-5, 1e-6, 1e-7, 1e-7, 1e-8)
+# The AR residual variance of the smoothed load reconstruction understates the one-step uncertainty of the
+# load the causal filter meets; the filter's load noise is this multiple of it (case A, seeds 0-5: factor 1
+# 38.5 %, 3 39.3 %, 10 39.5 %, 30-100 39.5 % roll RMS reduction).
+LOAD_NOISE_FACTOR = 10.0
+# Warm-up of the augmented filter over the end of the identification record before the hand-over (s).
+WARM_UP = 60.0
 
 
 @dataclass(frozen=True)
@@ -72,8 +83,11 @@ class ExperimentConfig:
     comparator_plant: str = "hull"
     deck_point: tuple = sk.DEFAULT_DECK_POINT
     solver: str = "osqp"
+    disturbance: str = "load"
+    load_order: int | str = "auto"
 
     def __post_init__(self) -> None:
+        check_disturbance(self.disturbance)
         if not (self.identification_time > 0 and self.duration > 0):
             raise ValueError("identification_time and duration must be positive")
         if self.duration > 1800.0 + 1e-9:
@@ -141,17 +155,36 @@ def make_comparator(name: str, config: ExperimentConfig, autopilot: CourseAutopi
     return DiscreteController(C, config.Ts, prewarp=w, autopilot=autopilot)
 
 
-def make_rhc(config: ExperimentConfig, estimator: ShapingFilterEstimator, sensors_cov: np.ndarray) -> RHCController:
-    """The RHC of slides eq. (16) on the augmented model with the identified shaping filter."""
-    A_w = estimator.A_w
+def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RHCController:
+    """The RHC of slides eq. (16) on the augmented model with the identified disturbance filter.
+
+    ``estimator`` is a fitted ``ShapingFilterEstimator`` (``config.disturbance == "slides"``) or
+    ``LoadFilterEstimator`` (``"load"``). An unstable estimate is scaled to spectral radius 0.995 (the
+    outcome records ``identification_stable = False``): the controller must get a stable model.
+    """
     rho = estimator.spectral_radius
-    if rho >= 1.0:
-        # Recorded in the outcome (identification_stable = False); the controller must get a stable model.
-        A_w = A_w * (0.995 / rho)
-    model = AugmentedModel.for_ship(config.vessel, config.rudder, config.scenario.speed, A_w, config.Ts)
-    Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
+    scale = 0.995 / rho if rho >= 1.0 else 1.0
+    v, r = config.vessel, config.rudder
+    if config.disturbance == "slides":
+        model = AugmentedModel.for_ship(v, r, config.scenario.speed, estimator.A_w * scale, config.Ts)
+        ship_noise = config.ship_process_noise
+    else:
+        Ad = estimator.A_d
+        Ad[0] *= scale ** np.arange(1, Ad.shape[0] + 1)  # scales every AR pole by `scale`
+        model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts)
+        ship_noise = LOAD_SHIP_PROCESS_NOISE
+    factor = 1.0 if config.disturbance == "slides" else LOAD_NOISE_FACTOR
+    Q = linalg.block_diag(np.diag(ship_noise), factor * estimator.process_noise_covariance())
     return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate,
                          solver=config.solver)
+
+
+def warm_up(kalman: AugmentedKalmanFilter, y, u) -> np.ndarray:
+    """Run ``kalman`` over a record (update with ``y_k``, predict with ``u_k``); return the last prior."""
+    for yk, uk in zip(y, u, strict=True):
+        kalman.update(yk)
+        kalman.predict(uk)
+    return kalman.x
 
 
 def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,
@@ -202,33 +235,57 @@ class Realisation:
         sensors = Sensors(config.sensor_noise, np.random.default_rng(ident_noise_seed))
         self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification_time, 0.0, None, 0.0,
                                                         sensors, config.Ts)
-        self.estimator = ShapingFilterEstimator(Ts=config.Ts)
+        self.shaping_estimator = ShapingFilterEstimator(Ts=config.Ts)
         for y in self.ident.y:
-            self.estimator.update(y[2], y[0])
+            self.shaping_estimator.update(y[2], y[0])
+        self._load_estimators: dict[int, LoadFilterEstimator] = {}
         self._eval_state = np.random.default_rng(eval_noise_seed).bit_generator.state
         self.results: dict[str, SimulationResult] = {}
         self.wall_time: dict[str, float] = {}
 
-    def controller(self, name: str, horizon: int | None = None):
+    def load_estimator(self, order: int | None = None) -> LoadFilterEstimator:
+        """The load filter identified on this realisation's open-loop record (fitted once per order)."""
+        cfg = self.config
+        order = order or cfg.load_order
+        if order not in self._load_estimators:
+            Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts)
+            est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, LOAD_SHIP_PROCESS_NOISE,
+                                      order=order)
+            self._load_estimators[order] = est.fit(self.ident.y, self.ident.command)
+        return self._load_estimators[order]
+
+    def estimator(self, disturbance: str | None = None):
+        """The identified disturbance filter of ``disturbance`` (default the config's)."""
+        if check_disturbance(disturbance or self.config.disturbance) == "slides":
+            return self.shaping_estimator
+        return self.load_estimator()
+
+    def controller(self, name: str, horizon: int | None = None, disturbance: str | None = None):
         """A fresh controller ``name`` (one of ``CONTROLLERS``) for this realisation."""
         config = self.config if horizon is None else replace(self.config, horizon=int(horizon))
+        if disturbance is not None:
+            config = replace(config, disturbance=disturbance)
         if name == "open":
             return self.autopilot
         if name == "rhc":
-            ctrl = make_rhc(config, self.estimator, Sensors(config.sensor_noise).covariance)
-            y_last = self.ident.y[-1]
-            # The roll at hand-over is attributed to the waves, the heading to the ship.
-            ctrl.reset(np.array([0.0, 0.0, 0.0, 0.0, y_last[3], y_last[2], y_last[0]]))
+            ctrl = make_rhc(config, self.estimator(config.disturbance), Sensors(config.sensor_noise).covariance)
+            if config.disturbance == "slides":
+                # As on the slides: the roll at hand-over is attributed to the waves, the heading to the ship.
+                ctrl.reset(ctrl.model.initial_state(self.ident.y[-1]))
+            else:
+                n = int(round(min(WARM_UP, config.identification_time) / config.Ts))
+                ctrl.reset(warm_up(ctrl.kalman, self.ident.y[-n:], self.ident.command[-n:]))
             ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
             return ctrl
         return make_comparator(name, config, self.autopilot)
 
-    def evaluate(self, name: str, horizon: int | None = None, label: str | None = None) -> SimulationResult:
+    def evaluate(self, name: str, horizon: int | None = None, label: str | None = None,
+                 disturbance: str | None = None) -> SimulationResult:
         """Run controller ``name`` over the evaluation window; stored under ``label`` (default ``name``)."""
         if name not in CONTROLLERS:
             raise ValueError(f"unknown controller {name!r}; choose from {CONTROLLERS}")
         config = self.config
-        ctrl = self.controller(name, horizon)
+        ctrl = self.controller(name, horizon, disturbance)
         noise = np.random.default_rng()
         noise.bit_generator.state = self._eval_state
         t0 = time.perf_counter()
@@ -237,7 +294,7 @@ class Realisation:
         label = label or name
         self.wall_time[label] = time.perf_counter() - t0
         res.meta = {"scenario": config.scenario.name, "controller": name, "seed": self.seed,
-                    "horizon": int(horizon or config.horizon)}
+                    "horizon": int(horizon or config.horizon), "disturbance": disturbance or config.disturbance}
         self.results[label] = res
         return res
 
@@ -260,7 +317,7 @@ def run_realisation(config: ExperimentConfig, seed: int, controllers=CONTROLLERS
         if name != "open":
             real.evaluate(name)
     measures = {name: real.measures(name) for name in real.results}
-    est = real.estimator
+    est = real.estimator()
     return RealisationOutcome(real.seed, est.theta, est.is_stable, measures, real.results, real.wall_time)
 
 

@@ -52,13 +52,17 @@ def reductions_bar(summary: dict, path, title: str = "") -> None:
     plt.close(fig)
 
 
-def horizon_curves(summary: dict, scenarios, horizons, path) -> None:
-    """Roll RMS reduction of the RHC versus horizon N, one curve per scenario (mean +- std)."""
+def horizon_curves(summary: dict, scenarios, horizons, path, disturbances=("load",)) -> None:
+    """Roll RMS reduction of the RHC versus horizon N, one curve per scenario and disturbance model.
+
+    Error bars are one standard deviation over the realisations.
+    """
     fig, ax = plt.subplots(figsize=(7, 4))
     for sc in scenarios:
-        m = [summary[f"{sc} rhc {N}"]["roll_rms_reduction_pct"] for N in horizons]
-        s = [summary[f"{sc} rhc {N}"]["roll_rms_reduction_pct_std"] or 0.0 for N in horizons]
-        ax.errorbar(horizons, m, yerr=s, marker="o", capsize=3, label=f"case {sc}")
+        for d, style in zip(disturbances, ("-", "--"), strict=False):
+            m = [summary[f"{sc} rhc {d} {N}"]["roll_rms_reduction_pct"] for N in horizons]
+            s = [summary[f"{sc} rhc {d} {N}"]["roll_rms_reduction_pct_std"] or 0.0 for N in horizons]
+            ax.errorbar(horizons, m, yerr=s, marker="o", capsize=3, linestyle=style, label=f"case {sc}, {d} model")
     ax.set_xlabel("horizon N [samples of 0.25 s]")
     ax.set_ylabel("roll RMS reduction [%]")
     ax.grid(alpha=0.3)

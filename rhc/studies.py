@@ -23,7 +23,7 @@ from plant.units import to_deg
 from rhc.comparators import THESIS_DESIGN_NAMES, sensitivity, thesis_design
 from rhc.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
 
-RECORD_FIELDS = ("controller", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
+RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
                  "roll_rms_reduction_pct", "mii_per_min", "mii_open_per_min", "mii_reduction_pct", "yaw_rms_deg",
                  "rudder_rms_deg", "max_abs_rudder_deg", "max_abs_rudder_rate_deg_s", "bound_violations",
                  "fallbacks")
@@ -36,12 +36,15 @@ def _finite_or_none(x):
     return None if isinstance(x, float) and not math.isfinite(x) else x
 
 
-def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name: str) -> dict:
+def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name: str,
+           disturbance: str | None = None) -> dict:
     """One run as a flat dict in display units (the ``rrs --json`` record)."""
+    rhc = m.controller == "rhc"
     rec = {
         "scenario": scenario_name,
         "controller": m.controller,
-        "horizon": horizon if m.controller == "rhc" else None,
+        "disturbance": disturbance if rhc else None,
+        "horizon": horizon if rhc else None,
         "realisation": realisation,
         "roll_rms_deg": float(to_deg(m.roll_rms)),
         "roll_rms_open_deg": float(to_deg(m.roll_rms_open)),
@@ -73,7 +76,7 @@ def summarise(records: list[dict], key=("controller",)) -> dict:
     out = {}
     for k, rs in groups.items():
         entry = {"n": len(rs)}
-        for f in RECORD_FIELDS[3:] + EXTRA_FIELDS:
+        for f in RECORD_FIELDS[4:] + EXTRA_FIELDS:
             vals = np.array([np.nan if r[f] is None else r[f] for r in rs], dtype=float)
             ok = vals[np.isfinite(vals)]
             entry[f] = float(ok.mean()) if ok.size else None
@@ -91,8 +94,13 @@ def _config(scenario_name: str, base: ExperimentConfig | None, rudder_area: floa
     return cfg
 
 
+def rhc_label(disturbance: str, horizon: int) -> str:
+    """Label of an RHC run in a study's results."""
+    return f"rhc-{disturbance}-N{horizon}"
+
+
 def _realisation_task(args) -> tuple[list[dict], dict]:
-    scenario_name, seed, index, controllers, horizons, base, rudder_area, keep = args
+    scenario_name, seed, index, controllers, horizons, disturbances, base, rudder_area, keep = args
     cfg = _config(scenario_name, base, rudder_area)
     real = Realisation(cfg, seed)
     real.evaluate("open")
@@ -101,10 +109,11 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
         if name == "open":
             continue
         if name == "rhc":
-            for N in horizons:
-                label = f"rhc-N{N}"
-                real.evaluate("rhc", horizon=N, label=label)
-                recs.append(record(real.measures(label), N, index, scenario_name))
+            for d in disturbances:
+                for N in horizons:
+                    label = rhc_label(d, N)
+                    real.evaluate("rhc", horizon=N, label=label, disturbance=d)
+                    recs.append(record(real.measures(label), N, index, scenario_name, d))
         else:
             real.evaluate(name)
             recs.append(record(real.measures(name), None, index, scenario_name))
@@ -115,9 +124,11 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
 
 def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisations: int = 5, seed: int = 0,
               workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
-              keep_results: bool = False, progress=None) -> dict:
-    """Run ``controllers`` (RHC at each horizon) on ``realisations`` realisations of each scenario.
+              keep_results: bool = False, progress=None, disturbances=None) -> dict:
+    """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations.
 
+    ``disturbances`` defaults to the base config's model; summary keys are
+    ``"<scenario> <controller> <disturbance> <horizon>"`` (``None`` for the last two of a comparator).
     Realisation ``i`` of every scenario uses seed ``seed + i``. ``workers=1`` runs serially; ``None`` uses
     every core. Returns ``{"runs": [...], "summary": {...}, "results": {...}, "wall": [...]}``; with
     ``keep_results`` the time series of the first realisation of each scenario are in ``results``.
@@ -126,7 +137,9 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
         raise ValueError(f"realisations must be >= 1, got {realisations}")
     for name in scenarios:
         scenario(name)
-    tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), base, rudder_area, keep_results)
+    base = base or ExperimentConfig()
+    disturbances = tuple(disturbances or (base.disturbance,))
+    tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), disturbances, base, rudder_area, keep_results)
              for name in scenarios for i in range(realisations)]
     workers = workers or os.cpu_count() or 1
     outs = []
@@ -143,7 +156,8 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
                     progress(k + 1, len(tasks))
     runs = [r for recs, _ in outs for r in recs]
     results = {(t[0], t[2]): o["results"] for t, (_, o) in zip(tasks, outs, strict=True)}
-    return {"runs": runs, "summary": summarise(runs, ("scenario", "controller", "horizon")), "results": results,
+    key = ("scenario", "controller", "disturbance", "horizon")
+    return {"runs": runs, "summary": summarise(runs, key), "results": results,
             "wall": [o["wall"] for _, o in outs]}
 
 
