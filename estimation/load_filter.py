@@ -37,10 +37,8 @@ import math
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-
-# Random-walk intensity of the load in the reconstruction, rad^2 of equivalent heel per 0.25 s: about the
-# mean square one-sample change of a beam-sea roll moment (chosen by the k-step forecast error,
-# benchmarks/prediction_error.py).
+# Random-walk intensity of the load in the reconstruction, rad^2 of equivalent heel per 0.25 s, chosen by the
+# closed loop in case A (seeds 0-5, roll RMS reduction: 1e-5 38.4 %, 3e-5 38.8, 1e-4 39.0, 1e-3 38.1, 1e-2 37.7).
 LOAD_RANDOM_WALK = 1e-4
 # Candidate AR orders of order="auto", the forecast length (samples, 3 s) that scores them, and the parsimony
 # rule: the lowest order whose score is within ORDER_TOLERANCE of the best. AR(2) suffices in beam and bow seas
@@ -101,8 +99,9 @@ class LoadFilterEstimator:
     order : int or "auto"
         AR order ``q`` (1..20), or ``"auto"`` (default): the order of ``ORDERS`` that forecasts the
         reconstructed load best over ``SELECTION_STEPS`` samples.
-    load_random_walk : float
-        Variance of the load's random walk in the reconstruction (rad^2 per sample).
+    load_random_walk : float, optional
+        Variance of the load's random walk in the reconstruction (rad^2 per sample); default
+        ``LOAD_RANDOM_WALK``.
     random_walk : float
         Parameter random-walk intensity of stage 2 (``Q = random_walk * I``).
     parameter_noise : float
@@ -131,7 +130,8 @@ class LoadFilterEstimator:
         self.R, self.q_ship = R, q_ship
         self.order = max(ORDERS) if self.auto_order else int(order)
         self.order_scores: dict[int, float] = {}
-        self.load_random_walk = _positive("load_random_walk", LOAD_RANDOM_WALK if load_random_walk is None else load_random_walk)
+        rw = LOAD_RANDOM_WALK if load_random_walk is None else load_random_walk
+        self.load_random_walk = _positive("load_random_walk", rw)
         self.random_walk = float(random_walk)
         if not (math.isfinite(self.random_walk) and self.random_walk >= 0):
             raise ValueError(f"random_walk must be >= 0, got {random_walk}")

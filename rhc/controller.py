@@ -44,6 +44,9 @@ DEFAULT_OSQP_SETTINGS = {
     "warm_starting": True,
     "check_termination": 5,
     "adaptive_rho": True,
+    # A fixed interval: the default (0) times the setup and adapts on wall-clock, which is not reproducible,
+    # and missed the optimum within 4000 iterations for large states (e.g. p = phi = 1 at N = 2).
+    "adaptive_rho_interval": 25,
     "verbose": False,
 }
 

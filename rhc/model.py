@@ -43,7 +43,6 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from estimation.load_filter import ar_companion
 from plant.linearize import linear_matrices, load_matrix
 from plant.rudder import Rudder
 from plant.vessel import NavalVessel

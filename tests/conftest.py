@@ -1,17 +1,23 @@
 import numpy as np
 import pytest
 
+from estimation import ar_companion
 from plant import NavalVessel, Rudder
 from plant.units import DEG
 from rhc import AugmentedModel
 
 # A wave shaping filter of the size the identification gives in beam seas (slides page 21 figures).
 AW_BEAM = np.array([[0.9663, 0.2458], [-0.2637, 0.9575]])
+# The AR(2) roll-load filter the identification gives in case A (about 1.3 rad/s).
+AR_BEAM = np.array([1.68, -0.78])
 
 
-@pytest.fixture(scope="session")
-def beam_model() -> AugmentedModel:
-    return AugmentedModel.for_ship(NavalVessel(), Rudder(), 7.717, AW_BEAM)
+@pytest.fixture(scope="session", params=["slides", "load"])
+def beam_model(request) -> AugmentedModel:
+    """Both disturbance models (7 states each), so every controller test runs on each."""
+    if request.param == "slides":
+        return AugmentedModel.for_ship(NavalVessel(), Rudder(), 7.717, AW_BEAM)
+    return AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
 
 
 @pytest.fixture(scope="session")

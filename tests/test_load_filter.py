@@ -1,0 +1,103 @@
+"""The load-disturbance model: identification of a known AR load process and its forecasts (forecasting issue)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from estimation import LoadFilterEstimator, ar_companion
+from estimation.forecast import kstep_forecasts
+from plant import NavalVessel, Rudder
+from plant.units import DEG
+from rhc import AugmentedModel
+from rhc.model import ship_load_model
+
+ROOT = Path(__file__).resolve().parents[1]
+A_TRUE = np.array([1.70, -0.80])  # poles 0.894 exp(+-0.315 j): 1.26 rad/s at Ts = 0.25 s
+SIGMA_E = 0.02
+R = np.diag(np.array([0.05, 0.05, 0.05, 0.1]) * DEG) ** 2
+
+
+def synthetic_record(seed, n=1600):
+    """The linear hull driven by an AR(2) roll load and a slow rudder sweep, measured with sensor noise."""
+    Ac, Bc, Ec = ship_load_model(NavalVessel(), Rudder(), 7.717)
+    rng = np.random.default_rng(seed)
+    d, x = np.zeros(n), np.zeros(5)
+    y, u = np.empty((n, 4)), 0.02 * np.sin(0.05 * np.arange(n))
+    for k in range(n):
+        y[k] = x[1:] + rng.standard_normal(4) * np.sqrt(np.diag(R))
+        if k >= 2:
+            d[k] = A_TRUE @ d[k - 2:k][::-1] + SIGMA_E * rng.standard_normal()
+        x = Ac @ x + Bc[:, 0] * u[k] + Ec[:, 0] * d[k]
+    return (Ac, Bc, Ec), y, u, d
+
+
+def poles(a):
+    lam = np.linalg.eigvals(ar_companion(a))
+    return np.abs(lam[0]), np.abs(np.angle(lam[0])) / 0.25
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_identification_recovers_a_known_load_process(seed):
+    model, y, u, d = synthetic_record(seed)
+    est = LoadFilterEstimator(*model, R, (1e-10,) * 5, order=2).fit(y, u)
+    # The reconstruction through the hull is close to the true load ...
+    assert np.corrcoef(est.loads, d)[0, 1] > 0.995
+    # ... and the parameters are those of the process: the pole frequency within 7 %, its radius within 0.05,
+    # the driving noise SD within 25 %. The smoothed reconstruction is more regular than the load (errors in
+    # the regressors), which biases the radius up by ~0.04, the frequency down by up to 5 % and the noise
+    # down by ~18 % on these records; LOAD_NOISE_FACTOR compensates the last in the controller's filter.
+    r_true, w_true = poles(A_TRUE)
+    r_est, w_est = poles(est.theta)
+    assert abs(w_est - w_true) < 0.07 * w_true
+    assert abs(r_est - r_true) < 0.05
+    assert abs(np.sqrt(est.process_noise_covariance()[0, 0]) - SIGMA_E) < 0.25 * SIGMA_E
+    assert est.is_stable
+
+
+def test_auto_order_is_parsimonious_on_an_ar2_load():
+    model, y, u, _ = synthetic_record(0)
+    est = LoadFilterEstimator(*model, R, (1e-10,) * 5).fit(y, u)
+    assert est.order == 2
+    assert set(est.order_scores) == {2, 4, 6, 8}
+
+
+def test_forecast_through_the_load_model_is_the_model_recursion():
+    model = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(A_TRUE))
+    rng = np.random.default_rng(1)
+    X, u = rng.normal(size=(30, model.n)), rng.normal(size=30) * 0.1
+    F = kstep_forecasts(model.A, model.B, X, u, 5)
+    x = X[3]
+    for j in range(5):
+        x = model.A @ x + model.B[:, 0] * u[3 + j]
+        np.testing.assert_allclose(F[3, j], x, rtol=1e-12, atol=1e-14)
+    Z = kstep_forecasts(model.A, model.B, X, u, 1, model.disturbance_slice)
+    x0 = X[0].copy()
+    x0[model.disturbance_slice] = 0.0
+    np.testing.assert_allclose(Z[0, 0], model.A @ x0 + model.B[:, 0] * u[0], rtol=1e-12, atol=1e-14)
+
+
+def test_bad_arguments_name_the_argument():
+    model, y, u, _ = synthetic_record(0, n=200)
+    with pytest.raises(ValueError, match="order"):
+        LoadFilterEstimator(*model, R, (0,) * 5, order=0)
+    with pytest.raises(ValueError, match="measurement_noise"):
+        LoadFilterEstimator(*model, np.eye(3), (0,) * 5)
+    with pytest.raises(ValueError, match="fit"):
+        _ = LoadFilterEstimator(*model, R, (0,) * 5).theta
+    with pytest.raises(ValueError, match="y must be"):
+        LoadFilterEstimator(*model, R, (0,) * 5).fit(y[:, :3], u)
+
+
+def test_load_model_forecasts_case_a_better_than_the_slides_model(tmp_path):
+    """The prediction-error benchmark in --quick mode (case A open loop, realisation 0): k = 4..10."""
+    subprocess.run([sys.executable, str(ROOT / "benchmarks" / "prediction_error.py"), "--quick", "--out",
+                    str(tmp_path)], check=True, cwd=ROOT, capture_output=True)
+    summary = json.loads((tmp_path / "prediction_error.json").read_text())["summary"]["A"]
+    slides, load, none = (np.array(summary[m]["roll"]) for m in ("slides", "load", "none"))
+    assert np.all(load[3:10] < slides[3:10])
+    assert np.all(load[3:10] < none[3:10])
+    assert (tmp_path / "prediction_error.png").exists()
