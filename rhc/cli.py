@@ -42,6 +42,8 @@ TABLE_COLUMNS = (
     ("bound_violations", "violations", "{:>8d}"),
     ("fallbacks", "fallbacks", "{:>8d}"),
 )
+BOUND_COLUMNS = (("bound_roll_rms_reduction_pct", "bound [%]", "{:>8.1f}"),
+                 ("fraction_of_bound", "% of bound", "{:>8.1%}"))
 
 
 class _Parser(argparse.ArgumentParser):
@@ -59,13 +61,16 @@ def _fmt(fmt: str, value) -> str:
 
 
 def format_table(summary: dict, names) -> str:
-    """The results table (means over realisations), one row per controller."""
-    header = " | ".join(h for _, h, _ in TABLE_COLUMNS)
+    """The results table (means over realisations), one row per controller (with the bound if computed)."""
+    columns = TABLE_COLUMNS
+    if any(summary[n].get("bound_roll_rms_reduction_pct") is not None for n in names):
+        columns = columns[:4] + BOUND_COLUMNS + columns[4:]
+    header = " | ".join(h for _, h, _ in columns)
     lines = [header, "-" * len(header)]
     for name in names:
         row = dict(summary[name], controller=name)
         cells = []
-        for key, head, fmt in TABLE_COLUMNS:
+        for key, head, fmt in columns:
             text = row[key] if key == "controller" else _fmt(fmt, row.get(key))
             cells.append(str(text).ljust(len(head)) if key == "controller" else str(text).rjust(len(head)))
         lines.append(" | ".join(cells))
@@ -122,7 +127,7 @@ def cmd_run(args) -> int:
     base = _base_config(args)
     t0 = time.perf_counter()
     study = run_study((args.scenario,), controllers, (args.horizon,), args.realisations, args.seed,
-                      args.workers, base, args.rudder_area, keep_results=True, progress=_progress)
+                      args.workers, base, args.rudder_area, keep_results=True, progress=_progress, bound=args.bound)
     wall = time.perf_counter() - t0
     summary = summarise(study["runs"], ("controller",))
     names = [n for n in controllers if n in summary]
@@ -181,7 +186,7 @@ def cmd_horizon_study(args) -> int:
     disturbances = _disturbances(args)
     t0 = time.perf_counter()
     study = run_study(scenarios, ("open", "rhc"), horizons, args.realisations, args.seed, args.workers, base,
-                      args.rudder_area, progress=_progress, disturbances=disturbances)
+                      args.rudder_area, progress=_progress, disturbances=disturbances, bound=args.bound)
     wall = time.perf_counter() - t0
     summary = study["summary"]
     area = args.rudder_area or base.rudder.area
@@ -194,14 +199,18 @@ def cmd_horizon_study(args) -> int:
         bound = scenario_bound(sc, base, args.rudder_area)
         print(f"\nCase {sc}: open-loop roll RMS {op['roll_rms_deg']:.2f} +- {op['roll_rms_deg_std'] or 0:.2f} deg, "
               f"MII {op['mii_per_min']:.2f}/min; cheap-control limit {bound:.1f} %")
+        if args.bound:
+            print(f"Clairvoyant bound (exact loads, both rudder bounds): {_pm(op, 'bound_roll_rms_reduction_pct')} %")
         print(" model      N | roll RMS red [%] |    MII red [%]  | yaw RMS [deg] | rudder RMS [deg] | at rate lim | "
               "viol | fallbacks")
         for d in disturbances:
             for N in horizons:
                 e = summary[f"{sc} rhc {d} {N}"]
+                of_bound = f" | {100 * e['fraction_of_bound']:5.1f} % of bound" if args.bound else ""
                 print(f"{d:<7} {N:>4} | {_pm(e, 'roll_rms_reduction_pct')}   | {_pm(e, 'mii_reduction_pct')}  | "
                       f"{_pm(e, 'yaw_rms_deg', '{:5.2f}')}| {_pm(e, 'rudder_rms_deg', '{:5.2f}')}   | "
-                      f"{e['fraction_at_rate_limit']:10.2f}  | {e['bound_violations']:4d} | {e['fallbacks']:9d}")
+                      f"{e['fraction_at_rate_limit']:10.2f}  | {e['bound_violations']:4d} | {e['fallbacks']:9d}"
+                      f"{of_bound}")
             if 1 in horizons and 10 in horizons:
                 r1 = summary[f"{sc} rhc {d} 1"]["roll_rms_reduction_pct"]
                 r10 = summary[f"{sc} rhc {d} 10"]["roll_rms_reduction_pct"]
@@ -281,7 +290,12 @@ def build_parser() -> argparse.ArgumentParser:
         q.add_argument("--json", default=None, help="write the records as JSON here")
         q.add_argument("--out", default="rrs-results", help="directory for the figures")
 
+    def bound_option(q):
+        q.add_argument("--bound", action="store_true",
+                       help="also compute each realisation's clairvoyant bound (rhc.limits; 10-30 s each)")
+
     run = sub.add_parser("run", help="one scenario, chosen controllers")
+    bound_option(run)
     run.add_argument("--scenario", default="A", choices=("A", "B", "C", "M", "a", "b", "c", "m"))
     run.add_argument("--controllers", default=",".join(CONTROLLERS))
     run.add_argument("--horizon", type=int, default=10)
@@ -290,6 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
     hs.add_argument("--scenarios", default="A,B,C")
     hs.add_argument("--horizons", default="1,2,5,10,15,20")
     common(hs, 20)
+    bound_option(hs)
     cp = sub.add_parser("compare", help="RHC against the thesis comparators, and the thesis grid")
     cp.add_argument("--scenarios", default="A,B,C")
     cp.add_argument("--horizon", type=int, default=10)

@@ -198,7 +198,9 @@ class ClairvoyantBound:
 
     def _setup_qp(self) -> None:
         n, G = self.n, self.G
-        P = 2.0 * (G.T @ G / self.ng + self.rho / n * np.eye(n))
+        # The QP is scaled by the number of grid points (J * n_g): the same minimiser, with gradients of order
+        # one, so that OSQP's absolute tolerance is meaningful.
+        P = 2.0 * (G.T @ G + self.rho * self.ng / n * np.eye(n))
         # The first block is the angle bound merged with the trust region (+-inf where neither applies).
         self._has_rate = self.variant in ("both", "rate")
         rows = [sparse.eye(n)] + ([sparse.eye(n) - sparse.eye(n, k=-1)] if self._has_rate else [])
@@ -210,7 +212,7 @@ class ClairvoyantBound:
                            **OSQP_SETTINGS)
 
     def _q(self, phi, c) -> np.ndarray:
-        return 2.0 * self.G.T @ (phi - self.G @ c) / self.ng
+        return 2.0 * self.G.T @ (phi - self.G @ c)
 
     def _bounds(self, center, radius: float) -> tuple[np.ndarray, np.ndarray]:
         n = self.n
@@ -237,13 +239,15 @@ class ClairvoyantBound:
         return self.project(np.asarray(res.x, dtype=float))
 
     def project(self, c) -> np.ndarray:
-        """``c`` made exactly feasible (the solver meets the bounds to its tolerance only)."""
+        """``c`` made exactly feasible in floating point (the solver meets the bounds to its tolerance only)."""
         c = np.clip(np.asarray(c, dtype=float), -self.u_max, self.u_max)
         if self._has_rate:
-            prev = self.c_prev
+            prev, du = self.c_prev, self.du_max
             for i in range(c.size):
-                c[i] = min(max(c[i], prev - self.du_max), prev + self.du_max)
-                prev = c[i]
+                v = min(max(c[i], prev - du), prev + du)
+                while abs(v - prev) > du:  # prev +- du can round one ulp outside
+                    v = math.nextafter(v, prev)
+                c[i] = prev = v
         return c
 
     def cost(self, phi, c) -> float:

@@ -22,13 +22,14 @@ from plant.scenarios import scenario, thesis_grid
 from plant.units import to_deg
 from rhc.comparators import THESIS_DESIGN_NAMES, sensitivity, thesis_design
 from rhc.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
+from rhc.limits import clairvoyant_bound
 
 RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
                  "roll_rms_reduction_pct", "mii_per_min", "mii_open_per_min", "mii_reduction_pct", "yaw_rms_deg",
                  "rudder_rms_deg", "max_abs_rudder_deg", "max_abs_rudder_rate_deg_s", "bound_violations",
                  "fallbacks")
 EXTRA_FIELDS = ("roll_var_reduction_pct", "mii_rice_per_min", "fraction_at_angle_limit", "fraction_at_rate_limit",
-                "rro_5deg_pct", "roll_acc_rms_deg_s2")
+                "rro_5deg_pct", "roll_acc_rms_deg_s2", "bound_roll_rms_reduction_pct", "fraction_of_bound")
 SLIDES_CASE_A = {"roll_rms_reduction_pct": (55.0, 60.0), "mii_reduction_pct": (80.0, 90.0), "n10_over_n1_pct": 10.0}
 
 
@@ -77,7 +78,7 @@ def summarise(records: list[dict], key=("controller",)) -> dict:
     for k, rs in groups.items():
         entry = {"n": len(rs)}
         for f in RECORD_FIELDS[4:] + EXTRA_FIELDS:
-            vals = np.array([np.nan if r[f] is None else r[f] for r in rs], dtype=float)
+            vals = np.array([np.nan if r.get(f) is None else r[f] for r in rs], dtype=float)
             ok = vals[np.isfinite(vals)]
             entry[f] = float(ok.mean()) if ok.size else None
             entry[f + "_std"] = float(ok.std()) if ok.size > 1 else None
@@ -99,8 +100,16 @@ def rhc_label(disturbance: str, horizon: int) -> str:
     return f"rhc-{disturbance}-N{horizon}"
 
 
+def add_bound(recs: list[dict], bound_pct: float) -> None:
+    """Put the realisation's clairvoyant bound beside each record, with the controller's fraction of it."""
+    for rec in recs:
+        rec["bound_roll_rms_reduction_pct"] = bound_pct
+        red = rec["roll_rms_reduction_pct"]
+        rec["fraction_of_bound"] = None if red is None or bound_pct <= 0 else red / bound_pct
+
+
 def _realisation_task(args) -> tuple[list[dict], dict]:
-    scenario_name, seed, index, controllers, horizons, disturbances, base, rudder_area, keep = args
+    scenario_name, seed, index, controllers, horizons, disturbances, base, rudder_area, keep, bound = args
     cfg = _config(scenario_name, base, rudder_area)
     real = Realisation(cfg, seed)
     real.evaluate("open")
@@ -117,6 +126,8 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
         else:
             real.evaluate(name)
             recs.append(record(real.measures(name), None, index, scenario_name))
+    if bound:
+        add_bound(recs, clairvoyant_bound(real).reduction_pct)
     kept = dict(real.results) if keep and index == 0 else {}
     wall = {k: v for k, v in real.wall_time.items()}
     return recs, {"results": kept, "wall": wall}
@@ -124,11 +135,12 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
 
 def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisations: int = 5, seed: int = 0,
               workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
-              keep_results: bool = False, progress=None, disturbances=None) -> dict:
+              keep_results: bool = False, progress=None, disturbances=None, bound: bool = False) -> dict:
     """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations.
 
     ``disturbances`` defaults to the base config's model; summary keys are
     ``"<scenario> <controller> <disturbance> <horizon>"`` (``None`` for the last two of a comparator).
+    With ``bound`` every record carries the realisation's clairvoyant bound (``rhc.limits``).
     Realisation ``i`` of every scenario uses seed ``seed + i``. ``workers=1`` runs serially; ``None`` uses
     every core. Returns ``{"runs": [...], "summary": {...}, "results": {...}, "wall": [...]}``; with
     ``keep_results`` the time series of the first realisation of each scenario are in ``results``.
@@ -139,8 +151,8 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
         scenario(name)
     base = base or ExperimentConfig()
     disturbances = tuple(disturbances or (base.disturbance,))
-    tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), disturbances, base, rudder_area, keep_results)
-             for name in scenarios for i in range(realisations)]
+    tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), disturbances, base, rudder_area, keep_results,
+              bound) for name in scenarios for i in range(realisations)]
     workers = workers or os.cpu_count() or 1
     outs = []
     if workers == 1:
