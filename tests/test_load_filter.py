@@ -101,3 +101,11 @@ def test_load_model_forecasts_case_a_better_than_the_slides_model(tmp_path):
     assert np.all(load[3:10] < slides[3:10])
     assert np.all(load[3:10] < none[3:10])
     assert (tmp_path / "prediction_error.png").exists()
+
+
+def test_model_step_timing_benchmark_runs(tmp_path):
+    """The step-time benchmark in --quick mode (its figures are printed, not asserted: the machine is shared)."""
+    subprocess.run([sys.executable, str(ROOT / "benchmarks" / "model_step_timing.py"), "--quick", "--out",
+                    str(tmp_path)], check=True, cwd=ROOT, capture_output=True)
+    data = json.loads((tmp_path / "model_step_timing.json").read_text())
+    assert set(data["medians_s"]) == {"slides", "load"} and data["ratio"] > 0
