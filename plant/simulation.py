@@ -232,7 +232,7 @@ class ShipSimulator:
 
     def run(self, controller: Controller | None, duration: float, t0: float = 0.0, x0=None,
             delta0: float = 0.0, sensors: Sensors | None = None,
-            Ts: float = 0.25) -> tuple[SimulationResult, np.ndarray, float]:
+            Ts: float = 0.25, observer=None) -> tuple[SimulationResult, np.ndarray, float]:
         """Simulate ``duration`` seconds from time ``t0`` and state ``x0``.
 
         Parameters
@@ -249,6 +249,10 @@ class ShipSimulator:
             Initial rudder angle (rad); clipped to the machinery's magnitude limit.
         sensors : Sensors, optional
             Default: noiseless.
+        observer : callable, optional
+            ``observer(t, x, delta)`` is called before each controller sample with the true hull state
+            ``x = [u, v, p, r, phi, psi]`` and rudder angle: for experiments that give a controller the
+            true state (loss decomposition), never for a controller that could run on a ship.
 
         Returns
         -------
@@ -294,6 +298,8 @@ class ShipSimulator:
             else:
                 y = sensors.measure(p + mp[2 * k, 1], r, phi + mp[2 * k, 0], psi)
             Y_meas[j] = y
+            if observer is not None:
+                observer(t_ctrl[j], (u, v, p, r, phi, psi), mach.delta)
             if controller is not None:
                 command = float(controller.step(y))
                 st = "fallback" if getattr(controller, "last_used_fallback", False) else (

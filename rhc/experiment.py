@@ -285,16 +285,24 @@ class Realisation:
         if name not in CONTROLLERS:
             raise ValueError(f"unknown controller {name!r}; choose from {CONTROLLERS}")
         config = self.config
-        ctrl = self.controller(name, horizon, disturbance)
+        meta = {"controller": name, "horizon": int(horizon or config.horizon),
+                "disturbance": disturbance or config.disturbance}
+        return self.run_controller(self.controller(name, horizon, disturbance), label or name, meta)
+
+    def run_controller(self, ctrl, label: str, meta: dict | None = None, observer=None) -> SimulationResult:
+        """Run any controller over the evaluation window (same state and sensor noise as every other run).
+
+        ``meta["controller"]`` names the kind of controller for the measures; ``observer`` is passed to
+        ``ShipSimulator.run`` (true-state experiments).
+        """
+        config = self.config
         noise = np.random.default_rng()
         noise.bit_generator.state = self._eval_state
         t0 = time.perf_counter()
         res, _, _ = self.sim.run(ctrl, config.duration, config.identification_time, self.x_id, self.d_id,
-                                 Sensors(config.sensor_noise, noise), config.Ts)
-        label = label or name
+                                 Sensors(config.sensor_noise, noise), config.Ts, observer)
         self.wall_time[label] = time.perf_counter() - t0
-        res.meta = {"scenario": config.scenario.name, "controller": name, "seed": self.seed,
-                    "horizon": int(horizon or config.horizon), "disturbance": disturbance or config.disturbance}
+        res.meta = {"scenario": config.scenario.name, "controller": label, "seed": self.seed, **(meta or {})}
         self.results[label] = res
         return res
 

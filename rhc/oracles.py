@@ -1,0 +1,139 @@
+"""Controllers that know what no ship knows, to split the RHC's loss into its causes (limits issue).
+
+Each one is the shipped receding-horizon controller (slides eq. (16)) with one piece of knowledge made exact:
+
+- ``TrueStateRHC``: the load-disturbance model's QP fed the true state instead of the Kalman filter's
+  estimate: the true hull state ``[v, p, r, phi, psi]`` and the true wave roll moment at the last ``q``
+  samples as the AR states (``d_j = K_w(t_{k-j}) / (rho g disp GM)``). The difference to the shipped
+  controller is the estimation loss.
+- ``PreviewRHC``: the true hull state and the exact future wave loads over the horizon. The model is the
+  ZOH hull driven by the three lateral loads ``[Y, K, N]`` (scaled like ``d``) held over each sample, with a
+  shift register holding the next ``N`` samples of them,
+
+  .. math::
+
+      x_{k+1} = A_c x_k + B_c u_k + E_c w^{(0)}_k,\\qquad
+      w^{(j)}_{k+1} = w^{(j+1)}_k,\\quad w^{(N-1)}_{k+1} = 0,
+
+  so the condensed QP (16) sees the preview through ``F x_0`` and assumes no load beyond the horizon (the
+  DARE terminal weight then prices the free response). The difference to ``TrueStateRHC`` is the forecast
+  loss, and between horizons the horizon's share.
+
+Both give a command through the same ``RHCController`` QP and its exact bound projection, so they never leave
+the rudder bounds either. They take the true state from ``ShipSimulator.run(observer=...)``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from plant.linearize import linear_matrices, load_matrix
+from rhc.controller import RHCController
+from rhc.model import SHIP_STATES, AugmentedModel, discretize
+
+
+class _Oracle(ABC):
+    """Shared plumbing: the true state from the simulator's observer, the controller's counters."""
+
+    ctrl: RHCController
+
+    def __init__(self, real) -> None:
+        self.real = real
+        cfg = real.config
+        self.scale = cfg.vessel.restoring
+        self.sub = int(round(cfg.Ts / cfg.dt))
+        self.hull = np.zeros(5)
+        self.t = cfg.identification_time
+
+    def observe(self, t: float, x, delta: float) -> None:
+        """``ShipSimulator.run`` observer: keep the true hull state ``[v, p, r, phi, psi]`` and the time."""
+        self.t = float(t)
+        self.hull = np.asarray(x[1:6], dtype=float)
+
+    @property
+    def fallback_count(self) -> int:
+        return self.ctrl.fallback_count
+
+    @property
+    def last_used_fallback(self) -> bool:
+        return self.ctrl.last_used_fallback
+
+    @property
+    def last_status(self) -> str:
+        return self.ctrl.last_status
+
+    @abstractmethod
+    def state(self) -> np.ndarray:
+        """The controller's state for the QP at the present sample."""
+
+    def step(self, y, u_prev: float | None = None) -> float:
+        """The QP on the true state; ``y`` is not used."""
+        if u_prev is not None and np.isfinite(u_prev):
+            self.u_prev = float(np.clip(u_prev, -self.ctrl.u_max, self.ctrl.u_max))
+        u = float(self.ctrl.solve(self.state(), self.u_prev)[0])
+        self.u_prev = u
+        return u
+
+    def reset(self, x0=None) -> None:
+        self.u_prev = float(np.clip(self.real.ident.command[-1], -self.ctrl.u_max, self.ctrl.u_max))
+
+
+class TrueStateRHC(_Oracle):
+    """The shipped load-model QP on the true hull state and the true recent roll moments (module docstring)."""
+
+    def __init__(self, real, horizon: int | None = None) -> None:
+        super().__init__(real)
+        self.ctrl = real.controller("rhc", horizon, "load")
+        self.q = self.ctrl.model.n - len(SHIP_STATES)
+        self.reset()
+
+    def state(self) -> np.ndarray:
+        t = self.t - self.real.config.Ts * np.arange(self.q)
+        K = self.real.sim.loads.forces(t)[1] / self.scale
+        return np.concatenate([self.hull, K])
+
+
+def preview_model(vessel, rudder, speed: float, horizon: int, Ts: float = 0.25) -> AugmentedModel:
+    """The hull with a shift register of the next ``horizon`` samples of ``[Y, K, N] / (rho g disp GM)``."""
+    A, B = linear_matrices(vessel, rudder, speed)
+    E = load_matrix(vessel) * vessel.restoring
+    Ad, BE = discretize(A, np.hstack([B, E]), Ts)
+    n = 5 + 3 * horizon
+    Af = np.zeros((n, n))
+    Af[:5, :5] = Ad
+    Af[:5, 5:8] = BE[:, 1:]
+    Af[5:n - 3, 8:] = np.eye(3 * (horizon - 1))
+    Bf = np.zeros((n, 1))
+    Bf[:5] = BE[:, :1]
+    C = np.zeros((4, n))
+    for i, name in enumerate(("p", "r", "phi", "psi")):
+        C[i, SHIP_STATES.index(name)] = 1.0
+    states = SHIP_STATES + tuple(f"{f}_{j}" for j in range(horizon) for f in ("Y", "K", "N"))
+    return AugmentedModel(Af, Bf, C, float(Ts), states, "load")
+
+
+class PreviewRHC(_Oracle):
+    """The QP on the true hull state with the exact future loads over the horizon (module docstring)."""
+
+    def __init__(self, real, horizon: int = 10) -> None:
+        super().__init__(real)
+        cfg = real.config
+        self.N = int(horizon)
+        model = preview_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, self.N, cfg.Ts)
+        # The filter of RHCController is not used (the state is given); its noise only has to be valid.
+        Q = np.eye(model.n) * 1e-8
+        R = np.eye(4) * 1e-8
+        self.ctrl = RHCController(model, Q, R, cfg.weights, self.N, cfg.u_max, cfg.rate, solver=cfg.solver)
+        # Loads held over each sample: the mean over the integration steps of that sample (midpoints).
+        t0 = cfg.identification_time
+        n = int(round(cfg.duration / cfg.Ts)) + self.N
+        t = t0 + cfg.dt * (np.arange(n * self.sub) + 0.5)
+        self.held = np.column_stack(real.sim.loads.forces(t)).reshape(n, self.sub, 3).mean(axis=1) / self.scale
+        self.t0 = t0
+        self.reset()
+
+    def state(self) -> np.ndarray:
+        k = int(round((self.t - self.t0) / self.real.config.Ts))
+        return np.concatenate([self.hull, self.held[k:k + self.N].ravel()])
