@@ -15,6 +15,21 @@ Measurement update (slides eq. (18)):
     \\hat x_{k|k} = \\hat x_{k|k-1} + L_k (y_k - C \\hat x_{k|k-1}),\\quad
     \\Sigma_{k|k} = (I - L_k C) \\Sigma_{k|k-1}.
 
+Measurement gating (fault tolerance). Before the update each channel is checked: a non-finite value, a
+value beyond the channel's physical range (``limits``) or a normalised innovation
+``nu_i^2 / s_i^2 > gate`` leaves that channel out of the update. The yardstick
+``s_i^2 = max(S_ii, \\hat\\sigma_i^2)`` is the model's innovation variance ``S = C Sigma C^T + R_v`` (a
+chi-square test with one degree of freedom) or, where the model underrates it, the channel's running innovation
+variance over the accepted samples of the last ``INNOVATION_MEMORY`` samples. A channel outside the gate
+rejects the whole frame (``FRAME_GATING``: a corrupted frame seldom spoils one channel only; a sign-flipped
+frame whose roll rate passed the gate cost 5 points of roll reduction over the next 20 s). Rejections are
+counted in ``rejections`` (the gate opens ``reinit_after`` samples after
+a (re)start, when the prior is no longer a guess). If some channel stays rejected for
+``reinit_after`` consecutive samples (a stuck or biased sensor, or a filter that has lost the ship), the
+filter is re-initialised from the present measurement (``initial_state(y)``, default the minimum-norm
+``x`` with ``C x = y``) with an inflated covariance, so that no fault can freeze it for ever. A non-finite
+estimate (an overflow) also re-initialises it. None of this happens on clean data (``tests/test_faults.py``).
+
 The recursion is filterpy's ``KalmanFilter`` (which uses the Joseph form of the covariance update). While
 the prior covariance equals the stationary one (the DARE solution, which is also the default ``P0``) the
 gain is constant, so filterpy's ``update_steadystate``/``predict_steadystate`` give the same estimate without
@@ -27,13 +42,30 @@ with none it predicts only, so NaN never enters the state.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from filterpy.kalman import KalmanFilter
 from scipy import linalg
 
+# Default chi-square gate per channel: a 6-sigma innovation (false alarm about 2e-9 per sample on a model
+# that fits; the nonlinear hull's innovations stay well inside it, tests/test_faults.py).
+GATE = 36.0
+REINIT_AFTER = 8
+# Memory (samples, 60 s) of each channel's running innovation variance, the gate's yardstick beside S: on the
+# nonlinear hull in a seaway the innovations are far larger than the model's S says (yaw rate: 10 S-sigmas RMS,
+# from the unmodelled wave yaw moment), so a gate on S alone would reject good data.
+INNOVATION_MEMORY = 240
+FRAME_GATING = True
+REINIT_INFLATION = 10.0
+REJECTION_KINDS = ("nonfinite", "out_of_range", "gated", "reinitialised")
+
 
 def _matrix(name: str, M, shape: tuple[int, int]) -> np.ndarray:
-    M = np.asarray(M, dtype=float)
+    try:
+        M = np.asarray(M, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a real matrix of shape {shape}, got {type(M).__name__}") from exc
     if M.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {M.shape}")
     if not np.all(np.isfinite(M)):
@@ -66,9 +98,19 @@ class AugmentedKalmanFilter:
         Initial (prior) estimate, default zero.
     P0 : (n, n), optional
         Initial (prior) covariance, default the steady-state prior covariance.
+    limits : (p,) array, optional
+        Physical range ``|y_i| <= limits_i`` of each channel (default: none).
+    gate : float
+        Chi-square gate on each channel's normalised innovation (default ``GATE``); ``inf`` disables it.
+    reinit_after : int
+        Consecutive samples a channel may stay rejected before the filter re-initialises (default 8).
+    initial_state : callable, optional
+        ``initial_state(y) -> x`` for re-initialisation from a measurement with NaN for unusable channels
+        (default: the minimum-norm ``x`` with ``C x = y`` on the usable channels).
     """
 
-    def __init__(self, A, B, C, Q, R, x0=None, P0=None) -> None:
+    def __init__(self, A, B, C, Q, R, x0=None, P0=None, limits=None, gate: float = GATE,
+                 reinit_after: int = REINIT_AFTER, initial_state=None) -> None:
         A = np.atleast_2d(np.asarray(A, dtype=float))
         n = A.shape[0]
         self.A = _matrix("A", A, (n, n))
@@ -88,6 +130,21 @@ class AugmentedKalmanFilter:
         self._kf = KalmanFilter(dim_x=n, dim_z=p, dim_u=1)
         self._kf.F, self._kf.B, self._kf.H = self.A, self.B, self.C
         self._kf.Q, self._kf.R = self.Q, self.R
+        if limits is None:
+            self.limits = np.full(p, np.inf)
+        else:
+            self.limits = np.asarray(limits, dtype=float).ravel()
+            if self.limits.shape != (p,) or np.any(np.isnan(self.limits)) or np.any(self.limits <= 0):
+                raise ValueError(f"limits must be {p} positive numbers (or inf), got {limits!r}")
+        if not (isinstance(gate, int | float) and not isinstance(gate, bool) and gate > 0):
+            raise ValueError(f"gate must be a positive chi-square threshold, got {gate!r}")
+        self.gate = float(gate)
+        if isinstance(reinit_after, bool) or not isinstance(reinit_after, int) or reinit_after < 1:
+            raise ValueError(f"reinit_after must be an integer >= 1 (samples), got {reinit_after!r}")
+        self.reinit_after = reinit_after
+        if initial_state is not None and not callable(initial_state):
+            raise TypeError("initial_state must be callable: initial_state(y) -> x")
+        self._initial_state = initial_state
         self.skipped_updates = 0
         self.partial_updates = 0
         self.reset(x0, P0)
@@ -96,8 +153,16 @@ class AugmentedKalmanFilter:
         return linalg.solve_discrete_are(self.A.T, self.C.T, self.Q, self.R)
 
     def reset(self, x0=None, P0=None) -> None:
-        """Restart from ``x0`` (default zero) and ``P0`` (default the steady-state prior covariance)."""
-        x0 = np.zeros(self.n) if x0 is None else _matrix("x0", np.reshape(x0, (self.n, 1)), (self.n, 1)).ravel()
+        """Restart from ``x0`` (default zero) and ``P0`` (default the steady-state prior covariance).
+
+        Counters (``skipped_updates``, ``partial_updates``, ``rejections``) start again from zero.
+        """
+        if x0 is None:
+            x0 = np.zeros(self.n)
+        else:
+            x0 = _matrix("x0", x0, np.shape(x0)).ravel()
+            if x0.size != self.n:
+                raise ValueError(f"x0 must have {self.n} entries (one per state), got {x0.size}")
         P0 = self._P_ss.copy() if P0 is None else _covariance("P0", P0, self.n, definite=False)
         self._kf.x = x0.reshape(self.n, 1).copy()
         self._kf.P = P0.copy()
@@ -106,6 +171,11 @@ class AugmentedKalmanFilter:
         self.innovation_covariance = self.C @ P0 @ self.C.T + self.R
         self.skipped_updates = 0
         self.partial_updates = 0
+        self.rejections = dict.fromkeys(REJECTION_KINDS, 0)
+        self.last_rejected = np.zeros(self.p, dtype=bool)
+        self._rejected_run = np.zeros(self.p, dtype=int)
+        self._since_reset = 0
+        self._nu_var = np.diag(self.innovation_covariance).copy()
 
     def _check_stationary(self) -> None:
         scale = np.abs(self._P_ss).max()
@@ -125,37 +195,100 @@ class AugmentedKalmanFilter:
 
     def predict(self, u: float) -> None:
         """Time update with the applied input ``u`` (slides eq. (17))."""
+        if isinstance(u, bool) or not isinstance(u, int | float | np.floating | np.integer):
+            raise TypeError(f"u must be a real number (rad), got {type(u).__name__}")
         u = float(u)
-        if not np.isfinite(u):
-            raise ValueError(f"u must be finite, got {u}")
+        if not math.isfinite(u):
+            raise ValueError(f"u must be finite (rad), got {u}")
         if self.stationary:
             self._kf.predict_steadystate(u=np.array([[u]]))
             self._kf.P = self._P_ss
         else:
             self._kf.predict(u=np.array([[u]]))
             self._check_stationary()
+        self._guard(None)
+
+    def _guard(self, y) -> None:
+        """Re-initialise if the estimate or its covariance is no longer finite (an overflow)."""
+        if not (np.all(np.isfinite(self._kf.x)) and np.all(np.isfinite(self._kf.P))):
+            self.reinitialise(y)
+
+    def reinitialise(self, y=None) -> None:
+        """Restart from the measurement ``y`` (NaN entries unusable; ``None``: zero state), inflated covariance."""
+        counts = dict(self.rejections)
+        skipped, partial = self.skipped_updates, self.partial_updates
+        x0 = np.zeros(self.n)
+        if y is not None:
+            y = np.asarray(y, dtype=float)
+            if self._initial_state is not None:
+                x0 = np.asarray(self._initial_state(np.where(np.isfinite(y), y, 0.0)), dtype=float)
+            else:
+                ok = np.isfinite(y)
+                if ok.any():
+                    x0 = np.linalg.pinv(self.C[ok]) @ y[ok]
+        if not np.all(np.isfinite(x0)):
+            x0 = np.zeros(self.n)
+        self.reset(x0, REINIT_INFLATION * self._P_ss)
+        self.rejections, self.skipped_updates, self.partial_updates = counts, skipped, partial
+        self.rejections["reinitialised"] += 1
+
+    def _screen(self, y: np.ndarray) -> np.ndarray:
+        """Channels of ``y`` usable for the update (finite, in range, innovation inside the gate)."""
+        finite = np.isfinite(y)
+        in_range = finite & (np.abs(np.where(finite, y, 0.0)) <= self.limits)
+        self.rejections["nonfinite"] += int(np.sum(~finite))
+        self.rejections["out_of_range"] += int(np.sum(finite & ~in_range))
+        ok = in_range
+        self._since_reset += 1
+        # After a (re)start the prior is a guess: the gate waits until the filter has had reinit_after samples.
+        if ok.any() and math.isfinite(self.gate):
+            nu2 = (np.where(ok, y, 0.0) - self.C @ self._kf.x[:, 0]) ** 2
+            S = self._S_ss if self.stationary else self.C @ self._kf.P @ self.C.T + self.R
+            if self._since_reset > self.reinit_after:
+                gated = ok & (nu2 > self.gate * np.maximum(np.diag(S), self._nu_var))
+                if gated.any() and FRAME_GATING:
+                    gated = ok.copy()
+                self.rejections["gated"] += int(np.sum(gated))
+                ok = ok & ~gated
+            alpha = max(1.0 / self._since_reset, 1.0 / INNOVATION_MEMORY)
+            self._nu_var = np.where(ok, self._nu_var + alpha * (nu2 - self._nu_var), self._nu_var)
+        self.last_rejected = ~ok
+        self._rejected_run = np.where(ok, 0, self._rejected_run + 1)
+        return ok
 
     def update(self, y) -> None:
-        """Measurement update with ``y`` (slides eq. (18)); NaN entries are left out of the update.
+        """Measurement update with ``y`` (slides eq. (18)) on the channels that pass the screening.
+
+        NaN, out-of-range and gated entries are left out (module docstring); ``None`` means no measurement.
 
         Raises
         ------
-        ValueError
-            If ``y`` does not have ``p`` entries.
+        ValueError, TypeError
+            If ``y`` is not ``p`` real numbers.
         """
         if y is None:
             self.skipped_updates += 1
             self.stationary = False
+            self.last_rejected = np.ones(self.p, dtype=bool)
+            self._rejected_run += 1
+            self._persistent(None)
             return
-        y = np.asarray(y, dtype=float).ravel()
-        if y.size != self.p:
-            raise ValueError(f"y must have {self.p} entries, got {y.size}")
-        ok = np.isfinite(y)
+        try:
+            y = np.asarray(y, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"y must be {self.p} real numbers, got {type(y).__name__}") from exc
+        if y.ndim > 1 or y.size != self.p:
+            raise ValueError(f"y must be a vector of {self.p} entries, got shape {y.shape}")
+        y = y.ravel()
+        ok = self._screen(y)
+        if self._persistent(y):
+            ok = self._screen(y)
         if ok.all() and self.stationary:
             self._kf.update_steadystate(y.reshape(-1, 1))
             self._kf.P = self._P_post_ss
             self.innovation = self._kf.y[:, 0].copy()
             self.innovation_covariance = self._S_ss.copy()
+            self._guard(y)
             return
         if ok.all():
             self._kf.update(y.reshape(-1, 1))
@@ -171,6 +304,22 @@ class AugmentedKalmanFilter:
         innov[ok] = self._kf.y[:, 0]
         self.innovation = innov
         self.innovation_covariance = self._kf.S
+        self._guard(np.where(ok, y, np.nan))
+
+    def _persistent(self, y) -> bool:
+        """Re-initialise from ``y`` when a channel has been rejected ``reinit_after`` times in a row."""
+        if self._rejected_run.max() < self.reinit_after:
+            return False
+        usable = None
+        if y is not None:
+            finite = np.isfinite(y)
+            usable = np.where(finite & (np.abs(np.where(finite, y, 0.0)) <= self.limits), y, np.nan)
+            if not np.isfinite(usable).any():
+                return False
+        else:
+            return False
+        self.reinitialise(usable)
+        return True
 
     def steady_state_gain(self) -> np.ndarray:
         """Steady-state filter gain ``L = Sigma C' (C Sigma C' + R)^{-1}`` of eq. (18) from the DARE."""

@@ -38,3 +38,67 @@ class Sensors:
     def measure(self, p: float, r: float, phi: float, psi: float) -> np.ndarray:
         """One noisy measurement of the true motion."""
         return np.array([p, r, phi, psi]) + self.noise_std * self.rng.standard_normal(4)
+
+
+FAULT_KINDS = ("nan_one", "nan_all", "none", "inf", "big_1e3", "big_1e9", "overflow", "stuck", "sign_flip",
+               "bias_phi", "delayed", "duplicated")
+
+
+class FaultySensors(Sensors):
+    """Sensors with injected faults, for fault-tolerance tests and the soak benchmark.
+
+    Parameters
+    ----------
+    faults : dict
+        Sample index (0-based, one per ``measure`` call) -> fault kind of ``FAULT_KINDS``: ``nan_one`` (roll
+        NaN), ``nan_all``, ``none`` (no measurement at all), ``inf`` (+inf on roll), ``big_1e3``/``big_1e9``
+        (every channel set to that value), ``overflow`` (1.7e308), ``stuck`` (the last good sample repeated),
+        ``sign_flip`` (all channels negated), ``bias_phi`` (+10 deg on roll), ``delayed`` (the sample of
+        2 s before), ``duplicated`` (the previous sample again).
+    noise_std, seed : as ``Sensors``.
+    """
+
+    def __init__(self, faults: dict, noise_std=DEFAULT_NOISE_STD, seed=None) -> None:
+        super().__init__(noise_std, seed)
+        bad = {k for k in faults.values() if k not in FAULT_KINDS}
+        if bad:
+            raise ValueError(f"unknown fault kinds {sorted(bad)}; choose from {FAULT_KINDS}")
+        self.faults = dict(faults)
+        self.k = 0
+        self.history: list[np.ndarray] = []
+        self.last_good: np.ndarray | None = None
+
+    def measure(self, p: float, r: float, phi: float, psi: float):
+        y = super().measure(p, r, phi, psi)
+        self.history.append(y)
+        kind = self.faults.get(self.k)
+        self.k += 1
+        if kind is None:
+            self.last_good = y
+            return y
+        out = y.copy()
+        if kind == "nan_one":
+            out[2] = np.nan
+        elif kind == "nan_all":
+            out[:] = np.nan
+        elif kind == "none":
+            return None
+        elif kind == "inf":
+            out[2] = np.inf
+        elif kind == "big_1e3":
+            out[:] = 1e3
+        elif kind == "big_1e9":
+            out[:] = 1e9
+        elif kind == "overflow":
+            out[:] = 1.7e308
+        elif kind == "stuck":
+            out = (self.last_good if self.last_good is not None else y).copy()
+        elif kind == "sign_flip":
+            out = -y
+        elif kind == "bias_phi":
+            out[2] += 10 * DEG
+        elif kind == "delayed":
+            out = self.history[max(0, len(self.history) - 9)].copy()
+        elif kind == "duplicated":
+            out = self.history[max(0, len(self.history) - 2)].copy()
+        return out

@@ -109,6 +109,7 @@ class SimulationResult:
     t_ctrl : (m,) controller sample times; ``y`` (m, 4) measurements; ``command`` (m,) commands (rad)
     status : list of str, per controller sample (``"solved"``, ``"fallback"`` or ``"n/a"``)
     fallbacks : int, controller fallbacks during the run
+    faults : dict, the controller's ``fault_counts`` during the run (empty if it counts none)
     meta : dict, what was simulated (scenario, controller, seeds)
     """
 
@@ -123,6 +124,7 @@ class SimulationResult:
     status: list
     fallbacks: int = 0
     meta: dict = field(default_factory=dict)
+    faults: dict = field(default_factory=dict)
 
     @property
     def roll(self) -> np.ndarray:
@@ -169,7 +171,8 @@ class SimulationResult:
         """Write the whole result (series, controller samples, meta) as JSON; returns the text."""
         data = {k: v.tolist() for k, v in self.columns().items()}
         data.update({"t_ctrl": self.t_ctrl.tolist(), "y": self.y.tolist(), "command": self.command.tolist(),
-                     "status": list(self.status), "fallbacks": self.fallbacks, "meta": self.meta})
+                     "status": list(self.status), "fallbacks": self.fallbacks, "faults": self.faults,
+                     "meta": self.meta})
         text = json.dumps(data)
         if path is not None:
             with open(path, "w") as fh:
@@ -291,13 +294,14 @@ class ShipSimulator:
         mp = None if motion is None else motion.T
         command = float(delta0)
         fallbacks0 = getattr(controller, "fallback_count", 0)
+        faults0 = dict(getattr(controller, "fault_counts", {}))
         k = 0
         for j in range(n_ctrl):
             if mp is None:
                 y = sensors.measure(p, r, phi, psi)
             else:
                 y = sensors.measure(p + mp[2 * k, 1], r, phi + mp[2 * k, 0], psi)
-            Y_meas[j] = y
+            Y_meas[j] = np.nan if y is None else y
             if observer is not None:
                 observer(t_ctrl[j], (u, v, p, r, phi, psi), mach.delta)
             if controller is not None:
@@ -353,5 +357,7 @@ class ShipSimulator:
         rate[:-1] = np.diff(deltas) / h
         rate[-1] = rate[-2] if n > 0 else 0.0
         fallbacks = getattr(controller, "fallback_count", 0) - fallbacks0
-        res = SimulationResult(t, states, accel, deltas, rate, t_ctrl, Y_meas, commands, status, fallbacks)
+        faults = {k: v - faults0.get(k, 0) for k, v in getattr(controller, "fault_counts", {}).items()}
+        res = SimulationResult(t, states, accel, deltas, rate, t_ctrl, Y_meas, commands, status, fallbacks,
+                               faults=faults)
         return res, final, mach.delta

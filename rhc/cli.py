@@ -41,6 +41,7 @@ TABLE_COLUMNS = (
     ("fraction_at_rate_limit", "at rate lim", "{:>8.2f}"),
     ("bound_violations", "violations", "{:>8d}"),
     ("fallbacks", "fallbacks", "{:>8d}"),
+    ("faults", "faults", "{:>6d}"),
 )
 BOUND_COLUMNS = (("bound_roll_rms_reduction_pct", "bound [%]", "{:>8.1f}"),
                  ("fraction_of_bound", "% of bound", "{:>8.1%}"))

@@ -16,8 +16,17 @@ that is not ``solved`` (infeasible, iteration limit, NaN) is never applied: the 
 the previous plan shifted by one step if it is still feasible, else it holds the rudder and moves it toward
 zero at the rate limit; every fallback is counted. A previous command outside ``+-u_max`` (a manual
 override, a user-supplied value) is taken as the magnitude-clipped angle the machinery can actually hold,
-which keeps the QP feasible and the rate bound meaningful. NaN entries in ``y`` are left out of the
-filter update (all NaN, or ``None``: predict only).
+which keeps the QP feasible and the rate bound meaningful (``+-inf``, an override held at a stop, is
+clipped the same way); a NaN previous command is ignored. NaN entries in ``y`` are left out of the filter
+update (all NaN, or ``None``: predict only).
+
+Fault tolerance. ``step`` never raises on bad data and never returns a command outside the bounds: the
+filter screens each measurement channel (non-finite, beyond ``MEASUREMENT_LIMITS``, or a normalised
+innovation outside the chi-square gate) and re-initialises itself from the measurements when a channel stays
+rejected or its estimate stops being finite (``estimation.augmented_kf``); any exception, non-finite or
+malformed result of the solver is a fallback. Every event is counted by kind in ``fault_counts``. Bad
+*arguments* (wrong types or shapes, degrees where radians are expected) raise ``TypeError``/``ValueError``
+naming the argument.
 """
 
 from __future__ import annotations
@@ -33,9 +42,25 @@ from estimation.augmented_kf import AugmentedKalmanFilter
 from plant.units import DEG
 from rhc.cost import RHCWeights, stage_weights, terminal_weight
 from rhc.model import AugmentedModel
-from rhc.qp import _check_horizon, condense, difference_matrix
+from rhc.qp import condense, difference_matrix
 
 OSQP_SOLVED = 1
+# Longest horizon accepted: beyond it the condensed QP alone outgrows the 0.25 s period (N = 1000: 284 ms per
+# step here) and H, F take hundreds of MB; the horizon study shows no gain past N = 20.
+MAX_HORIZON = 200
+# Bounds larger than these are almost certainly degrees passed as radians.
+MAX_ANGLE = math.pi / 2
+MAX_RATE = 2.0
+# Physical range of each measured channel [p, r, phi, psi] (rad/s, rad): far beyond anything the ship does
+# (roll rate 115 deg/s, yaw rate 29 deg/s, roll 80 deg), so only corrupted values are cut; heading is unbounded
+# (unwrapped) but must be finite and below 1e4 rad.
+MEASUREMENT_LIMITS = (2.0, 0.5, 1.4, 1e4)
+FAULT_KINDS = ("measurement_nonfinite", "measurement_out_of_range", "measurement_gated", "filter_reinitialised",
+               "filter_exception", "solver_exception", "solver_not_solved", "solver_nonfinite", "u_prev_ignored",
+               "u_prev_clipped")
+_OSQP_POSITIVE = ("rho", "sigma", "eps_abs", "eps_rel", "eps_prim_inf", "eps_dual_inf", "time_limit",
+                  "adaptive_rho_tolerance", "adaptive_rho_fraction", "delta")
+_OSQP_COUNTS = ("max_iter", "check_termination", "adaptive_rho_interval", "polish_refine_iter", "scaling")
 DEFAULT_OSQP_SETTINGS = {
     "eps_abs": 1e-6,
     "eps_rel": 1e-6,
@@ -81,21 +106,24 @@ class RHCController:
                  weights: RHCWeights | None = None, horizon: int = 10, u_max: float = 25 * DEG,
                  rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "osqp") -> None:
         if not isinstance(model, AugmentedModel):
-            raise ValueError("model must be an AugmentedModel")
-        self.N = _check_horizon(horizon)
-        if not (math.isfinite(u_max) and u_max > 0):
-            raise ValueError(f"u_max must be positive, got {u_max}")
-        if not (math.isfinite(rate) and rate > 0):
-            raise ValueError(f"rate must be positive, got {rate}")
+            raise TypeError(f"model must be an AugmentedModel, got {type(model).__name__}")
+        self.N = _check_horizon_arg(horizon)
+        self.u_max = _check_bound("u_max", u_max, MAX_ANGLE, "rad", "25 deg = 0.436 rad")
+        rate = _check_bound("rate", rate, MAX_RATE, "rad/s", "20 deg/s = 0.349 rad/s")
         if solver not in ("osqp", "daqp"):
             raise ValueError(f"solver must be 'osqp' or 'daqp', got {solver!r}")
+        if weights is not None and not isinstance(weights, RHCWeights):
+            raise TypeError(f"weights must be an RHCWeights, got {type(weights).__name__}")
+        n = model.n
+        process_noise = _square("process_noise", process_noise, n, "one row per state of the model")
+        measurement_noise = _square("measurement_noise", measurement_noise, 4, "[p, r, phi, psi]")
         self.solver = solver
         self.model = model
         self.weights = weights or RHCWeights()
-        self.u_max = float(u_max)
-        self.du_max = float(rate) * model.Ts
+        self.du_max = rate * model.Ts
         self.Ts = model.Ts
-        self.kalman = AugmentedKalmanFilter(model.A, model.B, model.C, process_noise, measurement_noise)
+        self.kalman = AugmentedKalmanFilter(model.A, model.B, model.C, process_noise, measurement_noise,
+                                            limits=MEASUREMENT_LIMITS, initial_state=model.initial_state)
         w = self.weights
         self.Qbar, self.Rbar, self.Tbar = stage_weights(model.A, model.B, model.C, w.Q, w.S, np.array([[w.R]]))
         self.P = terminal_weight(model.A, model.B, self.Qbar, self.Rbar, self.Tbar)
@@ -105,7 +133,7 @@ class RHCController:
         self._l = np.concatenate([np.full(N, -self.u_max), np.full(N, -self.du_max)])
         self._u = np.concatenate([np.full(N, self.u_max), np.full(N, self.du_max)])
         self._settings = dict(DEFAULT_OSQP_SETTINGS)
-        self._settings.update(osqp_settings or {})
+        self._settings.update(_check_osqp_settings(osqp_settings))
         self._P_csc = sparse.triu(sparse.csc_matrix(self.H), format="csc")
         self._A_csc = sparse.csc_matrix(self._A_con)
         self.reset()
@@ -116,10 +144,15 @@ class RHCController:
         The OSQP problem is set up afresh so that its adapted step size and duals do not carry over, and a
         reset controller repeats a run exactly.
         """
+        self._l[self.N], self._u[self.N] = -self.du_max, self.du_max
         if self.solver == "osqp":
             self._solver = osqp.OSQP()
-            self._solver.setup(P=self._P_csc, q=np.zeros(self.N), A=self._A_csc, l=self._l, u=self._u,
-                               **self._settings)
+            try:
+                self._solver.setup(P=self._P_csc, q=np.zeros(self.N), A=self._A_csc, l=self._l, u=self._u,
+                                   **self._settings)
+            except (osqp.OSQPException, TypeError, ValueError) as exc:
+                raise ValueError(f"osqp_settings rejected by OSQP ({exc!r}; its message is printed above): "
+                                 f"{self._settings}") from exc
         else:
             try:
                 import daqp
@@ -133,6 +166,7 @@ class RHCController:
         self.u_prev = 0.0
         self._plan = np.zeros(self.N)
         self.fallback_count = 0
+        self._faults = dict.fromkeys(FAULT_KINDS, 0)
         self.steps = 0
         self.last_status = "not run"
         self.last_iterations = 0
@@ -151,9 +185,21 @@ class RHCController:
     def project(self, u: float, u_prev: float) -> float:
         """Closest ``v`` to ``u`` with ``|v| <= u_max`` and ``|v - u_prev| <= du_max`` in floating point.
 
-        ``u_prev`` must already lie within ``+-u_max``. Rounding of ``u_prev +- du_max`` can leave the
-        difference one ulp above ``du_max``; the loop steps back toward ``u_prev`` until it holds exactly.
+        A ``u_prev`` outside ``+-u_max`` is first clipped to it (the angle the machinery can hold). Rounding
+        of ``u_prev +- du_max`` can leave the difference one ulp above ``du_max``; the loop steps back toward
+        ``u_prev`` until it holds exactly.
+
+        Raises
+        ------
+        ValueError
+            If ``u`` or ``u_prev`` is not a finite number (rad).
         """
+        u, u_prev = _real("u", u), _real("u_prev", u_prev)
+        if not (math.isfinite(u) and math.isfinite(u_prev)):
+            raise ValueError(f"u and u_prev must be finite (rad), got {u} and {u_prev}")
+        return self._project(u, min(max(u_prev, -self.u_max), self.u_max))
+
+    def _project(self, u: float, u_prev: float) -> float:
         lo, hi = max(-self.u_max, u_prev - self.du_max), min(self.u_max, u_prev + self.du_max)
         v = min(max(u, lo), hi)
         while abs(v - u_prev) > self.du_max:
@@ -169,12 +215,12 @@ class RHCController:
     def _fallback(self, u_prev: float) -> np.ndarray:
         shifted = np.concatenate((self._plan[1:], self._plan[-1:]))
         if self._feasible(shifted, u_prev):
-            shifted[0] = self.project(shifted[0], u_prev)
+            shifted[0] = self._project(shifted[0], u_prev)
             return shifted
         plan = np.empty(self.N)
         u = u_prev
         for j in range(self.N):
-            u = self.project(0.0, u)
+            u = self._project(0.0, u)
             plan[j] = u
         return plan
 
@@ -189,11 +235,12 @@ class RHCController:
             If ``x0`` is not a finite state of the model or ``u_prev`` is not finite and within ``+-u_max``
             (OSQP would silently reject bounds with ``l > u`` or NaN).
         """
-        x0 = np.asarray(x0, dtype=float)
-        if x0.shape != (self.model.n,) or not np.all(np.isfinite(x0)):
+        x0 = _vector("x0", x0, self.model.n)
+        if not np.all(np.isfinite(x0)):
             raise ValueError(f"x0 must be {self.model.n} finite numbers")
+        u_prev = _real("u_prev", u_prev)
         if not (math.isfinite(u_prev) and abs(u_prev) <= self.u_max):
-            raise ValueError(f"u_prev must be finite and within +-u_max, got {u_prev}")
+            raise ValueError(f"u_prev must be finite and within +-u_max = {self.u_max:.4g} rad, got {u_prev}")
         return self._solve(x0, u_prev)
 
     def _solve(self, x0: np.ndarray, u_prev: float) -> np.ndarray:
@@ -201,30 +248,55 @@ class RHCController:
         self._l[self.N], self._u[self.N] = u_prev - self.du_max, u_prev + self.du_max
         q = self.F @ x0
         t0 = time.perf_counter()
-        if self.solver == "osqp":
-            self._solver.update(q=q, l=self._l, u=self._u)
-            self._solver.warm_start(x=np.concatenate((self._plan[1:], self._plan[-1:])))
-            res = self._solver.solve(raise_error=False)
-            self.last_solve_time = time.perf_counter() - t0
-            self.last_status = res.info.status
-            self.last_iterations = int(res.info.iter)
-            x, solved = res.x, res.info.status_val == OSQP_SOLVED
-        else:
-            self._solver.update(f=q, bupper=self._u, blower=self._l)
-            x, _, flag, info = self._solver.solve()
-            self.last_solve_time = time.perf_counter() - t0
-            solved = flag == 1
-            self.last_status = "solved" if solved else f"daqp exitflag {flag}"
-            self.last_iterations = int(info.get("iterations", 0))
-        if solved and x is not None and np.all(np.isfinite(x)):
-            plan = np.clip(np.asarray(x, dtype=float), -self.u_max, self.u_max)
-            plan[0] = self.project(plan[0], u_prev)
+        kind = None
+        try:
+            x, solved = self._call_solver(q)
+        except Exception as exc:  # noqa: BLE001 - whatever the solver does, the loop must go on
+            self.last_status = f"solver exception: {type(exc).__name__}: {exc}"
+            x, solved, kind = None, False, "solver_exception"
+        self.last_solve_time = time.perf_counter() - t0
+        if solved:
+            x = np.asarray(x, dtype=float) if x is not None else None
+            if x is None or x.shape != (self.N,) or not np.all(np.isfinite(x)):
+                solved, kind = False, "solver_nonfinite"
+        elif kind is None:
+            kind = "solver_not_solved"
+        if solved:
+            plan = np.clip(x, -self.u_max, self.u_max)
+            plan[0] = self._project(plan[0], u_prev)
             self.last_used_fallback = False
         else:
             plan = self._fallback(u_prev)
             self.fallback_count += 1
+            self._faults[kind] += 1
             self.last_used_fallback = True
         return plan
+
+    def _call_solver(self, q: np.ndarray) -> tuple[np.ndarray | None, bool]:
+        if self.solver == "osqp":
+            self._solver.update(q=q, l=self._l, u=self._u)
+            self._solver.warm_start(x=np.concatenate((self._plan[1:], self._plan[-1:])))
+            res = self._solver.solve(raise_error=False)
+            self.last_status = str(res.info.status)
+            self.last_iterations = int(res.info.iter)
+            return res.x, res.info.status_val == OSQP_SOLVED
+        self._solver.update(f=q, bupper=self._u, blower=self._l)
+        x, _, flag, info = self._solver.solve()
+        solved = flag == 1
+        self.last_status = "solved" if solved else f"daqp exitflag {flag}"
+        self.last_iterations = int(info.get("iterations", 0))
+        return x, solved
+
+    @property
+    def fault_counts(self) -> dict[str, int]:
+        """Faults met since the last ``reset``, by kind (``FAULT_KINDS``): the filter's and the solver's."""
+        rej = self.kalman.rejections
+        out = dict(self._faults)
+        out["measurement_nonfinite"] = rej["nonfinite"]
+        out["measurement_out_of_range"] = rej["out_of_range"]
+        out["measurement_gated"] = rej["gated"]
+        out["filter_reinitialised"] = rej["reinitialised"]
+        return out
 
     def step(self, y, u_prev: float | None = None) -> float:
         """One control period: measurement in, rudder command (rad) out.
@@ -236,7 +308,14 @@ class RHCController:
             ``None`` means no measurement at all this period.
         u_prev : float, optional
             The rudder command actually applied last period, if it differs from this controller's own
-            (e.g. after a manual override). Values outside ``+-u_max`` are clipped to it; NaN is ignored.
+            (e.g. after a manual override). Values outside ``+-u_max`` (including ``+-inf``) are clipped to
+            it; NaN is ignored. Both are counted in ``fault_counts``.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If ``y`` is not 4 real numbers (or None) or ``u_prev`` is not a real number: a programming
+            error, not a sensor fault.
 
         Returns
         -------
@@ -244,12 +323,14 @@ class RHCController:
             ``u_k`` with ``|u_k| <= u_max`` and ``|u_k - u_{k-1}| <= du_max``.
         """
         if y is not None:
-            y = np.asarray(y, dtype=float).ravel()
-            if y.size != 4:
-                raise ValueError(f"y must be [p, r, phi, psi] (4 entries), got {y.size}")
-        if u_prev is not None and math.isfinite(u_prev):
-            self.u_prev = min(max(float(u_prev), -self.u_max), self.u_max)
-        self.kalman.update(y)
+            y = _vector("y", y, 4)
+        if u_prev is not None:
+            self._override(_real("u_prev", u_prev))
+        try:
+            self.kalman.update(y)
+        except (FloatingPointError, np.linalg.LinAlgError, ValueError):
+            self._faults["filter_exception"] += 1
+            self.kalman.reinitialise(None if y is None else np.where(np.isfinite(y), y, np.nan))
         plan = self._solve(self.kalman.x, self.u_prev)
         u = float(plan[0])
         self._plan = plan
@@ -257,3 +338,74 @@ class RHCController:
         self.kalman.predict(u)
         self.steps += 1
         return u
+
+    def _override(self, u_prev: float) -> None:
+        if math.isnan(u_prev):
+            self._faults["u_prev_ignored"] += 1
+            return
+        clipped = min(max(u_prev, -self.u_max), self.u_max)
+        if clipped != u_prev:
+            self._faults["u_prev_clipped"] += 1
+        self.u_prev = clipped
+
+
+def _real(name: str, value) -> float:
+    """``value`` as a float if it is a real number (not a bool, string, complex or array)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
+    return float(value)
+
+
+def _vector(name: str, value, size: int) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be {size} real numbers, got {type(value).__name__}") from exc
+    if arr.shape != (size,):
+        raise ValueError(f"{name} must be a vector of {size} entries, got shape {arr.shape}")
+    return arr
+
+
+def _square(name: str, value, n: int, what: str) -> np.ndarray:
+    try:
+        M = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a real {n}x{n} covariance, got {type(value).__name__}") from exc
+    if M.shape != (n, n):
+        raise ValueError(f"{name} must be {n}x{n} ({what}), got shape {M.shape}")
+    return M
+
+
+def _check_horizon_arg(horizon) -> int:
+    if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer):
+        raise TypeError(f"horizon must be an integer number of samples, got {horizon!r}")
+    if not 1 <= horizon <= MAX_HORIZON:
+        raise ValueError(f"horizon must be in 1..{MAX_HORIZON} samples, got {horizon} (beyond {MAX_HORIZON} one "
+                         "step no longer fits the 0.25 s period, and N > 20 gains nothing)")
+    return int(horizon)
+
+
+def _check_bound(name: str, value, largest: float, unit: str, example: str) -> float:
+    value = _real(name, value)
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be positive and finite ({unit}), got {value}")
+    if value > largest:
+        raise ValueError(f"{name} = {value} {unit} looks like degrees: give it in {unit} (e.g. {example}); "
+                         f"at most {largest:.3g} {unit} is accepted")
+    return value
+
+
+def _check_osqp_settings(settings) -> dict:
+    if settings is None:
+        return {}
+    if not isinstance(settings, dict):
+        raise TypeError(f"osqp_settings must be a dict, got {type(settings).__name__}")
+    for key, value in settings.items():
+        if key in _OSQP_POSITIVE and (isinstance(value, bool) or not isinstance(value, int | float)
+                                      or not value >= 0 or not math.isfinite(value)):
+            raise ValueError(f"osqp_settings[{key!r}] must be a finite number >= 0, got {value!r}")
+        if key in _OSQP_COUNTS and (isinstance(value, bool) or not isinstance(value, int) or value < 0
+                                    or (key == "max_iter" and value < 1)):
+            raise ValueError(f"osqp_settings[{key!r}] must be a whole number >= {int(key == 'max_iter')}, "
+                             f"got {value!r}")
+    return dict(settings)

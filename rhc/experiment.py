@@ -30,7 +30,7 @@ from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
 from plant.rudder import Rudder
 from plant.scenarios import Scenario, scenario
 from plant.seaway import WaveRealisation
-from plant.sensors import DEFAULT_NOISE_STD, Sensors
+from plant.sensors import DEFAULT_NOISE_STD, FaultySensors, Sensors
 from plant.simulation import ShipSimulator, SimulationResult
 from plant.units import DEG
 from plant.vessel import NavalVessel
@@ -118,6 +118,7 @@ class RunMeasures:
     fraction_at_rate_limit: float
     bound_violations: int
     fallbacks: int
+    faults: int
     rro_5deg_pct: float
 
     @property
@@ -211,6 +212,7 @@ def measure(res: SimulationResult, open_res: SimulationResult, name: str, config
         fraction_at_rate_limit=sk.fraction_at_limit(res.delta_rate, config.rate, tol=1e-3),
         bound_violations=sk.bound_violations(res.command, config.u_max, config.rate * config.Ts, u_prev),
         fallbacks=res.fallbacks,
+        faults=int(sum(res.faults.values())),
         rro_5deg_pct=sk.rro(5 * DEG, roll**2, roll_open**2),
     )
 
@@ -289,18 +291,22 @@ class Realisation:
                 "disturbance": disturbance or config.disturbance}
         return self.run_controller(self.controller(name, horizon, disturbance), label or name, meta)
 
-    def run_controller(self, ctrl, label: str, meta: dict | None = None, observer=None) -> SimulationResult:
+    def run_controller(self, ctrl, label: str, meta: dict | None = None, observer=None,
+                       sensor_faults: dict | None = None) -> SimulationResult:
         """Run any controller over the evaluation window (same state and sensor noise as every other run).
 
         ``meta["controller"]`` names the kind of controller for the measures; ``observer`` is passed to
-        ``ShipSimulator.run`` (true-state experiments).
+        ``ShipSimulator.run`` (true-state experiments); ``sensor_faults`` (sample index -> kind) injects
+        ``plant.sensors.FaultySensors`` faults into the same noisy measurements.
         """
         config = self.config
         noise = np.random.default_rng()
         noise.bit_generator.state = self._eval_state
+        sensors = (Sensors(config.sensor_noise, noise) if sensor_faults is None
+                   else FaultySensors(sensor_faults, config.sensor_noise, noise))
         t0 = time.perf_counter()
         res, _, _ = self.sim.run(ctrl, config.duration, config.identification_time, self.x_id, self.d_id,
-                                 Sensors(config.sensor_noise, noise), config.Ts, observer)
+                                 sensors, config.Ts, observer)
         self.wall_time[label] = time.perf_counter() - t0
         res.meta = {"scenario": config.scenario.name, "controller": label, "seed": self.seed, **(meta or {})}
         self.results[label] = res

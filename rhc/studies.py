@@ -27,7 +27,7 @@ from rhc.limits import clairvoyant_bound
 RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
                  "roll_rms_reduction_pct", "mii_per_min", "mii_open_per_min", "mii_reduction_pct", "yaw_rms_deg",
                  "rudder_rms_deg", "max_abs_rudder_deg", "max_abs_rudder_rate_deg_s", "bound_violations",
-                 "fallbacks")
+                 "fallbacks", "faults")
 EXTRA_FIELDS = ("roll_var_reduction_pct", "mii_rice_per_min", "fraction_at_angle_limit", "fraction_at_rate_limit",
                 "rro_5deg_pct", "roll_acc_rms_deg_s2", "bound_roll_rms_reduction_pct", "fraction_of_bound")
 SLIDES_CASE_A = {"roll_rms_reduction_pct": (55.0, 60.0), "mii_reduction_pct": (80.0, 90.0), "n10_over_n1_pct": 10.0}
@@ -59,6 +59,7 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "max_abs_rudder_rate_deg_s": float(to_deg(m.max_abs_rudder_rate)),
         "bound_violations": m.bound_violations,
         "fallbacks": m.fallbacks,
+        "faults": m.faults,
         "roll_var_reduction_pct": m.roll_var_reduction_pct,
         "mii_rice_per_min": m.mii_rice_per_min,
         "fraction_at_angle_limit": m.fraction_at_angle_limit,
@@ -84,6 +85,7 @@ def summarise(records: list[dict], key=("controller",)) -> dict:
             entry[f + "_std"] = float(ok.std()) if ok.size > 1 else None
         entry["bound_violations"] = int(sum(r["bound_violations"] for r in rs))
         entry["fallbacks"] = int(sum(r["fallbacks"] for r in rs))
+        entry["faults"] = int(sum(r["faults"] for r in rs))
         out[" ".join(str(x) for x in k)] = entry
     return out
 

@@ -171,7 +171,8 @@ def test_stationary_fast_path_equals_the_full_recursion():
 
     rng = np.random.default_rng(4)
     model, Q, R = random_augmented(rng)
-    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
+    # Random measurements do not fit the model: without the gate, as filterpy's recursion.
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, gate=np.inf)
     ref = KalmanFilter(dim_x=7, dim_z=4, dim_u=1)
     ref.F, ref.B, ref.H, ref.Q, ref.R = model.A, model.B, model.C, Q, R
     ref.x, ref.P = np.zeros((7, 1)), kf.P

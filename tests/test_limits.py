@@ -68,3 +68,46 @@ def test_relaxed_bounds_reach_further(short_realisation):
     assert none.linear_reduction_pct >= both.linear_reduction_pct - 1e-6
     with pytest.raises(ValueError, match="variant"):
         ClairvoyantBound(short_realisation, "angle")
+
+
+def test_preview_model_predicts_the_hull_driven_by_the_previewed_loads():
+    """The shift register feeds the hull exactly the previewed loads, one sample after another, then none."""
+    from plant import NavalVessel, Rudder
+    from rhc.model import ship_model
+    from rhc.oracles import preview_model
+
+    N = 4
+    model = preview_model(NavalVessel(), Rudder(), 7.717, N)
+    rng = np.random.default_rng(0)
+    hull, loads, u = rng.normal(size=5) * 0.1, rng.normal(size=(N, 3)) * 0.05, rng.normal(size=N + 2) * 0.1
+    x = np.concatenate([hull, loads.ravel()])
+    # Independent: the ZOH hull with the three load columns, loads held over each sample, zero after N.
+    from plant.linearize import linear_matrices, load_matrix
+    from rhc.model import discretize
+
+    A, B = linear_matrices(NavalVessel(), Rudder(), 7.717)
+    Ad, BE = discretize(A, np.hstack([B, load_matrix(NavalVessel()) * NavalVessel().restoring]), 0.25)
+    np.testing.assert_allclose(ship_model(NavalVessel(), Rudder(), 7.717)[0], Ad)
+    h = hull.copy()
+    for j in range(N + 2):
+        w = loads[j] if j < N else np.zeros(3)
+        h = Ad @ h + BE[:, 0] * u[j] + BE[:, 1:] @ w
+        x = model.A @ x + model.B[:, 0] * u[j]
+        np.testing.assert_allclose(x[:5], h, rtol=1e-10, atol=1e-12)
+
+
+def test_oracles_stay_within_bounds_and_order_as_knowledge_grows():
+    from rhc.oracles import PreviewRHC, TrueStateRHC
+
+    real = Realisation(replace(ExperimentConfig(), duration=60.0), 0)
+    real.evaluate("rhc")
+    cfg = real.config
+    out = {}
+    for label, oracle in (("true", TrueStateRHC(real)), ("preview", PreviewRHC(real, 20))):
+        real.run_controller(oracle, label, {"controller": "rhc"}, oracle.observe)
+        m = real.measures(label)
+        assert m.bound_violations == 0 and m.fallbacks == 0
+        out[label] = m.roll_rms_reduction_pct
+    # Exact preview of the loads is worth more than the true state alone, which is worth more than the filter.
+    assert out["preview"] > out["true"] > real.measures("rhc").roll_rms_reduction_pct
+    assert cfg.disturbance == "load"
