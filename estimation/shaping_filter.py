@@ -34,6 +34,29 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 
 
+def _real_array(name: str, value) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be real numbers, got {value!r}") from exc
+
+
+def _covariance(name: str, value, n: int) -> np.ndarray:
+    """A positive scalar (times I) or a finite n x n symmetric positive definite matrix."""
+    M = _real_array(name, value)
+    M = np.eye(n) * float(M) if M.ndim == 0 else M
+    if M.shape != (n, n) or not np.all(np.isfinite(M)) or np.linalg.eigvalsh(0.5 * (M + M.T)).min() <= 0:
+        raise ValueError(f"{name} must be a positive finite scalar or a {n}x{n} positive definite matrix, "
+                         f"got {value!r}")
+    return M
+
+
+def _count(name: str, value, least: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < least:
+        raise ValueError(f"{name} must be an integer >= {least}, got {value!r}")
+    return int(value)
+
+
 class ShapingFilterEstimator:
     """Kalman-filter estimator of the 2x2 shaping filter ``A_w`` (slides eq. (5)).
 
@@ -61,20 +84,15 @@ class ShapingFilterEstimator:
 
     def __init__(self, theta0=None, P0=1.0, random_walk: float = 1e-9, measurement_noise=1e-4,
                  Ts: float = 0.25) -> None:
-        theta0 = np.array([1.0, 0.0, 0.0, 1.0]) if theta0 is None else np.asarray(theta0, dtype=float)
+        theta0 = np.array([1.0, 0.0, 0.0, 1.0]) if theta0 is None else _real_array("theta0", theta0)
         if theta0.shape != (4,) or not np.all(np.isfinite(theta0)):
             raise ValueError(f"theta0 must be 4 finite numbers, got {theta0}")
-        P0 = np.eye(4) * float(P0) if np.ndim(P0) == 0 else np.asarray(P0, dtype=float)
-        if P0.shape != (4, 4) or np.linalg.eigvalsh(0.5 * (P0 + P0.T)).min() <= 0:
-            raise ValueError("P0 must be a positive scalar or a 4x4 positive definite matrix")
-        if not (math.isfinite(random_walk) and random_walk >= 0):
-            raise ValueError(f"random_walk must be >= 0, got {random_walk}")
-        R = np.eye(2) * float(measurement_noise) if np.ndim(measurement_noise) == 0 else np.asarray(
-            measurement_noise, dtype=float)
-        if R.shape != (2, 2) or np.linalg.eigvalsh(0.5 * (R + R.T)).min() <= 0:
-            raise ValueError("measurement_noise must be a positive scalar or a 2x2 positive definite matrix")
-        if not (math.isfinite(Ts) and Ts > 0):
-            raise ValueError(f"Ts must be positive, got {Ts}")
+        P0 = _covariance("P0", P0, 4)
+        if not (isinstance(random_walk, int | float) and math.isfinite(random_walk) and random_walk >= 0):
+            raise ValueError(f"random_walk must be a finite number >= 0, got {random_walk!r}")
+        R = _covariance("measurement_noise", measurement_noise, 2)
+        if not (isinstance(Ts, int | float) and math.isfinite(Ts) and Ts > 0):
+            raise ValueError(f"Ts must be a positive sampling period in s, got {Ts!r}")
         self.Ts = float(Ts)
         self._kf = KalmanFilter(dim_x=4, dim_z=2)
         self._kf.x = theta0.reshape(4, 1).copy()
@@ -148,12 +166,16 @@ class ShapingFilterEstimator:
 
     def theta_average(self, last: int = 10) -> np.ndarray:
         """Average of the last ``last`` estimates (the slides' "Av last 10 est")."""
+        last = _count("last", last, 1)
         if not self.history:
             return self.theta
-        return np.mean(self.history[-int(last):], axis=0)
+        return np.mean(self.history[-last:], axis=0)
 
     def settled(self, window: int = 10, tol: float = 5e-3) -> bool:
         """Whether every parameter changed by less than ``tol`` over the last ``window`` samples."""
+        window = _count("window", window, 1)
+        if not (isinstance(tol, int | float) and tol > 0):
+            raise ValueError(f"tol must be positive, got {tol!r}")
         if len(self.history) <= window:
             return False
         return bool(np.max(np.abs(self.history[-1] - self.history[-1 - window])) < tol)
@@ -176,9 +198,7 @@ class ShapingFilterEstimator:
 
         ``x`` may be (2,) or (n, 2) for many initial states at once.
         """
-        steps = int(steps)
-        if steps < 0:
-            raise ValueError(f"steps must be >= 0, got {steps}")
+        steps = _count("steps", steps, 0)
         M = np.linalg.matrix_power(self.A_w, steps)
         return np.asarray(x, dtype=float) @ M.T
 

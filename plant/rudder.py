@@ -72,9 +72,14 @@ class Rudder:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"Rudder.{name} must be positive and finite, got {value}")
-        for name in ("roll_arm", "yaw_arm", "cd0"):
+        for name in ("roll_arm", "yaw_arm"):
             if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"Rudder.{name} must be finite")
+                raise ValueError(f"Rudder.{name} must be finite (m), got {getattr(self, name)}")
+        if not (math.isfinite(self.cd0) and self.cd0 >= 0):
+            raise ValueError(f"Rudder.cd0 must be >= 0 (drag cannot push the ship), got {self.cd0}")
+        if self.stall_angle >= math.pi / 2:
+            raise ValueError(f"Rudder.stall_angle = {self.stall_angle} rad looks like degrees: give it in rad "
+                             "(e.g. 23 deg = 0.401 rad); it must be below pi/2")
         if self.stall not in ("hold", "drop"):
             raise ValueError(f"Rudder.stall must be 'hold' or 'drop', got {self.stall!r}")
 

@@ -100,6 +100,8 @@ class SeaState:
             raise ValueError(f"spectrum must be one of {SPECTRUM_KINDS}, got {self.spectrum!r}")
         if self.tp is not None and not (math.isfinite(self.tp) and self.tp > 0):
             raise ValueError(f"tp must be positive, got {self.tp}")
+        if not (math.isfinite(self.gamma) and self.gamma >= 1.0):
+            raise ValueError(f"gamma (JONSWAP peak enhancement) must be >= 1 and finite, got {self.gamma}")
 
     def density(self, omega) -> np.ndarray:
         """Elevation spectrum ``S(w)`` (m^2 s/rad) at absolute frequencies ``omega``."""
@@ -109,7 +111,9 @@ class SeaState:
         return jonswap_spectrum(omega, self.hs, tp, self.gamma)
 
     def band(self, fraction_out: float = 1e-3) -> tuple[float, float]:
-        """Frequency band ``[w_lo, w_hi]`` outside which lies ``fraction_out`` of the variance."""
+        """Frequency band ``[w_lo, w_hi]`` outside which lies ``fraction_out`` of the variance (0 < f < 1)."""
+        if not (isinstance(fraction_out, int | float) and 0 < fraction_out < 1):
+            raise ValueError(f"fraction_out must be a fraction in (0, 1), got {fraction_out!r}")
         w = np.linspace(1e-3, 12.0, 24000)
         s = self.density(w)
         if not np.any(s > 0):

@@ -116,6 +116,10 @@ class NavalVessel:
         for name in ("rho", "g", "disp", "Ixx", "Izz", "GM", "Lpp", "beam", "draught", "U_nominal"):
             if getattr(self, name) <= 0:
                 raise ValueError(f"NavalVessel.{name} must be positive, got {getattr(self, name)}")
+        # Damping derivatives must dissipate: a positive one gives a hull that rolls or yaws itself up.
+        for name in ("Kp", "Kpp", "Kup", "Nrr", "Xuu"):
+            if getattr(self, name) > 0:
+                raise ValueError(f"NavalVessel.{name} must be <= 0 (a damping derivative), got {getattr(self, name)}")
         if self.m - self.Xud <= 0:
             raise ValueError("NavalVessel: surge mass m - Xud must be positive")
         M = self.mass_matrix

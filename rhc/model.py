@@ -92,8 +92,19 @@ def ship_load_model(vessel: NavalVessel, rudder: Rudder, speed: float,
     return Ad, BE[:, :1], BE[:, 1:]
 
 
+def _stable(name: str, M: np.ndarray) -> np.ndarray:
+    rho = float(np.max(np.abs(np.linalg.eigvals(M))))
+    if rho >= 1.0:
+        raise ValueError(f"{name} is unstable (spectral radius {rho:.4f} >= 1): a disturbance filter must be "
+                         "stable (scale it, or identify on more data)")
+    return M
+
+
 def _finite(name: str, M, shape) -> np.ndarray:
-    M = np.asarray(M, dtype=float)
+    try:
+        M = np.asarray(M, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a real matrix of shape {shape}, got {type(M).__name__}") from exc
     if M.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {M.shape}")
     if not np.all(np.isfinite(M)):
@@ -126,7 +137,7 @@ class AugmentedModel:
     disturbance: str = "slides"
 
     def __post_init__(self) -> None:
-        n = np.shape(self.A)[0] if np.ndim(self.A) == 2 else -1
+        n = np.shape(self.A)[0] if np.ndim(self.A) == 2 and not isinstance(self.A, str) else -1
         if n < 1:
             raise ValueError(f"A must be a square matrix, got shape {np.shape(self.A)}")
         _finite("A", self.A, (n, n))
@@ -177,7 +188,7 @@ class AugmentedModel:
         """Stack the ship model ``(Ac, Bc)`` (5 states) and the shaping filter ``Aw`` (2x2, [phi_w, p_w])."""
         Ac = _finite("Ac", Ac, (5, 5))
         Bc = _finite("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (5, 1))
-        Aw = _finite("Aw", Aw, (2, 2))
+        Aw = _stable("Aw", _finite("Aw", Aw, (2, 2)))
         A = np.zeros((7, 7))
         A[:5, :5] = Ac
         A[5:, 5:] = Aw
@@ -199,7 +210,7 @@ class AugmentedModel:
         Ec = _finite("Ec", np.reshape(np.asarray(Ec, float), (-1, 1)), (5, 1))
         Ad = np.atleast_2d(np.asarray(Ad, dtype=float))
         q = Ad.shape[0]
-        _finite("Ad", Ad, (q, q))
+        _stable("Ad", _finite("Ad", Ad, (q, q)))
         n = 5 + q
         A = np.zeros((n, n))
         A[:5, :5] = Ac

@@ -1,0 +1,185 @@
+"""The control loop survives bad sensors, solver errors and bad arguments (fault-tolerance issue)."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from plant import NavalVessel, Rudder, SeaState
+from plant import seakeeping as sk
+from plant.units import DEG
+from rhc import AugmentedModel, RHCController
+from rhc.experiment import ExperimentConfig, Realisation
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def real():
+    r = Realisation(ExperimentConfig(duration=150.0), 1)
+    r.evaluate("open")
+    return r
+
+
+def test_clean_run_raises_no_fault(real):
+    ctrl = real.controller("rhc")
+    res = real.run_controller(ctrl, "clean", {"controller": "rhc"})
+    assert sum(res.faults.values()) == 0 and res.fallbacks == 0
+
+
+def test_solver_exception_is_a_fallback_and_leaves_a_consistent_state(real):
+    ctrl = real.controller("rhc")
+    y = real.ident.y[-1]
+    good = ctrl._solver.solve
+
+    def boom(*a, **k):
+        raise RuntimeError("solver crashed")
+
+    ctrl._solver.solve = boom
+    x_before = ctrl.kalman.x
+    u = ctrl.step(y, u_prev=0.3)
+    assert ctrl.last_used_fallback and ctrl.fault_counts["solver_exception"] == 1
+    assert abs(u) <= ctrl.u_max and abs(u - 0.3) <= ctrl.du_max
+    assert ctrl.u_prev == u and ctrl.steps == 1
+    # The filter was updated and then predicted with the applied command (its prior moved on).
+    assert not np.allclose(ctrl.kalman.x, x_before)
+    ctrl._solver.solve = good
+    ctrl.step(y)
+    assert not ctrl.last_used_fallback
+
+
+@pytest.mark.parametrize("value", [1e3, 1e9, 1.7e308])
+def test_single_corrupted_frame_is_rejected_and_the_loop_recovers(real, value):
+    clean = real.run_controller(real.controller("rhc"), "clean", {"controller": "rhc"})
+    kind = {1e3: "big_1e3", 1e9: "big_1e9", 1.7e308: "overflow"}[value]
+    ctrl = real.controller("rhc")
+    res = real.run_controller(ctrl, kind, {"controller": "rhc"}, sensor_faults={40: kind})
+    # Every channel is out of range, or (a heading of 1e3 rad is not) the whole frame fails the gate.
+    assert res.faults["measurement_out_of_range"] + res.faults["measurement_gated"] == 4 and res.fallbacks == 0
+    assert np.all(np.isfinite(ctrl.kalman.x))
+    open_res = real.results["open"]
+    a = 200.0 + 41 * 0.25
+    i = (res.t >= a) & (res.t < a + 60)
+    red = [sk.reduction(sk.rms(r.roll[i]), sk.rms(open_res.roll[i])) for r in (clean, res)]
+    assert abs(red[1] - red[0]) < 3.0
+
+
+def test_infinite_previous_command_is_an_override_at_the_stop(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise)
+    u = ctrl.step([0.0, 0.0, 0.0, 0.0], u_prev=math.inf)
+    assert ctrl.u_max - ctrl.du_max <= u <= ctrl.u_max
+    u = ctrl.step([0.0, 0.0, 0.0, 0.0], u_prev=-math.inf)
+    assert -ctrl.u_max <= u <= -ctrl.u_max + ctrl.du_max
+    assert ctrl.fault_counts["u_prev_clipped"] == 2
+    ctrl.step([0.0, 0.0, 0.0, 0.0], u_prev=math.nan)
+    assert ctrl.fault_counts["u_prev_ignored"] == 1
+
+
+def test_project_terminates_out_of_range_and_rejects_nan(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise)
+    v = ctrl.project(0.0, 1.0)
+    assert v == pytest.approx(ctrl.u_max - ctrl.du_max)
+    assert abs(v) <= ctrl.u_max
+    with pytest.raises(ValueError, match="finite"):
+        ctrl.project(math.nan, 0.0)
+
+
+def _controller_args(model, noise):
+    Q, R = noise
+    return {"model": model, "process_noise": Q, "measurement_noise": R}
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    ({"horizon": 10**4}, ValueError, "horizon"),
+    ({"horizon": 1000}, ValueError, "horizon"),
+    ({"horizon": "10"}, TypeError, "horizon"),
+    ({"horizon": True}, TypeError, "horizon"),
+    ({"osqp_settings": {"max_iter": -5}}, ValueError, "max_iter"),
+    ({"osqp_settings": {"eps_abs": float("nan")}}, ValueError, "eps_abs"),
+    ({"osqp_settings": "fast"}, TypeError, "osqp_settings"),
+    ({"weights": "x"}, TypeError, "weights"),
+    ({"u_max": 10.0}, ValueError, "degrees"),
+    ({"rate": 20.0}, ValueError, "degrees"),
+    ({"u_max": -0.1}, ValueError, "u_max"),
+    ({"u_max": "25"}, TypeError, "u_max"),
+    ({"process_noise": np.eye(3)}, ValueError, "process_noise"),
+    ({"measurement_noise": np.eye(3)}, ValueError, "measurement_noise"),
+    ({"process_noise": "big"}, TypeError, "process_noise"),
+    ({"model": "ship"}, TypeError, "model"),
+])
+def test_bad_controller_arguments_name_the_argument(beam_model, noise, kwargs, exc, match):
+    args = _controller_args(beam_model, noise)
+    args.update(kwargs)
+    with pytest.raises(exc, match=match):
+        RHCController(**args)
+
+
+def test_bad_step_and_reset_arguments(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise)
+    with pytest.raises(ValueError, match="y must be"):
+        ctrl.step(np.zeros((2, 2)))
+    with pytest.raises(TypeError, match="y"):
+        ctrl.step(["a", "b", "c", "d"])
+    with pytest.raises(TypeError, match="u_prev"):
+        ctrl.step(np.zeros(4), u_prev=True)
+    with pytest.raises(TypeError, match="u_prev"):
+        ctrl.step(np.zeros(4), u_prev=1j)
+    with pytest.raises(ValueError, match="x0"):
+        ctrl.reset(np.zeros(2))
+    assert ctrl.steps == 0  # nothing was half-done
+
+
+def test_bad_model_and_plant_arguments():
+    from estimation import ShapingFilterEstimator
+    from plant.scenarios import scenario
+
+    Ac, Bc = np.eye(5) * 0.9, np.ones((5, 1))
+    with pytest.raises(ValueError, match="Ts"):
+        AugmentedModel.build(Ac, Bc, np.eye(2) * 0.5, Ts=0)
+    with pytest.raises(ValueError, match="Aw is unstable"):
+        AugmentedModel.build(Ac, Bc, np.eye(2) * 1.01)
+    with pytest.raises(ValueError, match="states must name"):
+        AugmentedModel(np.eye(3), np.ones((3, 1)), np.ones((4, 3)), 0.25)
+    with pytest.raises(ValueError, match="C must"):
+        AugmentedModel(np.eye(3), np.ones((3, 1)), np.ones((3, 3)), 0.25, ("a", "b", "c"))
+    with pytest.raises(ValueError, match="P0"):
+        ShapingFilterEstimator(P0=np.nan)
+    with pytest.raises(ValueError, match="measurement_noise"):
+        ShapingFilterEstimator(measurement_noise=np.nan)
+    est = ShapingFilterEstimator()
+    for call, match in ((lambda: est.predict([0.0, 0.0], 2.5), "steps"), (lambda: est.theta_average(0), "last"),
+                        (lambda: est.settled(window=0), "window")):
+        with pytest.raises(ValueError, match=match):
+            call()
+    with pytest.raises(ValueError, match="Kp"):
+        NavalVessel(Kp=5e5)
+    with pytest.raises(ValueError, match="degrees"):
+        Rudder(stall_angle=10.0)
+    with pytest.raises(ValueError, match="cd0"):
+        Rudder(cd0=-1.0)
+    for gamma in (-1.0, np.nan):
+        with pytest.raises(ValueError, match="gamma"):
+            SeaState(2.5, 7.5, 90 * DEG, spectrum="jonswap", gamma=gamma)
+    with pytest.raises(ValueError, match="fraction_out"):
+        scenario("A").sea.band(2)
+
+
+def test_fault_soak_benchmark_quick(tmp_path):
+    """The soak in --quick mode: no exception, violation or non-finite value; recovery per fault kind."""
+    subprocess.run([sys.executable, str(ROOT / "benchmarks" / "fault_soak.py"), "--quick", "--out", str(tmp_path)],
+                   check=True, cwd=ROOT, capture_output=True)
+    data = json.loads((tmp_path / "fault_soak.json").read_text())
+    soak = data["soak"]
+    assert soak["steps"] == 5000
+    assert soak["exceptions"] == soak["violations"] == soak["nonfinite_commands"] == soak["nonfinite_states"] == 0
+    assert all(v > 0 for v in soak["injected"].values())  # every fault kind was exercised
+    for kind, row in data["recovery"].items():
+        assert row["violations"] == 0 and row["nonfinite"] == 0, kind
+        # Once the roll the fault let build up has decayed (20 s), the loop is as good as a clean one.
+        assert abs(row["faulty_settled_pct"] - row["clean_settled_pct"]) < 3.0, kind
+        if row["burst_samples"] == 1:
+            assert abs(row["faulty_pct"] - row["clean_pct"]) < 3.0, kind
