@@ -47,8 +47,11 @@ CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # for the wave forces on sway and yaw and for the linear model's error on the nonlinear hull.
 SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
 # The same for the load-disturbance model, whose roll moment is a state of its own: only the sway force and
-# yaw moment of the waves and the model error remain (a sway variance of 1e-4 was too large for this model).
-LOAD_SHIP_PROCESS_NOISE = (1e-5, 1e-6, 1e-7, 1e-7, 1e-8)
+# yaw moment of the waves and the model error remain. The yaw moment drives r by about 3e-3 rad/s per sample
+# in these seas (variance 1e-5; with 1e-7 the yaw-rate innovations were 10 filter sigmas RMS); seeds 0-5,
+# r variance 1e-7 -> 1e-5: roll RMS reduction A 39.5 -> 39.2, B 35.2 -> 38.3, C 38.5 -> 40.7 %. A sway
+# variance of 1e-4 was too large for this model (A 38.1 %).
+LOAD_SHIP_PROCESS_NOISE = (1e-5, 1e-6, 1e-5, 1e-7, 1e-7)
 # The AR residual variance of the smoothed load reconstruction understates the one-step uncertainty of the
 # load the causal filter meets; the filter's load noise is this multiple of it (case A, seeds 0-5: factor 1
 # 38.5 %, 3 39.3 %, 10 39.5 %, 30-100 39.5 % roll RMS reduction).
