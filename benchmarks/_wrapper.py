@@ -3,7 +3,7 @@
 import os
 import sys
 
-from rhc.cli import main
+from rhc.studies.cli import main
 
 
 def run(command: str, name: str) -> int:

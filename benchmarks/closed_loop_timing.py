@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from rhc.experiment import ExperimentConfig, Realisation
+from rhc.studies.experiment import ExperimentConfig, Realisation
 
 
 def main() -> None:

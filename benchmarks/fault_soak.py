@@ -22,13 +22,12 @@ import json
 import math
 import os
 import time
-from types import SimpleNamespace
 
 import numpy as np
 
 from plant import seakeeping as sk
 from plant.sensors import FAULT_KINDS as SENSOR_FAULTS
-from rhc.experiment import ExperimentConfig, Realisation
+from rhc.studies.experiment import ExperimentConfig, Realisation
 
 SOLVER_FAULTS = ("not_solved", "nan", "none", "garbage", "raise")
 U_PREV_FAULTS = ("nan", "+inf", "-inf", "1e6", "out_of_range")
@@ -36,32 +35,24 @@ BURST = {"stuck": 160, "bias_phi": 160, "delayed": 40, "duplicated": 40, "nan_on
 
 
 class FaultySolver:
-    """Wraps the controller's OSQP object; ``mode`` (one of ``SOLVER_FAULTS`` or None) spoils ``solve``."""
+    """Wraps the controller's QP backend; ``mode`` (one of ``SOLVER_FAULTS`` or None) spoils its result."""
 
-    def __init__(self, solver) -> None:
-        self.solver, self.mode = solver, None
+    def __init__(self, backend) -> None:
+        self.backend, self.mode = backend, None
 
-    def update(self, **kw):
-        return self.solver.update(**kw)
-
-    def warm_start(self, **kw):
-        return self.solver.warm_start(**kw)
-
-    def solve(self, raise_error=False):
-        res = self.solver.solve(raise_error=raise_error)
+    def solve(self, q, lower, upper, warm):
+        x, solved, status, iters = self.backend.solve(q, lower, upper, warm)
         if self.mode is None:
-            return res
+            return x, solved, status, iters
         if self.mode == "raise":
             raise RuntimeError("injected solver failure")
         if self.mode == "none":
             return None
-        info = SimpleNamespace(status="solved", status_val=1, iter=0)
         if self.mode == "not_solved":
-            return SimpleNamespace(x=np.full_like(res.x, 1e3), info=SimpleNamespace(status="maximum iterations "
-                                                                                    "reached", status_val=-2, iter=0))
+            return np.full_like(x, 1e3), False, "maximum iterations reached", iters
         if self.mode == "nan":
-            return SimpleNamespace(x=np.full_like(res.x, np.nan), info=info)
-        return SimpleNamespace(x=np.ones(3), info=info)  # garbage: wrong shape
+            return np.full_like(x, np.nan), True, "solved", iters
+        return np.ones(3), True, "solved", iters  # garbage: wrong shape
 
 
 def corrupt(y: np.ndarray, kind: str, history: list, last_good: np.ndarray):
@@ -98,8 +89,8 @@ def soak(real: Realisation, steps: int, rng: np.random.Generator) -> dict:
     """Part 1 (module docstring)."""
     record = real.results.get("rhc") or real.evaluate("rhc")
     ctrl = real.controller("rhc")
-    proxy = FaultySolver(ctrl._solver)
-    ctrl._solver = proxy
+    proxy = FaultySolver(ctrl.backend)
+    ctrl.backend = proxy
     cfg = real.config
     counts = {"steps": 0, "exceptions": 0, "violations": 0, "nonfinite_commands": 0, "nonfinite_states": 0}
     injected = {f"sensor {k}": 0 for k in SENSOR_FAULTS}
@@ -167,8 +158,8 @@ def recovery(real: Realisation, k0: int = 40) -> dict:
         n = BURST.get(kind, 1 if not kind.startswith("solver") else 8)
         ctrl = real.controller("rhc")
         if kind.startswith("solver"):
-            proxy = FaultySolver(ctrl._solver)
-            ctrl._solver = proxy
+            proxy = FaultySolver(ctrl.backend)
+            ctrl.backend = proxy
             mode = kind.split()[1]
 
             class Switch:

@@ -4,9 +4,9 @@ For each scenario and realisation (the same waves, hand-over state and sensor no
 
 1. ``slides``: the RHC with the slides' output-disturbance model, as in the seeds (N = 10);
 2. ``shipped``: the RHC as shipped (load-disturbance model, Kalman filter, N = 10);
-3. ``true state``: the same QP fed the true hull state and true recent roll moments (``rhc.oracles``);
+3. ``true state``: the same QP fed the true hull state and true recent roll moments (``rhc.studies.oracles``);
 4. ``preview N``: the true hull state and the exact future wave loads over the horizon, N = 10 and 40;
-5. ``bound``: the clairvoyant constrained optimum over the whole window (``rhc.limits``), and with
+5. ``bound``: the clairvoyant constrained optimum over the whole window (``rhc.studies.limits``), and with
    ``--variants`` the same with only the angle bound or only the rate bound (which bound binds).
 
 The loss then splits into estimation (3 - 2), forecast (4 at N = 10 - 3), horizon (4 at 40 - 4 at 10) and
@@ -25,9 +25,9 @@ from dataclasses import replace
 import numpy as np
 
 from plant.scenarios import scenario
-from rhc.experiment import ExperimentConfig, Realisation
-from rhc.limits import ClairvoyantBound
-from rhc.oracles import PreviewRHC, TrueStateRHC
+from rhc.studies.experiment import ExperimentConfig, Realisation
+from rhc.studies.limits import ClairvoyantBound
+from rhc.studies.oracles import PreviewRHC, TrueStateRHC
 
 ROWS = ("slides", "shipped", "true state", "preview N=10", "preview N=40", "bound")
 VARIANT_ROWS = ("bound, angle only", "bound, rate only")

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from rhc.experiment import ExperimentConfig, Realisation
+from rhc.studies.experiment import ExperimentConfig, Realisation
 
 
 def main(argv=None) -> int:

@@ -23,7 +23,7 @@ import numpy as np
 
 from estimation.forecast import filtered_states, kstep_forecasts
 from plant.scenarios import scenario
-from rhc.experiment import ExperimentConfig, Realisation
+from rhc.studies.experiment import ExperimentConfig, Realisation
 
 MODELS = ("slides", "load", "none")
 

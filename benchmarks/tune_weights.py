@@ -17,7 +17,7 @@ import numpy as np
 
 from plant.units import to_deg
 from rhc.cost import RHCWeights
-from rhc.experiment import ExperimentConfig, Realisation
+from rhc.studies.experiment import ExperimentConfig, Realisation
 
 
 def score(args):

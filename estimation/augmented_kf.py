@@ -124,6 +124,8 @@ class AugmentedKalmanFilter:
         self._P_ss = self._steady_prior()
         S_ss = self.C @ self._P_ss @ self.C.T + self.R
         self._S_ss = 0.5 * (S_ss + S_ss.T)
+        self._S_diag = np.diag(self._S_ss).copy()
+        self._S_list = self._S_diag.tolist()
         self._K_ss = self._P_ss @ self.C.T @ np.linalg.inv(self._S_ss)
         I_KC = np.eye(n) - self._K_ss @ self.C
         self._P_post_ss = I_KC @ self._P_ss @ I_KC.T + self._K_ss @ self.R @ self._K_ss.T
@@ -139,6 +141,8 @@ class AugmentedKalmanFilter:
         if not (isinstance(gate, int | float) and not isinstance(gate, bool) and gate > 0):
             raise ValueError(f"gate must be a positive chi-square threshold, got {gate!r}")
         self.gate = float(gate)
+        self._limits_list = self.limits.tolist()
+        self._gate_ss = self.gate if math.isfinite(self.gate) else np.inf
         if isinstance(reinit_after, bool) or not isinstance(reinit_after, int) or reinit_after < 1:
             raise ValueError(f"reinit_after must be an integer >= 1 (samples), got {reinit_after!r}")
         self.reinit_after = reinit_after
@@ -173,6 +177,7 @@ class AugmentedKalmanFilter:
         self.partial_updates = 0
         self.rejections = dict.fromkeys(REJECTION_KINDS, 0)
         self.last_rejected = np.zeros(self.p, dtype=bool)
+        self._any_rejected = False
         self._rejected_run = np.zeros(self.p, dtype=int)
         self._since_reset = 0
         self._nu_var = np.diag(self.innovation_covariance).copy()
@@ -195,17 +200,22 @@ class AugmentedKalmanFilter:
 
     def predict(self, u: float) -> None:
         """Time update with the applied input ``u`` (slides eq. (17))."""
-        if isinstance(u, bool) or not isinstance(u, int | float | np.floating | np.integer):
-            raise TypeError(f"u must be a real number (rad), got {type(u).__name__}")
-        u = float(u)
+        if type(u) is not float:  # the hot path (the controller passes floats) skips the type checks
+            if isinstance(u, bool) or not isinstance(u, int | np.floating | np.integer):
+                raise TypeError(f"u must be a real number (rad), got {type(u).__name__}")
+            u = float(u)
         if not math.isfinite(u):
             raise ValueError(f"u must be finite (rad), got {u}")
         if self.stationary:
-            self._kf.predict_steadystate(u=np.array([[u]]))
+            # filterpy's predict_steadystate in plain numpy (the P of the stationary regime does not change).
+            x = self.A @ self._kf.x + self.B * u
+            self._kf.x = x
             self._kf.P = self._P_ss
-        else:
-            self._kf.predict(u=np.array([[u]]))
-            self._check_stationary()
+            if not np.isfinite(x).all():
+                self.reinitialise(None)
+            return
+        self._kf.predict(u=np.array([[u]]))
+        self._check_stationary()
         self._guard(None)
 
     def _guard(self, y) -> None:
@@ -253,6 +263,7 @@ class AugmentedKalmanFilter:
             alpha = max(1.0 / self._since_reset, 1.0 / INNOVATION_MEMORY)
             self._nu_var = np.where(ok, self._nu_var + alpha * (nu2 - self._nu_var), self._nu_var)
         self.last_rejected = ~ok
+        self._any_rejected = bool(self.last_rejected.any())
         self._rejected_run = np.where(ok, 0, self._rejected_run + 1)
         return ok
 
@@ -270,6 +281,7 @@ class AugmentedKalmanFilter:
             self.skipped_updates += 1
             self.stationary = False
             self.last_rejected = np.ones(self.p, dtype=bool)
+            self._any_rejected = True
             self._rejected_run += 1
             self._persistent(None)
             return
@@ -280,6 +292,8 @@ class AugmentedKalmanFilter:
         if y.ndim > 1 or y.size != self.p:
             raise ValueError(f"y must be a vector of {self.p} entries, got shape {y.shape}")
         y = y.ravel()
+        if self._fast_update(y):
+            return
         ok = self._screen(y)
         if self._persistent(y):
             ok = self._screen(y)
@@ -305,6 +319,39 @@ class AugmentedKalmanFilter:
         self.innovation = innov
         self.innovation_covariance = self._kf.S
         self._guard(np.where(ok, y, np.nan))
+
+    def _fast_update(self, y: np.ndarray) -> bool:
+        """The stationary update of a clean measurement (``_screen`` and ``update_steadystate`` in one pass).
+
+        Returns False, having changed nothing, unless the filter is stationary, its gate is open, no channel
+        was rejected last time and every channel of ``y`` is finite, in range and inside the gate. (The
+        estimate stays finite: it was, and the innovation of an in-range measurement is.)
+        """
+        if not (self.stationary and self._since_reset >= self.reinit_after and not self._any_rejected):
+            return False
+        # Four channels: plain floats are several times faster here than numpy's small-array calls.
+        ys = y.tolist()
+        if not all(abs(a) <= b for a, b in zip(ys, self._limits_list, strict=True)):  # also False for NaN
+            return False
+        x = self._kf.x
+        nu = y - (self.C @ x)[:, 0]
+        nus, var = nu.tolist(), self._nu_var.tolist()
+        gate = self._gate_ss
+        if not all(n * n <= gate * (s if s > v else v) for n, s, v in zip(nus, self._S_list, var, strict=True)):
+            return False
+        self._since_reset += 1
+        alpha = max(1.0 / self._since_reset, 1.0 / INNOVATION_MEMORY)
+        self._nu_var = np.array([v + alpha * (n * n - v) for n, v in zip(nus, var, strict=True)])
+        self._kf.x = x + self._K_ss @ nu[:, None]
+        self._kf.P = self._P_post_ss
+        self.innovation = nu
+        self.innovation_covariance = self._S_ss
+        return True
+
+    @property
+    def gain(self) -> np.ndarray:
+        """The gain ``L_k`` of the last full update (the stationary gain while ``stationary``)."""
+        return (self._K_ss if self.stationary else np.asarray(self._kf.K)).copy()
 
     def _persistent(self, y) -> bool:
         """Re-initialise from ``y`` when a channel has been rejected ``reinit_after`` times in a row."""

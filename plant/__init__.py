@@ -1,28 +1,56 @@
-"""The ship side of the world: hull, rudder, steering machinery, seaway, sensors and simulation."""
+"""The ship side of the world: hull, rudder, steering machinery, seaway, sensors and simulation.
+
+The hull, rudder, linearisation, sensors and units are imported at once (the controller library needs them);
+the seaway, wave loads, scenarios and the simulator are loaded on first use (PEP 562), so that a control loop
+importing ``rhc`` does not pay for them.
+"""
+
+import importlib
 
 from plant.linearize import linear_matrices, linearize, load_matrix, rudder_to_roll, thesis_rudder_to_roll
 from plant.rudder import Rudder, RudderMachinery
-from plant.scenarios import SCENARIOS, SERVICE_SPEED, Scenario, ThesisCase, scenario, thesis_grid
-from plant.seaway import SeaState, WaveRealisation, encounter_frequency, harmonic_sum
 from plant.sensors import Sensors
-from plant.simulation import ShipSimulator, SimulationResult
-from plant.spectra import ittc_spectrum, jonswap_spectrum, pierson_moskowitz_spectrum, spectral_moment
 from plant.vessel import NavalVessel, PropellerThrust
-from plant.wave_loads import ForceRAO, WaveLoads, load_force_rao
-from plant.wave_response import (
-    encounter_roll_spectrum,
-    motion_gain,
-    roll_disturbance,
-    roll_response_operator,
-    roll_variance,
-)
 
-__all__ = [
-    "ForceRAO", "NavalVessel", "PropellerThrust", "Rudder", "RudderMachinery", "SCENARIOS", "SERVICE_SPEED",
-    "Scenario", "SeaState", "Sensors", "ShipSimulator", "SimulationResult",
-    "ThesisCase", "WaveLoads", "WaveRealisation", "encounter_frequency",
-    "encounter_roll_spectrum", "harmonic_sum", "ittc_spectrum", "jonswap_spectrum", "linear_matrices",
-    "linearize", "load_force_rao", "load_matrix", "motion_gain", "pierson_moskowitz_spectrum", "roll_disturbance",
-    "roll_response_operator", "roll_variance", "rudder_to_roll", "scenario", "spectral_moment",
-    "thesis_grid", "thesis_rudder_to_roll",
-]
+_NAMES = {
+    "ForceRAO": "plant.wave_loads",
+    "SCENARIOS": "plant.scenarios",
+    "SERVICE_SPEED": "plant.scenarios",
+    "Scenario": "plant.scenarios",
+    "SeaState": "plant.seaway",
+    "ShipSimulator": "plant.simulation",
+    "SimulationResult": "plant.simulation",
+    "ThesisCase": "plant.scenarios",
+    "WaveLoads": "plant.wave_loads",
+    "WaveRealisation": "plant.seaway",
+    "encounter_frequency": "plant.seaway",
+    "encounter_roll_spectrum": "plant.wave_response",
+    "harmonic_sum": "plant.seaway",
+    "ittc_spectrum": "plant.spectra",
+    "jonswap_spectrum": "plant.spectra",
+    "load_force_rao": "plant.wave_loads",
+    "motion_gain": "plant.wave_response",
+    "pierson_moskowitz_spectrum": "plant.spectra",
+    "roll_disturbance": "plant.wave_response",
+    "roll_response_operator": "plant.wave_response",
+    "roll_variance": "plant.wave_response",
+    "scenario": "plant.scenarios",
+    "spectral_moment": "plant.spectra",
+    "thesis_grid": "plant.scenarios",
+}
+
+__all__ = sorted(set(_NAMES) | {"NavalVessel", "PropellerThrust", "Rudder", "RudderMachinery", "Sensors",
+                                "linear_matrices", "linearize", "load_matrix", "rudder_to_roll",
+                                "thesis_rudder_to_roll"})
+
+
+def __getattr__(name: str):
+    if name in _NAMES:
+        value = getattr(importlib.import_module(_NAMES[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'plant' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_NAMES))

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import math
 
-import control
 import numpy as np
 from scipy import signal
 
@@ -78,6 +77,8 @@ def linearize(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.Stat
     control.StateSpace
         States ``[v, p, r, phi, psi]``, input rudder angle (rad), outputs ``[p, r, phi, psi]``.
     """
+    import control  # python-control (and its matplotlib) only where a control object is asked for
+
     A, B = linear_matrices(vessel, rudder, speed)
     C = np.zeros((4, 5))
     C[0, 1] = C[1, 2] = C[2, 3] = C[3, 4] = 1.0
@@ -87,6 +88,8 @@ def linearize(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.Stat
 
 def rudder_to_roll(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.TransferFunction:
     """Rudder-to-roll transfer function ``phi(s)/delta(s)`` of our hull (thesis eq. 2.11 form)."""
+    import control
+
     A, B = linear_matrices(vessel, rudder, speed)
     C = np.zeros((1, 5))
     C[0, 3] = 1.0
@@ -104,6 +107,8 @@ def thesis_rudder_to_roll() -> control.TransferFunction:
         G_\\phi(s) = \\frac{-0.13291 (s + 0.3493)(s - 0.1808)}
                          {(s + 0.04306)(s + 0.4387)(s^2 + 0.1945 s + 1.074)}
     """
+    import control
+
     num = -0.13291 * np.polymul([1.0, 0.3493], [1.0, -0.1808])
     den = np.polymul(np.polymul([1.0, 0.04306], [1.0, 0.4387]), [1.0, 0.1945, 1.074])
     return control.tf(num, den)

@@ -37,11 +37,17 @@ from plant.wave_response import motion_gain
 
 
 class Controller(Protocol):
-    """Anything with ``step(y) -> float`` (rudder command in rad) and ``reset()``."""
+    """The controller interface ``rhc.interface.Controller``: ``step(y, u_prev=None) -> float`` (rudder
+    command in rad), ``reset(x0=None)`` and a ``telemetry`` object with ``status``, ``used_fallback``,
+    ``fallback_count`` and ``fault_counts`` (restated here so that the plant does not import the controller
+    library)."""
 
-    def step(self, y) -> float: ...
+    def step(self, y, u_prev: float | None = None) -> float: ...
 
-    def reset(self) -> None: ...
+    def reset(self, x0=None) -> None: ...
+
+    @property
+    def telemetry(self): ...
 
 
 def hull_rhs(vessel: NavalVessel, rudder: Rudder, thrust: float):
@@ -107,7 +113,7 @@ class SimulationResult:
     accel : (n, 3) ``[v', p', r']`` from the model derivative (not differenced)
     delta, delta_rate : (n,) actual rudder angle (rad) and rate (rad/s)
     t_ctrl : (m,) controller sample times; ``y`` (m, 4) measurements; ``command`` (m,) commands (rad)
-    status : list of str, per controller sample (``"solved"``, ``"fallback"`` or ``"n/a"``)
+    status : list of str, per controller sample: ``"fallback"``, else the telemetry status (``"solved"``, ``"n/a"``)
     fallbacks : int, controller fallbacks during the run
     faults : dict, the controller's ``fault_counts`` during the run (empty if it counts none)
     meta : dict, what was simulated (scenario, controller, seeds)
@@ -293,8 +299,7 @@ class ShipSimulator:
         status = []
         mp = None if motion is None else motion.T
         command = float(delta0)
-        fallbacks0 = getattr(controller, "fallback_count", 0)
-        faults0 = dict(getattr(controller, "fault_counts", {}))
+        tel0 = controller.telemetry if controller is not None else None
         k = 0
         for j in range(n_ctrl):
             if mp is None:
@@ -306,8 +311,8 @@ class ShipSimulator:
                 observer(t_ctrl[j], (u, v, p, r, phi, psi), mach.delta)
             if controller is not None:
                 command = float(controller.step(y))
-                st = "fallback" if getattr(controller, "last_used_fallback", False) else (
-                    "solved" if hasattr(controller, "last_status") else "n/a")
+                tel = controller.telemetry
+                st = "fallback" if tel.used_fallback else tel.status
             else:
                 st = "n/a"
             status.append(st)
@@ -356,8 +361,11 @@ class ShipSimulator:
         rate = np.empty_like(deltas)
         rate[:-1] = np.diff(deltas) / h
         rate[-1] = rate[-2] if n > 0 else 0.0
-        fallbacks = getattr(controller, "fallback_count", 0) - fallbacks0
-        faults = {k: v - faults0.get(k, 0) for k, v in getattr(controller, "fault_counts", {}).items()}
+        fallbacks, faults = 0, {}
+        if controller is not None:
+            tel = controller.telemetry
+            fallbacks = tel.fallback_count - tel0.fallback_count
+            faults = {k: v - tel0.fault_counts.get(k, 0) for k, v in tel.fault_counts.items()}
         res = SimulationResult(t, states, accel, deltas, rate, t_ctrl, Y_meas, commands, status, fallbacks,
                                faults=faults)
         return res, final, mach.delta

@@ -20,6 +20,7 @@ import numpy as np
 from plant.linearize import linear_matrices
 from plant.rudder import Rudder
 from plant.vessel import NavalVessel
+from rhc.interface import Telemetry
 
 
 @dataclass
@@ -66,9 +67,13 @@ class CourseAutopilot:
         e = psi - self.psi_ref if math.isfinite(psi) else 0.0
         return self.kp * e + self.kd * r
 
-    def step(self, y) -> float:
-        """Same as ``command``; the controller calling convention of the simulator."""
+    @property
+    def telemetry(self) -> Telemetry:
+        return Telemetry()
+
+    def step(self, y, u_prev: float | None = None) -> float:
+        """Same as ``command`` (``rhc.interface.Controller``; ``u_prev`` is not used)."""
         return self.command(y)
 
-    def reset(self) -> None:
+    def reset(self, x0=None) -> None:
         """The autopilot is static; nothing to reset."""

@@ -38,6 +38,7 @@ import numpy as np
 from scipy import signal
 
 from rhc.autopilot import CourseAutopilot
+from rhc.interface import Telemetry
 
 
 def _tf_coeffs(G: control.TransferFunction) -> tuple[np.ndarray, np.ndarray]:
@@ -281,8 +282,10 @@ class DiscreteController:
         self.autopilot = autopilot
         self.reset()
 
-    def reset(self) -> None:
-        """Zero the filter state."""
+    telemetry = Telemetry()
+
+    def reset(self, x0=None) -> None:
+        """Zero the filter state (``x0`` is not used: the filter starts at rest)."""
         self._x = np.zeros(self._A.shape[0])
         self._last_phi = 0.0
 
@@ -295,8 +298,8 @@ class DiscreteController:
         self._x = self._A @ self._x + self._B * phi
         return -out
 
-    def step(self, y) -> float:
-        """Rudder command (rad) for ``y = [p, r, phi, psi]``."""
+    def step(self, y, u_prev: float | None = None) -> float:
+        """Rudder command (rad) for ``y = [p, r, phi, psi]`` (``u_prev`` is not used: no internal bounds)."""
         y = np.asarray(y, dtype=float).ravel()
         if y.size != 4:
             raise ValueError(f"y must be [p, r, phi, psi] (4 entries), got {y.size}")

@@ -35,16 +35,15 @@ import math
 import time
 
 import numpy as np
-import osqp
-from scipy import sparse
 
 from estimation.augmented_kf import AugmentedKalmanFilter
 from plant.units import DEG
+from rhc.backends import make_backend
 from rhc.cost import RHCWeights, stage_weights, terminal_weight
+from rhc.interface import Telemetry
 from rhc.model import AugmentedModel
-from rhc.qp import condense, difference_matrix
+from rhc.qp import condense, rudder_bounds
 
-OSQP_SOLVED = 1
 # Longest horizon accepted: beyond it the condensed QP alone outgrows the 0.25 s period (N = 1000: 284 ms per
 # step here) and H, F take hundreds of MB; the horizon study shows no gain past N = 20.
 MAX_HORIZON = 200
@@ -56,8 +55,8 @@ MAX_RATE = 2.0
 # (unwrapped) but must be finite and below 1e4 rad.
 MEASUREMENT_LIMITS = (2.0, 0.5, 1.4, 1e4)
 FAULT_KINDS = ("measurement_nonfinite", "measurement_out_of_range", "measurement_gated", "filter_reinitialised",
-               "filter_exception", "solver_exception", "solver_not_solved", "solver_nonfinite", "u_prev_ignored",
-               "u_prev_clipped")
+               "filter_exception", "solver_exception", "solver_not_solved", "solver_nonfinite", "solver_inaccurate",
+               "u_prev_ignored", "u_prev_clipped")
 _OSQP_POSITIVE = ("rho", "sigma", "eps_abs", "eps_rel", "eps_prim_inf", "eps_dual_inf", "time_limit",
                   "adaptive_rho_tolerance", "adaptive_rho_fraction", "delta")
 _OSQP_COUNTS = ("max_iter", "check_termination", "adaptive_rho_interval", "polish_refine_iter", "scaling")
@@ -96,10 +95,13 @@ class RHCController:
     rate : float
         Rudder rate bound (rad/s, > 0), default 20 deg/s; ``du_max = rate * Ts``.
     osqp_settings : dict, optional
-        Overrides of ``DEFAULT_OSQP_SETTINGS``.
-    solver : {"osqp", "daqp"}
-        QP backend. OSQP (the default, as the design calls for) or a persistent ``daqp.Model`` (dual
-        active-set, exact on these small QPs and about ten times faster; ``benchmarks/solver_timing.py``).
+        Overrides of ``DEFAULT_OSQP_SETTINGS`` (the attribute ``osqp_settings`` holds the settings in force).
+    solver : {"osqp", "daqp", "qpsolvers:<name>"}
+        QP backend (``rhc.backends``): OSQP (the default, as the design calls for), a persistent
+        ``daqp.Model`` (dual active-set, exact on these small QPs and faster; ``benchmarks/solver_timing.py``),
+        or any installed qpsolvers solver (one fresh solve per step: for comparisons, not for speed). The
+        backend object is the public attribute ``backend`` (``solve(q, lower, upper, warm)``), which a
+        fault-injection test may replace.
     """
 
     def __init__(self, model: AugmentedModel, process_noise, measurement_noise,
@@ -110,8 +112,8 @@ class RHCController:
         self.N = _check_horizon_arg(horizon)
         self.u_max = _check_bound("u_max", u_max, MAX_ANGLE, "rad", "25 deg = 0.436 rad")
         rate = _check_bound("rate", rate, MAX_RATE, "rad/s", "20 deg/s = 0.349 rad/s")
-        if solver not in ("osqp", "daqp"):
-            raise ValueError(f"solver must be 'osqp' or 'daqp', got {solver!r}")
+        if not (solver in ("osqp", "daqp") or (isinstance(solver, str) and solver.startswith("qpsolvers:"))):
+            raise ValueError(f"solver must be 'osqp', 'daqp' or 'qpsolvers:<name>', got {solver!r}")
         if weights is not None and not isinstance(weights, RHCWeights):
             raise TypeError(f"weights must be an RHCWeights, got {type(weights).__name__}")
         n = model.n
@@ -128,14 +130,9 @@ class RHCController:
         self.Qbar, self.Rbar, self.Tbar = stage_weights(model.A, model.B, model.C, w.Q, w.S, np.array([[w.R]]))
         self.P = terminal_weight(model.A, model.B, self.Qbar, self.Rbar, self.Tbar)
         self.H, self.F = condense(model.A, model.B, self.Qbar, self.Rbar, self.Tbar, self.P, self.N)
-        N = self.N
-        self._A_con = np.vstack([np.eye(N), difference_matrix(N)])
-        self._l = np.concatenate([np.full(N, -self.u_max), np.full(N, -self.du_max)])
-        self._u = np.concatenate([np.full(N, self.u_max), np.full(N, self.du_max)])
-        self._settings = dict(DEFAULT_OSQP_SETTINGS)
-        self._settings.update(_check_osqp_settings(osqp_settings))
-        self._P_csc = sparse.triu(sparse.csc_matrix(self.H), format="csc")
-        self._A_csc = sparse.csc_matrix(self._A_con)
+        self.A_con, self._l, self._u = rudder_bounds(self.N, self.u_max, self.du_max, 0.0)
+        self.osqp_settings = dict(DEFAULT_OSQP_SETTINGS)
+        self.osqp_settings.update(_check_osqp_settings(osqp_settings))
         self.reset()
 
     def reset(self, x0=None) -> None:
@@ -145,26 +142,11 @@ class RHCController:
         reset controller repeats a run exactly.
         """
         self._l[self.N], self._u[self.N] = -self.du_max, self.du_max
-        if self.solver == "osqp":
-            self._solver = osqp.OSQP()
-            try:
-                self._solver.setup(P=self._P_csc, q=np.zeros(self.N), A=self._A_csc, l=self._l, u=self._u,
-                                   **self._settings)
-            except (osqp.OSQPException, TypeError, ValueError) as exc:
-                raise ValueError(f"osqp_settings rejected by OSQP ({exc!r}; its message is printed above): "
-                                 f"{self._settings}") from exc
-        else:
-            try:
-                import daqp
-            except ImportError as exc:
-                raise ValueError("solver='daqp' needs the daqp package (pip install daqp)") from exc
-            # DAQP takes the first N bounds as simple bounds on U and the rest as rows of E.
-            self._solver = daqp.Model()
-            self._solver.setup(np.array(self.H), np.zeros(self.N), difference_matrix(self.N), self._u.copy(),
-                               self._l.copy(), np.zeros(2 * self.N, dtype=np.int32))
+        self.backend = make_backend(self.solver, self.H, self.A_con, self._l, self._u, self.osqp_settings)
         self.kalman.reset(x0)
         self.u_prev = 0.0
         self._plan = np.zeros(self.N)
+        self._warm = np.zeros(self.N)
         self.fallback_count = 0
         self._faults = dict.fromkeys(FAULT_KINDS, 0)
         self.steps = 0
@@ -250,20 +232,25 @@ class RHCController:
         t0 = time.perf_counter()
         kind = None
         try:
-            x, solved = self._call_solver(q)
+            warm = self._warm
+            warm[:-1], warm[-1] = self._plan[1:], self._plan[-1]
+            x, solved, self.last_status, self.last_iterations = self.backend.solve(q, self._l, self._u, warm)
+            self.last_status = str(self.last_status)
         except Exception as exc:  # noqa: BLE001 - whatever the solver does, the loop must go on
             self.last_status = f"solver exception: {type(exc).__name__}: {exc}"
             x, solved, kind = None, False, "solver_exception"
         self.last_solve_time = time.perf_counter() - t0
         if solved:
             x = np.asarray(x, dtype=float) if x is not None else None
-            if x is None or x.shape != (self.N,) or not np.all(np.isfinite(x)):
+            if x is None or x.shape != (self.N,) or not np.isfinite(x).all():
                 solved, kind = False, "solver_nonfinite"
         elif kind is None:
             kind = "solver_not_solved"
         if solved:
-            plan = np.clip(x, -self.u_max, self.u_max)
-            plan[0] = self._project(plan[0], u_prev)
+            if self.last_status != "solved":
+                self._faults["solver_inaccurate"] += 1
+            plan = np.minimum(np.maximum(x, -self.u_max), self.u_max)
+            plan[0] = self._project(float(plan[0]), u_prev)
             self.last_used_fallback = False
         else:
             plan = self._fallback(u_prev)
@@ -272,20 +259,11 @@ class RHCController:
             self.last_used_fallback = True
         return plan
 
-    def _call_solver(self, q: np.ndarray) -> tuple[np.ndarray | None, bool]:
-        if self.solver == "osqp":
-            self._solver.update(q=q, l=self._l, u=self._u)
-            self._solver.warm_start(x=np.concatenate((self._plan[1:], self._plan[-1:])))
-            res = self._solver.solve(raise_error=False)
-            self.last_status = str(res.info.status)
-            self.last_iterations = int(res.info.iter)
-            return res.x, res.info.status_val == OSQP_SOLVED
-        self._solver.update(f=q, bupper=self._u, blower=self._l)
-        x, _, flag, info = self._solver.solve()
-        solved = flag == 1
-        self.last_status = "solved" if solved else f"daqp exitflag {flag}"
-        self.last_iterations = int(info.get("iterations", 0))
-        return x, solved
+    @property
+    def telemetry(self) -> Telemetry:
+        """What the last ``step`` did (``rhc.interface.Telemetry``)."""
+        return Telemetry(self.last_status, self.last_iterations, self.last_solve_time, self.last_used_fallback,
+                         self.fallback_count, self.fault_counts)
 
     @property
     def fault_counts(self) -> dict[str, int]:

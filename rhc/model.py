@@ -40,8 +40,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import control
 import numpy as np
+from scipy import linalg
 
 from plant.linearize import linear_matrices, load_matrix
 from plant.rudder import Rudder
@@ -70,9 +70,13 @@ def discretize(A: np.ndarray, B: np.ndarray, Ts: float) -> tuple[np.ndarray, np.
     if not (np.isfinite(Ts) and Ts > 0):
         raise ValueError(f"Ts must be positive, got {Ts}")
     A = np.atleast_2d(np.asarray(A, dtype=float))
-    B = np.asarray(B, dtype=float).reshape(A.shape[0], -1)
-    sysd = control.c2d(control.ss(A, B, np.eye(A.shape[0]), 0.0), Ts, method="zoh")
-    return np.asarray(sysd.A), np.asarray(sysd.B)
+    n = A.shape[0]
+    B = np.asarray(B, dtype=float).reshape(n, -1)
+    # exp([[A, B], [0, 0]] Ts) = [[A_d, B_d], [0, I]] (Van Loan), what control.c2d(..., "zoh") computes.
+    M = np.zeros((n + B.shape[1], n + B.shape[1]))
+    M[:n, :n], M[:n, n:] = A, B
+    E = linalg.expm(M * Ts)
+    return E[:n, :n], E[:n, n:]
 
 
 def ship_model(vessel: NavalVessel, rudder: Rudder, speed: float, Ts: float = 0.25) -> tuple[np.ndarray, np.ndarray]:

@@ -86,13 +86,10 @@ def difference_matrix(N: int) -> np.ndarray:
     return np.eye(N) - np.eye(N, k=-1)
 
 
-def constraints(N: int, u_max: float, du_max: float, u_prev: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(L, W)`` with ``L U <= W`` encoding ``|u_j| <= u_max`` and ``|u_j - u_{j-1}| <= du_max``, ``u_{-1} = u_prev``.
+def rudder_bounds(N: int, u_max: float, du_max: float, u_prev: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The rudder limits as ``lower <= A U <= upper`` with ``A = [I; E]`` (the form OSQP and DAQP take).
 
-    Raises
-    ------
-    ValueError
-        If ``N < 1``, a bound is not positive, or ``u_prev`` is not finite.
+    Only the first rate row, ``u_prev - du_max <= u_0 - ... <= u_prev + du_max``, depends on ``u_prev``.
     """
     N = _check_horizon(N)
     if not (np.isfinite(u_max) and u_max > 0):
@@ -101,11 +98,21 @@ def constraints(N: int, u_max: float, du_max: float, u_prev: float) -> tuple[np.
         raise ValueError(f"du_max must be positive, got {du_max}")
     if not np.isfinite(u_prev):
         raise ValueError(f"u_prev must be finite, got {u_prev}")
-    eye, E = np.eye(N), difference_matrix(N)
-    L = np.vstack([eye, E, -eye, -E])
-    M_mag = np.full(N, float(u_max))
-    M_rate = np.full(N, float(du_max))
-    M_rate_lower = M_rate.copy()
-    M_rate[0] += u_prev
-    M_rate_lower[0] -= u_prev
-    return L, np.concatenate([M_mag, M_rate, M_mag, M_rate_lower])
+    A = np.vstack([np.eye(N), difference_matrix(N)])
+    upper = np.concatenate([np.full(N, float(u_max)), np.full(N, float(du_max))])
+    lower = -upper
+    upper[N] += u_prev
+    lower[N] += u_prev
+    return A, lower, upper
+
+
+def constraints(N: int, u_max: float, du_max: float, u_prev: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(L, W)`` with ``L U <= W`` encoding ``|u_j| <= u_max`` and ``|u_j - u_{j-1}| <= du_max``, ``u_{-1} = u_prev``.
+
+    Raises
+    ------
+    ValueError
+        If ``N < 1``, a bound is not positive, or ``u_prev`` is not finite.
+    """
+    A, lower, upper = rudder_bounds(N, u_max, du_max, u_prev)
+    return np.vstack([A, -A]), np.concatenate([upper, -lower])

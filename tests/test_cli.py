@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from rhc.cli import main
-from rhc.studies import RECORD_FIELDS
+from rhc.studies.cli import main
+from rhc.studies.runner import RECORD_FIELDS
 
 
 def test_rrs_run_writes_table_json_and_figures(tmp_path, capsys):

@@ -141,7 +141,7 @@ def test_steady_state_gain_matches_dlqe():
     for _ in range(300):
         kf.update(np.zeros(4))
         kf.predict(0.0)
-    np.testing.assert_allclose(kf._kf.K, kf.steady_state_gain(), rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(kf.gain, kf.steady_state_gain(), rtol=1e-6, atol=1e-9)
 
 
 def test_partial_and_missing_measurements_never_propagate_nan():

@@ -13,7 +13,7 @@ from plant import NavalVessel, Rudder, SeaState
 from plant import seakeeping as sk
 from plant.units import DEG
 from rhc import AugmentedModel, RHCController
-from rhc.experiment import ExperimentConfig, Realisation
+from rhc.studies.experiment import ExperimentConfig, Realisation
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -34,12 +34,12 @@ def test_clean_run_raises_no_fault(real):
 def test_solver_exception_is_a_fallback_and_leaves_a_consistent_state(real):
     ctrl = real.controller("rhc")
     y = real.ident.y[-1]
-    good = ctrl._solver.solve
+    good = ctrl.backend.solve
 
     def boom(*a, **k):
         raise RuntimeError("solver crashed")
 
-    ctrl._solver.solve = boom
+    ctrl.backend.solve = boom
     x_before = ctrl.kalman.x
     u = ctrl.step(y, u_prev=0.3)
     assert ctrl.last_used_fallback and ctrl.fault_counts["solver_exception"] == 1
@@ -47,7 +47,7 @@ def test_solver_exception_is_a_fallback_and_leaves_a_consistent_state(real):
     assert ctrl.u_prev == u and ctrl.steps == 1
     # The filter was updated and then predicted with the applied command (its prior moved on).
     assert not np.allclose(ctrl.kalman.x, x_before)
-    ctrl._solver.solve = good
+    ctrl.backend.solve = good
     ctrl.step(y)
     assert not ctrl.last_used_fallback
 

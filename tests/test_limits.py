@@ -7,8 +7,8 @@ import pytest
 import qpsolvers
 
 from plant import seakeeping as sk
-from rhc.experiment import ExperimentConfig, Realisation
-from rhc.limits import RHO, ClairvoyantBound, _simulate_linear, servo_model
+from rhc.studies.experiment import ExperimentConfig, Realisation
+from rhc.studies.limits import RHO, ClairvoyantBound, _simulate_linear, servo_model
 
 
 @pytest.fixture(scope="module")
@@ -74,7 +74,7 @@ def test_preview_model_predicts_the_hull_driven_by_the_previewed_loads():
     """The shift register feeds the hull exactly the previewed loads, one sample after another, then none."""
     from plant import NavalVessel, Rudder
     from rhc.model import ship_model
-    from rhc.oracles import preview_model
+    from rhc.studies.oracles import preview_model
 
     N = 4
     model = preview_model(NavalVessel(), Rudder(), 7.717, N)
@@ -97,7 +97,7 @@ def test_preview_model_predicts_the_hull_driven_by_the_previewed_loads():
 
 
 def test_oracles_stay_within_bounds_and_order_as_knowledge_grows():
-    from rhc.oracles import PreviewRHC, TrueStateRHC
+    from rhc.studies.oracles import PreviewRHC, TrueStateRHC
 
     real = Realisation(replace(ExperimentConfig(), duration=60.0), 0)
     real.evaluate("rhc")

@@ -9,7 +9,7 @@ from plant import NavalVessel, PropellerThrust, Rudder, WaveLoads, WaveRealisati
 from plant.simulation import ShipSimulator, hull_rhs
 from plant.units import DEG
 from rhc.autopilot import CourseAutopilot
-from rhc.experiment import ExperimentConfig, run_realisation
+from rhc.studies.experiment import ExperimentConfig, run_realisation
 
 
 def test_fast_rhs_equals_vessel_derivatives():
@@ -94,7 +94,7 @@ def test_bad_arguments():
 
 
 def test_process_pool_gives_the_serial_numbers():
-    from rhc.studies import run_study
+    from rhc.studies.runner import run_study
 
     base = ExperimentConfig(identification_time=50.0, duration=20.0)
     kw = dict(scenarios=("A", "C"), controllers=("open", "rhc"), horizons=(1, 5), realisations=2, seed=7, base=base)

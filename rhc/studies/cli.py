@@ -20,10 +20,10 @@ import sys
 import time
 from dataclasses import replace
 
-from rhc import figures
-from rhc.experiment import CONTROLLERS, ExperimentConfig
 from rhc.model import DISTURBANCE_MODELS
-from rhc.studies import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise, thesis_grid_table
+from rhc.studies import figures
+from rhc.studies.experiment import CONTROLLERS, ExperimentConfig
+from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise, thesis_grid_table
 
 TABLE_COLUMNS = (
     ("controller", "controller  ", "{:<12}"),
@@ -293,7 +293,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     def bound_option(q):
         q.add_argument("--bound", action="store_true",
-                       help="also compute each realisation's clairvoyant bound (rhc.limits; 10-30 s each)")
+                       help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
 
     run = sub.add_parser("run", help="one scenario, chosen controllers")
     bound_option(run)

@@ -21,8 +21,8 @@ from plant.linearize import thesis_rudder_to_roll
 from plant.scenarios import scenario, thesis_grid
 from plant.units import to_deg
 from rhc.comparators import THESIS_DESIGN_NAMES, sensitivity, thesis_design
-from rhc.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
-from rhc.limits import clairvoyant_bound
+from rhc.studies.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
+from rhc.studies.limits import clairvoyant_bound
 
 RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
                  "roll_rms_reduction_pct", "mii_per_min", "mii_open_per_min", "mii_reduction_pct", "yaw_rms_deg",
@@ -142,7 +142,7 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
 
     ``disturbances`` defaults to the base config's model; summary keys are
     ``"<scenario> <controller> <disturbance> <horizon>"`` (``None`` for the last two of a comparator).
-    With ``bound`` every record carries the realisation's clairvoyant bound (``rhc.limits``).
+    With ``bound`` every record carries the realisation's clairvoyant bound (``rhc.studies.limits``).
     Realisation ``i`` of every scenario uses seed ``seed + i``. ``workers=1`` runs serially; ``None`` uses
     every core. Returns ``{"runs": [...], "summary": {...}, "results": {...}, "wall": [...]}``; with
     ``keep_results`` the time series of the first realisation of each scenario are in ``results``.

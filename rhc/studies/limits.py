@@ -38,6 +38,7 @@ from scipy import sparse
 
 from plant import seakeeping as sk
 from plant.linearize import linear_matrices, load_matrix
+from rhc.interface import Telemetry
 from rhc.model import discretize
 
 VARIANTS = ("both", "magnitude", "rate", "none")
@@ -88,7 +89,9 @@ class BoundResult:
 
 
 class Plan:
-    """A controller that plays a fixed command sequence (the ``plant.simulation.Controller`` protocol)."""
+    """A controller that plays a fixed command sequence (``rhc.interface.Controller``)."""
+
+    telemetry = Telemetry()
 
     def __init__(self, commands) -> None:
         self.commands = np.asarray(commands, dtype=float)
@@ -147,7 +150,7 @@ def _simulate_linear(A, B, E, x0, c_grid, loads) -> np.ndarray:
 
 
 class ClairvoyantBound:
-    """The clairvoyant bound of one ``rhc.experiment.Realisation`` (module docstring).
+    """The clairvoyant bound of one ``rhc.studies.experiment.Realisation`` (module docstring).
 
     Parameters
     ----------

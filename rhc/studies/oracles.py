@@ -53,16 +53,8 @@ class _Oracle(ABC):
         self.hull = np.asarray(x[1:6], dtype=float)
 
     @property
-    def fallback_count(self) -> int:
-        return self.ctrl.fallback_count
-
-    @property
-    def last_used_fallback(self) -> bool:
-        return self.ctrl.last_used_fallback
-
-    @property
-    def last_status(self) -> str:
-        return self.ctrl.last_status
+    def telemetry(self):
+        return self.ctrl.telemetry
 
     @abstractmethod
     def state(self) -> np.ndarray:

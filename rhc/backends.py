@@ -1,0 +1,101 @@
+"""QP backends of the receding-horizon controller: the QP (16) ``min 1/2 U'HU + q'U, l <= A U <= u``.
+
+``A = [I; E]`` (magnitude rows, then the first-difference rows of the rate bound, ``rhc.qp``); only ``q`` and
+the first rate row's bounds change from one step to the next. Each backend is set up once per controller
+and solves one instance per call:
+
+- ``OSQPBackend`` (default): OSQP set up once (``setup``), then ``update(q, l, u)``, a warm start from the
+  shifted previous plan and ``solve`` (the design's choice; DESIGN.md section 7 for the settings);
+- ``DAQPBackend``: a persistent ``daqp.Model`` (dual active set; exact on these small QPs);
+- ``QpsolversBackend``: any solver qpsolvers knows (``solver="qpsolvers:<name>"``), one ``solve_problem``
+  call per step with the magnitude rows as box bounds: for comparing solvers, not for speed (qpsolvers builds
+  a fresh solver each call).
+
+``solve(q, lower, upper, warm)`` returns ``(x, solved, status, iterations)``; it may raise or return garbage,
+which the controller treats as a fallback.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+
+
+class OSQPBackend:
+    """Persistent OSQP problem (module docstring)."""
+
+    name = "osqp"
+
+    def __init__(self, H, A, lower, upper, settings: dict) -> None:
+        import osqp
+
+        self._solver = osqp.OSQP()
+        P = sparse.triu(sparse.csc_matrix(H), format="csc")
+        try:
+            self._solver.setup(P=P, q=np.zeros(H.shape[0]), A=sparse.csc_matrix(A), l=lower, u=upper, **settings)
+        except (osqp.OSQPException, TypeError, ValueError) as exc:
+            raise ValueError(f"osqp_settings rejected by OSQP ({exc!r}; its message is printed above): "
+                             f"{settings}") from exc
+
+    def solve(self, q, lower, upper, warm):
+        self._solver.update(q=q, l=lower, u=upper)
+        self._solver.warm_start(x=warm)
+        res = self._solver.solve(raise_error=False)
+        # "solved inaccurate" (2) is a usable plan: its first move is projected onto the bounds anyway, and
+        # the alternative, the fallback, is the older plan.
+        return res.x, res.info.status_val in (1, 2), res.info.status, int(res.info.iter)
+
+
+class DAQPBackend:
+    """Persistent ``daqp.Model``: the first N bounds are simple bounds on U, the rest rows of E."""
+
+    name = "daqp"
+
+    def __init__(self, H, A, lower, upper) -> None:
+        try:
+            import daqp
+        except ImportError as exc:
+            raise ValueError("solver='daqp' needs the daqp package (pip install daqp, or the dev extra)") from exc
+        N = H.shape[0]
+        self._solver = daqp.Model()
+        self._solver.setup(np.array(H), np.zeros(N), np.array(A[N:]), upper.copy(), lower.copy(),
+                           np.zeros(2 * N, dtype=np.int32))
+
+    def solve(self, q, lower, upper, warm):
+        self._solver.update(f=q, bupper=upper, blower=lower)
+        x, _, flag, info = self._solver.solve()
+        return x, flag == 1, "solved" if flag == 1 else f"daqp exitflag {flag}", int(info.get("iterations", 0))
+
+
+class QpsolversBackend:
+    """One qpsolvers call per step with solver ``name`` (see ``qpsolvers.available_solvers``)."""
+
+    def __init__(self, H, A, name: str) -> None:
+        import qpsolvers
+
+        if name not in qpsolvers.available_solvers:
+            raise ValueError(f"solver='qpsolvers:{name}': {name!r} is not installed; available: "
+                             f"{', '.join(qpsolvers.available_solvers)}")
+        self.name = f"qpsolvers:{name}"
+        self._qpsolvers, self._solver_name = qpsolvers, name
+        N = H.shape[0]
+        self.H, self.E = np.array(H), np.array(A[N:])
+        self.G = np.vstack([self.E, -self.E])
+
+    def solve(self, q, lower, upper, warm):
+        N = self.H.shape[0]
+        problem = self._qpsolvers.Problem(self.H, q, self.G, np.concatenate([upper[N:], -lower[N:]]),
+                                          lb=lower[:N], ub=upper[:N])
+        sol = self._qpsolvers.solve_problem(problem, solver=self._solver_name, initvals=warm)
+        return sol.x, bool(sol.found), "solved" if sol.found else "not found", 0
+
+
+def make_backend(solver: str, H, A, lower, upper, osqp_settings: dict):
+    """The backend for ``solver``: ``"osqp"``, ``"daqp"`` or ``"qpsolvers:<name>"``."""
+    if solver == "osqp":
+        return OSQPBackend(H, A, lower, upper, osqp_settings)
+    if solver == "daqp":
+        return DAQPBackend(H, A, lower, upper)
+    if isinstance(solver, str) and solver.startswith("qpsolvers:"):
+        return QpsolversBackend(H, A, solver.split(":", 1)[1])
+    raise ValueError(f"solver must be 'osqp', 'daqp' or 'qpsolvers:<name>', got {solver!r}")
