@@ -55,6 +55,17 @@ class FaultySolver:
         return np.ones(3), True, "solved", iters  # garbage: wrong shape
 
 
+class Switch:
+    """A simulator observer that turns the solver fault ``mode`` on for samples ``k0 .. k0 + n - 1``."""
+
+    def __init__(self, proxy: FaultySolver, mode: str, k0: int, n: int) -> None:
+        self.proxy, self.mode, self.k0, self.n, self.k = proxy, mode, k0, n, 0
+
+    def __call__(self, t, x, delta) -> None:
+        self.proxy.mode = self.mode if self.k0 <= self.k < self.k0 + self.n else None
+        self.k += 1
+
+
 def corrupt(y: np.ndarray, kind: str, history: list, last_good: np.ndarray):
     """``y`` spoilt by sensor fault ``kind`` (as ``plant.sensors.FaultySensors``)."""
     out = y.copy()
@@ -162,17 +173,7 @@ def recovery(real: Realisation, k0: int = 40) -> dict:
             ctrl.backend = proxy
             mode = kind.split()[1]
 
-            class Switch:
-                """Turns the solver fault on for samples k0 .. k0 + n - 1."""
-
-                def __init__(self):
-                    self.k = 0
-
-                def __call__(self, t, x, delta):
-                    proxy.mode = mode if k0 <= self.k < k0 + n else None
-                    self.k += 1
-
-            res = real.run_controller(ctrl, kind, {"controller": "rhc"}, observer=Switch())
+            res = real.run_controller(ctrl, kind, {"controller": "rhc"}, observer=Switch(proxy, mode, k0, n))
         else:
             res = real.run_controller(ctrl, kind, {"controller": "rhc"},
                                       sensor_faults={k: kind for k in range(k0, k0 + n)})

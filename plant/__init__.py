@@ -39,9 +39,14 @@ _NAMES = {
     "thesis_grid": "plant.scenarios",
 }
 
-__all__ = sorted(set(_NAMES) | {"NavalVessel", "PropellerThrust", "Rudder", "RudderMachinery", "Sensors",
-                                "linear_matrices", "linearize", "load_matrix", "rudder_to_roll",
-                                "thesis_rudder_to_roll"})
+__all__ = [
+    "ForceRAO", "NavalVessel", "PropellerThrust", "Rudder", "RudderMachinery", "SCENARIOS", "SERVICE_SPEED",
+    "Scenario", "SeaState", "Sensors", "ShipSimulator", "SimulationResult", "ThesisCase", "WaveLoads",
+    "WaveRealisation", "encounter_frequency", "encounter_roll_spectrum", "harmonic_sum", "ittc_spectrum",
+    "jonswap_spectrum", "linear_matrices", "linearize", "load_force_rao", "load_matrix", "motion_gain",
+    "pierson_moskowitz_spectrum", "roll_disturbance", "roll_response_operator", "roll_variance", "rudder_to_roll",
+    "scenario", "spectral_moment", "thesis_grid", "thesis_rudder_to_roll",
+]
 
 
 def __getattr__(name: str):

@@ -16,12 +16,16 @@ where ``F`` holds the first-order terms of ``F_2, F_4, F_6`` (DESIGN.md section 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import signal
 
 from plant.rudder import Rudder
 from plant.vessel import NavalVessel
+
+if TYPE_CHECKING:
+    import control
 
 STATE_NAMES = ("v", "p", "r", "phi", "psi")
 OUTPUT_NAMES = ("p", "r", "phi", "psi")
