@@ -106,11 +106,13 @@ class ShapingFilterEstimator:
         self.history: list[np.ndarray] = []
         self.skipped = 0
 
-    def update(self, phi: float, p: float) -> None:
-        """Process one sample of roll angle ``phi`` (rad) and rate ``p`` (rad/s), every ``Ts``.
+    def update(self, *, p: float, phi: float) -> None:
+        """Process one sample of roll rate ``p`` (rad/s) and angle ``phi`` (rad), every ``Ts``.
 
-        A non-finite sample is skipped (the parameters only see their random-walk prediction) and
-        counted in ``skipped``; the next finite sample then only starts a new regressor.
+        Keyword-only (``update(p=..., phi=...)``): the filter's state is ``[phi, p]`` while the measurement
+        vector is ``y = [p, r, phi, psi]``, and positional arguments invite a silent swap. A non-finite sample
+        is skipped (the parameters only see their random-walk prediction) and counted in ``skipped``; the
+        next finite sample then only starts a new regressor.
         """
         x = np.array([float(phi), float(p)])
         self._kf.predict()

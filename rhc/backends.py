@@ -70,7 +70,7 @@ class DAQPBackend:
 class QpsolversBackend:
     """One qpsolvers call per step with solver ``name`` (see ``qpsolvers.available_solvers``)."""
 
-    def __init__(self, H, A, name: str) -> None:
+    def __init__(self, H, A, name: str, options: dict | None = None) -> None:
         import qpsolvers
 
         if name not in qpsolvers.available_solvers:
@@ -78,15 +78,18 @@ class QpsolversBackend:
                              f"{', '.join(qpsolvers.available_solvers)}")
         self.name = f"qpsolvers:{name}"
         self._qpsolvers, self._solver_name = qpsolvers, name
+        self.options = dict(options or {})
         N = H.shape[0]
-        self.H, self.E = np.array(H), np.array(A[N:])
-        self.G = np.vstack([self.E, -self.E])
+        self.H, E = np.array(H), np.array(A[N:])
+        self.G = np.vstack([E, -E])
+        if name in ("osqp", "scs", "clarabel", "piqp", "proxqp", "qpalm", "highs"):  # sparse solvers
+            self.H, self.G = sparse.csc_matrix(self.H), sparse.csc_matrix(self.G)
 
     def solve(self, q, lower, upper, warm):
         N = self.H.shape[0]
         problem = self._qpsolvers.Problem(self.H, q, self.G, np.concatenate([upper[N:], -lower[N:]]),
                                           lb=lower[:N], ub=upper[:N])
-        sol = self._qpsolvers.solve_problem(problem, solver=self._solver_name, initvals=warm)
+        sol = self._qpsolvers.solve_problem(problem, solver=self._solver_name, initvals=warm, **self.options)
         return sol.x, bool(sol.found), "solved" if sol.found else "not found", 0
 
 
@@ -97,5 +100,7 @@ def make_backend(solver: str, H, A, lower, upper, osqp_settings: dict):
     if solver == "daqp":
         return DAQPBackend(H, A, lower, upper)
     if isinstance(solver, str) and solver.startswith("qpsolvers:"):
-        return QpsolversBackend(H, A, solver.split(":", 1)[1])
+        name = solver.split(":", 1)[1]
+        # Through qpsolvers OSQP gets the controller's settings too (its defaults stop at eps 1e-3).
+        return QpsolversBackend(H, A, name, osqp_settings if name == "osqp" else None)
     raise ValueError(f"solver must be 'osqp', 'daqp' or 'qpsolvers:<name>', got {solver!r}")

@@ -189,20 +189,21 @@ class RHCController:
         return v
 
     def _feasible(self, plan: np.ndarray, u_prev: float) -> bool:
-        tol = 1e-12
+        # The solver's tolerance: a plan OSQP returned meets the bounds to about 1e-6 rad beyond its first move.
+        tol = 1e-5
         steps = np.diff(np.concatenate(([u_prev], plan)))
         return bool(np.all(np.isfinite(plan)) and np.all(np.abs(plan) <= self.u_max + tol)
                     and np.all(np.abs(steps) <= self.du_max + tol))
 
     def _fallback(self, u_prev: float) -> np.ndarray:
+        """The previous plan shifted by one step if it is still reachable from ``u_prev`` (to the solver's
+        tolerance), else zero; either way projected move by move onto the bounds, so it is exactly feasible."""
         shifted = np.concatenate((self._plan[1:], self._plan[-1:]))
-        if self._feasible(shifted, u_prev):
-            shifted[0] = self._project(shifted[0], u_prev)
-            return shifted
+        target = shifted if self._feasible(shifted, u_prev) else np.zeros(self.N)
         plan = np.empty(self.N)
         u = u_prev
         for j in range(self.N):
-            u = self._project(0.0, u)
+            u = self._project(float(target[j]), u)
             plan[j] = u
         return plan
 

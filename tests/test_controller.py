@@ -113,13 +113,39 @@ def test_solver_failure_uses_fallback_within_bounds(beam_model, noise):
 
 
 def test_fallback_shifts_previous_plan_then_moves_toward_zero(beam_model, noise):
+    """Through the public API: a solved step leaves a plan; a failing backend then shifts it, and when the shifted
+    plan is infeasible from the previous command, holds and moves toward zero at the rate limit."""
     ctrl = RHCController(beam_model, *noise, horizon=5)
-    u_prev = 0.2
-    ctrl._plan = np.array([0.2, 0.25, 0.3, 0.35, 0.4])
-    shifted = ctrl._fallback(u_prev)
-    np.testing.assert_allclose(shifted, [0.25, 0.3, 0.35, 0.4, 0.4])
-    toward_zero = ctrl._fallback(-0.3)  # shifted plan infeasible from -0.3
-    np.testing.assert_allclose(toward_zero, [min(0.0, -0.3 + DU * (j + 1)) for j in range(5)])
+    y = np.array([0.05, 0.0, 0.3, 0.0])
+    ctrl.step(y)
+    plan = ctrl.predicted_inputs
+    solve = ctrl.backend.solve
+    ctrl.backend.solve = lambda *a: (None, False, "injected failure", 0)
+    u = ctrl.step(y)
+    # The shifted plan, projected exactly onto the bounds (OSQP met them to ~1e-6 beyond the first move).
+    assert ctrl.last_used_fallback and u == pytest.approx(plan[1], abs=1e-5)
+    np.testing.assert_allclose(ctrl.predicted_inputs[:4], plan[1:], atol=1e-5)
+    u = ctrl.step(y, u_prev=-0.3)  # the shifted plan is not reachable from -0.3
+    assert u == pytest.approx(-0.3 + DU)
+    np.testing.assert_allclose(ctrl.predicted_inputs, [min(0.0, -0.3 + DU * (j + 1)) for j in range(5)])
+    assert ctrl.telemetry.fallback_count == 2 and ctrl.fault_counts["solver_not_solved"] == 2
+    ctrl.backend.solve = solve
+
+
+@pytest.mark.parametrize("name, tol", [("osqp", 1e-4), ("quadprog", 2e-6), ("daqp", 2e-6)])
+def test_qpsolvers_backend_gives_the_same_plan(beam_model, noise, name, tol):
+    """solver="qpsolvers:<name>" solves the same QP (16) as the persistent OSQP backend."""
+    rng = np.random.default_rng(7)
+    ref = RHCController(beam_model, *noise, horizon=10, osqp_settings=TIGHT)
+    other = RHCController(beam_model, *noise, horizon=10, solver=f"qpsolvers:{name}")
+    assert other.backend.name == f"qpsolvers:{name}"
+    for _ in range(10):
+        x0, u_prev = active_instance(rng)
+        # The active-set solvers are exact; OSQP through qpsolvers runs with the default eps of 1e-6.
+        np.testing.assert_allclose(other.solve(x0, u_prev), ref.solve(x0, u_prev), atol=tol)
+        assert other.last_status == "solved"
+    with pytest.raises(ValueError, match="not installed"):
+        RHCController(beam_model, *noise, solver="qpsolvers:no-such-solver")
 
 
 def test_out_of_range_previous_command_is_clipped_not_propagated(beam_model, noise):

@@ -27,7 +27,7 @@ def synthetic_record(seed, n=801, A=A_TRUE, Sw=SW_TRUE):
 def test_synthetic_identification_recovers_theta_and_noise(seed):
     est = ShapingFilterEstimator()
     for phi, p in synthetic_record(seed):
-        est.update(phi, p)
+        est.update(p=p, phi=phi)
     assert est.n_samples == 800
     assert np.abs(est.theta - A_TRUE.ravel()).max() < 0.03
     Sw = est.process_noise_covariance()
@@ -42,10 +42,15 @@ def test_nan_samples_are_skipped_and_counted():
     rec[300, 1] = np.inf
     est = ShapingFilterEstimator()
     for phi, p in rec:
-        est.update(phi, p)
+        est.update(p=p, phi=phi)
     assert est.skipped == 11
     assert np.all(np.isfinite(est.theta))
     assert np.abs(est.theta - A_TRUE.ravel()).max() < 0.03
+
+
+def test_update_takes_keywords_only():
+    with pytest.raises(TypeError):
+        ShapingFilterEstimator().update(0.1, 0.2)
 
 
 def test_unstable_estimate_is_reported_not_returned():
@@ -53,7 +58,7 @@ def test_unstable_estimate_is_reported_not_returned():
     grow = np.array([[1.02, 0.25], [-0.25, 1.02]])
     x = np.array([1e-3, 0.0])
     for _ in range(300):
-        est.update(*x)
+        est.update(phi=x[0], p=x[1])
         x = grow @ x
     assert not est.is_stable
     with pytest.raises(ValueError, match="unstable"):
@@ -79,7 +84,7 @@ def test_beam_sea_identification_matches_roll_spectrum_peak(seed):
     p_m = p + rng.normal(0, np.deg2rad(0.05), p.size)
     est = ShapingFilterEstimator()
     for a, b in zip(phi_m, p_m, strict=True):
-        est.update(a, b)
+        est.update(phi=a, p=b)
     assert est.is_stable
     grid, s = encounter_roll_spectrum(vessel, rudder, sc.speed, sc.sea, np.linspace(0.01, 2.5, 500))
     peak = grid[np.argmax(s)]

@@ -40,7 +40,7 @@ from rhc.autopilot import CourseAutopilot
 from rhc.comparators import DiscreteController, check_on_plant, thesis_design
 from rhc.controller import RHCController
 from rhc.cost import RHCWeights
-from rhc.model import AugmentedModel, check_disturbance, ship_load_model
+from rhc.model import MEASUREMENTS, AugmentedModel, check_disturbance, ship_load_model
 
 CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
@@ -241,8 +241,9 @@ class Realisation:
         self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification_time, 0.0, None, 0.0,
                                                         sensors, config.Ts)
         self.shaping_estimator = ShapingFilterEstimator(Ts=config.Ts)
+        i_p, i_phi = MEASUREMENTS.index("p"), MEASUREMENTS.index("phi")
         for y in self.ident.y:
-            self.shaping_estimator.update(y[2], y[0])
+            self.shaping_estimator.update(p=y[i_p], phi=y[i_phi])
         self._load_estimators: dict[int, LoadFilterEstimator] = {}
         self._eval_state = np.random.default_rng(eval_noise_seed).bit_generator.state
         self.results: dict[str, SimulationResult] = {}
