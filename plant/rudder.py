@@ -29,6 +29,11 @@ import numpy as np
 
 from plant.units import DEG
 
+# Span efficiency of the induced drag, C_D = C_D0 + C_L^2 / (OSWALD pi a_r) (DESIGN.md section 2).
+OSWALD = 0.9
+# With stall="drop" the lift falls linearly to half its stall value over this angle past the stall.
+STALL_DROP_ANGLE = 10.0 * DEG
+
 
 @dataclass(frozen=True)
 class Rudder:
@@ -100,7 +105,7 @@ class Rudder:
         if self.stall == "hold":
             post = np.full_like(a, cl_stall)
         else:
-            post = cl_stall * np.clip(1.0 - 0.5 * (a - self.stall_angle) / (10.0 * DEG), 0.5, 1.0)
+            post = cl_stall * np.clip(1.0 - 0.5 * (a - self.stall_angle) / STALL_DROP_ANGLE, 0.5, 1.0)
         return np.sign(delta) * np.where(a <= self.stall_angle, self.lift_slope * a, post)
 
     def forces(self, delta, u) -> np.ndarray:
@@ -120,7 +125,7 @@ class Rudder:
         q = 0.5 * self.rho * u * u * self.area
         cl = self.lift_coefficient(delta)
         lift = q * cl
-        drag = q * (self.cd0 + cl * cl / (0.9 * math.pi * self.aspect_ratio))
+        drag = q * (self.cd0 + cl * cl / (OSWALD * math.pi * self.aspect_ratio))
         return np.array([-drag, lift, -self.roll_arm * lift, -self.yaw_arm * lift])
 
     def lift_gradient(self, u: float) -> float:

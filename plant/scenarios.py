@@ -64,9 +64,13 @@ class ThesisCase:
     damping: float = THESIS_LAMBDA
 
     def disturbance_filter(self, sigma: float = 1.0) -> control.TransferFunction:
-        """``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s + w0^2)`` with ``w0 = omega_e``."""
-        w0 = self.omega_e
-        return control.tf([2 * self.damping * w0 * sigma, 0.0], [1.0, 2 * self.damping * w0, w0 * w0])
+        """Thesis eq. 3.13 with ``w0 = omega_e`` (``disturbance_filter``)."""
+        return disturbance_filter(self.omega_e, self.damping, sigma)
+
+
+def disturbance_filter(w0: float, damping: float, sigma: float = 1.0) -> control.TransferFunction:
+    """``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s + w0^2)`` (thesis eq. 3.13)."""
+    return control.tf([2 * damping * w0 * sigma, 0.0], [1.0, 2 * damping * w0, w0 * w0])
 
 
 def thesis_grid() -> list[ThesisCase]:

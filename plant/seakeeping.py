@@ -150,9 +150,14 @@ def fit_shaping_filter(omega, spectrum) -> tuple[float, float, float]:
     return w0, lam, math.sqrt(var / (lam * w0))
 
 
+def cheap_control_variance(q: float, H_q: float, Snn: float = 1.0) -> float:
+    """The minimum roll variance ``2 q |H(q)|^2 Snn`` of thesis eq. 5.8 (``Snn`` two-sided, ``H_q = |H(q)|``)."""
+    return 2.0 * q * H_q * H_q * Snn
+
+
 def cheap_control_variance_ratio(q: float, w0: float, lam: float) -> float:
-    """``min var / open-loop var = 2 q |H(q)|^2 / (lambda w0 sigma^2)`` for thesis eq. 3.13 (``sigma`` cancels)."""
+    """``min var / open-loop var`` for thesis eq. 3.13 (eq. 5.8 over ``lambda w0 sigma^2``; ``sigma`` cancels)."""
     if not (q > 0 and w0 > 0 and lam > 0):
         raise ValueError("q, w0 and lam must be positive")
     Hq = 2 * lam * w0 * q / (q * q + 2 * lam * w0 * q + w0 * w0)
-    return 2 * q * Hq * Hq / (lam * w0)
+    return cheap_control_variance(q, Hq) / (lam * w0)

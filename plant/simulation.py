@@ -29,7 +29,7 @@ from typing import Protocol
 
 import numpy as np
 
-from plant.rudder import Rudder, RudderMachinery
+from plant.rudder import OSWALD, STALL_DROP_ANGLE, Rudder, RudderMachinery
 from plant.sensors import Sensors
 from plant.vessel import NavalVessel, PropellerThrust
 from plant.wave_loads import WaveLoads
@@ -72,16 +72,15 @@ def hull_rhs(vessel: NavalVessel, rudder: Rudder, thrust: float):
     slope, stall = rudder.lift_slope, rudder.stall_angle
     cl_stall = slope * stall
     drop = rudder.stall == "drop"
-    induced = 1.0 / (0.9 * math.pi * rudder.aspect_ratio)
+    induced = 1.0 / (OSWALD * math.pi * rudder.aspect_ratio)
     cd0, zr, xr = rudder.cd0, rudder.roll_arm, rudder.yaw_arm
-    ten_deg = 10.0 * math.pi / 180.0
 
     def f(u, v, p, r, phi, delta, Y, K, N):
         ad = abs(delta)
         if ad <= stall:
             cl = slope * delta
         else:
-            c = cl_stall * min(max(1.0 - 0.5 * (ad - stall) / ten_deg, 0.5), 1.0) if drop else cl_stall
+            c = cl_stall * min(max(1.0 - 0.5 * (ad - stall) / STALL_DROP_ANGLE, 0.5), 1.0) if drop else cl_stall
             cl = c if delta > 0 else -c
         qd = q_coef * u * u
         lift = qd * cl

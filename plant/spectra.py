@@ -19,14 +19,9 @@ import math
 
 import numpy as np
 
+from plant.units import check_positive
+
 ITTC_TP_OVER_T1 = 2.0 * math.pi / (691.0 / 1.25) ** 0.25
-
-
-def _check_positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be positive and finite, got {value}")
-    return value
 
 
 def _check_hs(hs: float) -> float:
@@ -45,7 +40,7 @@ def _omega(omega) -> np.ndarray:
 
 def ittc_spectrum(omega, hs: float, t1: float) -> np.ndarray:
     """ITTC spectrum with mean period ``t1`` (slides eq. (6)); zero at ``omega = 0``."""
-    hs, t1 = _check_hs(hs), _check_positive("t1", t1)
+    hs, t1 = _check_hs(hs), check_positive("t1", t1, "s")
     w = _omega(omega)
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         s = 172.75 * hs**2 / (t1**4 * w**5) * np.exp(-691.0 / (t1**4 * w**4))
@@ -54,7 +49,7 @@ def ittc_spectrum(omega, hs: float, t1: float) -> np.ndarray:
 
 def pierson_moskowitz_spectrum(omega, hs: float, tp: float) -> np.ndarray:
     """Two-parameter Pierson-Moskowitz (Bretschneider) spectrum with peak period ``tp``."""
-    hs, tp = _check_hs(hs), _check_positive("tp", tp)
+    hs, tp = _check_hs(hs), check_positive("tp", tp, "s")
     w = _omega(omega)
     wp = 2.0 * math.pi / tp
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
@@ -68,7 +63,7 @@ def jonswap_spectrum(omega, hs: float, tp: float, gamma: float = 3.3) -> np.ndar
     if not (math.isfinite(gamma) and gamma >= 1):
         raise ValueError(f"gamma must be >= 1, got {gamma}")
     w = _omega(omega)
-    wp = 2.0 * math.pi / _check_positive("tp", tp)
+    wp = 2.0 * math.pi / check_positive("tp", tp, "s")
     sigma = np.where(w <= wp, 0.07, 0.09)
     r = np.exp(-((w - wp) ** 2) / (2.0 * sigma**2 * wp**2))
     return (1.0 - 0.287 * math.log(gamma)) * pierson_moskowitz_spectrum(w, hs, tp) * gamma**r

@@ -27,3 +27,14 @@ def to_rad(x):
 def knots_to_ms(x: float) -> float:
     """Knots to metres per second."""
     return float(x) * KNOT
+
+
+def check_positive(name: str, value, unit: str = "") -> float:
+    """``value`` as a float if it is a positive finite real number, else a ``ValueError`` naming ``name``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if isinstance(value, bool) or not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a positive finite number{' in ' + unit if unit else ''}, got {value!r}")
+    return v

@@ -37,6 +37,8 @@ import control
 import numpy as np
 from scipy import signal
 
+from plant.seakeeping import cheap_control_variance
+from plant.units import check_positive
 from rhc.autopilot import CourseAutopilot
 from rhc.interface import Telemetry
 
@@ -84,15 +86,9 @@ def _poly(roots) -> np.ndarray:
     return np.real(np.poly(np.asarray(roots, dtype=complex))) if len(roots) else np.array([1.0])
 
 
-def disturbance_filter(w0: float, damping: float, sigma: float = 1.0) -> control.TransferFunction:
-    """``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s + w0^2)`` (thesis eq. 3.13)."""
-    return control.tf([2 * damping * w0 * sigma, 0.0], [1.0, 2 * damping * w0, w0 * w0])
-
-
 def _check_positive(**kw) -> None:
     for name, value in kw.items():
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a positive finite number, got {value}")
+        check_positive(name, value)
 
 
 def cheap_control(plant: control.TransferFunction, w0: float, damping: float, fast_pole: float,
@@ -136,7 +132,7 @@ def cheap_control(plant: control.TransferFunction, w0: float, damping: float, fa
 def minimum_variance(plant: control.TransferFunction, H: control.TransferFunction, Snn: float = 1.0) -> float:
     """Cheap-control bound ``2 q |H(q)|^2 Snn`` on ``var(phi)`` (thesis eq. 5.8; ``Snn`` two-sided)."""
     q = mirror_rhp_zero(plant)[0]
-    return float(2 * q * abs(complex(H(q))) ** 2 * Snn)
+    return cheap_control_variance(q, abs(complex(H(q))), Snn)
 
 
 def _shaping_controller(plant, one_over_s0_minus_one_num, s0_num, r) -> control.TransferFunction:

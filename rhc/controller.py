@@ -42,11 +42,8 @@ from rhc.backends import make_backend
 from rhc.cost import RHCWeights, stage_weights, terminal_weight
 from rhc.interface import Telemetry
 from rhc.model import AugmentedModel
-from rhc.qp import condense, rudder_bounds
+from rhc.qp import check_horizon, condense, rudder_bounds
 
-# Longest horizon accepted: beyond it the condensed QP alone outgrows the 0.25 s period (N = 1000: 284 ms per
-# step here) and H, F take hundreds of MB; the horizon study shows no gain past N = 20.
-MAX_HORIZON = 200
 # Bounds larger than these are almost certainly degrees passed as radians.
 MAX_ANGLE = math.pi / 2
 MAX_RATE = 2.0
@@ -109,7 +106,7 @@ class RHCController:
                  rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "osqp") -> None:
         if not isinstance(model, AugmentedModel):
             raise TypeError(f"model must be an AugmentedModel, got {type(model).__name__}")
-        self.N = _check_horizon_arg(horizon)
+        self.N = check_horizon(horizon)
         self.u_max = _check_bound("u_max", u_max, MAX_ANGLE, "rad", "25 deg = 0.436 rad")
         rate = _check_bound("rate", rate, MAX_RATE, "rad/s", "20 deg/s = 0.349 rad/s")
         if not (solver in ("osqp", "daqp") or (isinstance(solver, str) and solver.startswith("qpsolvers:"))):
@@ -353,15 +350,6 @@ def _square(name: str, value, n: int, what: str) -> np.ndarray:
     if M.shape != (n, n):
         raise ValueError(f"{name} must be {n}x{n} ({what}), got shape {M.shape}")
     return M
-
-
-def _check_horizon_arg(horizon) -> int:
-    if isinstance(horizon, bool) or not isinstance(horizon, int | np.integer):
-        raise TypeError(f"horizon must be an integer number of samples, got {horizon!r}")
-    if not 1 <= horizon <= MAX_HORIZON:
-        raise ValueError(f"horizon must be in 1..{MAX_HORIZON} samples, got {horizon} (beyond {MAX_HORIZON} one "
-                         "step no longer fits the 0.25 s period, and N > 20 gains nothing)")
-    return int(horizon)
 
 
 def _check_bound(name: str, value, largest: float, unit: str, example: str) -> float:

@@ -22,16 +22,24 @@ from __future__ import annotations
 
 import numpy as np
 
+# Longest horizon accepted: beyond it the condensed QP alone outgrows the 0.25 s period (N = 1000: 284 ms per
+# step here) and H, F take hundreds of MB; the horizon study shows no gain past N = 20.
+MAX_HORIZON = 200
 
-def _check_horizon(N) -> int:
-    if isinstance(N, bool) or not float(N).is_integer() or int(N) < 1:
-        raise ValueError(f"N (horizon) must be an integer >= 1, got {N}")
+
+def check_horizon(N) -> int:
+    """``N`` if it is an integer horizon in ``1..MAX_HORIZON`` samples, else ``TypeError``/``ValueError``."""
+    if isinstance(N, bool) or not isinstance(N, int | np.integer):
+        raise TypeError(f"horizon N must be an integer number of samples, got {N!r}")
+    if not 1 <= N <= MAX_HORIZON:
+        raise ValueError(f"horizon N must be in 1..{MAX_HORIZON} samples, got {N} (beyond {MAX_HORIZON} one step "
+                         "no longer fits the 0.25 s period, and N > 20 gains nothing)")
     return int(N)
 
 
 def prediction_matrices(A, B, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(Gamma, Omega, Gammabar, Omegabar)`` of slides page 37 for horizon ``N``."""
-    N = _check_horizon(N)
+    N = check_horizon(N)
     A = np.atleast_2d(np.asarray(A, dtype=float))
     n = A.shape[0]
     B = np.asarray(B, dtype=float).reshape(n, -1)
@@ -58,7 +66,7 @@ def condense(A, B, Qbar, Rbar, Tbar, P, N: int) -> tuple[np.ndarray, np.ndarray]
     H : ndarray (N m, N m), symmetric positive definite
     F : ndarray (N m, n)
     """
-    N = _check_horizon(N)
+    N = check_horizon(N)
     A = np.atleast_2d(np.asarray(A, dtype=float))
     n = A.shape[0]
     B = np.asarray(B, dtype=float).reshape(n, -1)
@@ -82,7 +90,7 @@ def condense(A, B, Qbar, Rbar, Tbar, P, N: int) -> tuple[np.ndarray, np.ndarray]
 
 def difference_matrix(N: int) -> np.ndarray:
     """``E`` of slides page 38: ones on the diagonal, minus ones below it."""
-    N = _check_horizon(N)
+    N = check_horizon(N)
     return np.eye(N) - np.eye(N, k=-1)
 
 
@@ -91,7 +99,7 @@ def rudder_bounds(N: int, u_max: float, du_max: float, u_prev: float) -> tuple[n
 
     Only the first rate row, ``u_prev - du_max <= u_0 - ... <= u_prev + du_max``, depends on ``u_prev``.
     """
-    N = _check_horizon(N)
+    N = check_horizon(N)
     if not (np.isfinite(u_max) and u_max > 0):
         raise ValueError(f"u_max must be positive, got {u_max}")
     if not (np.isfinite(du_max) and du_max > 0):

@@ -119,8 +119,13 @@ def test_constraints_encode_magnitude_and_rate_bounds():
     (dict(N=3, u_max=0, du_max=1, u_prev=0), "u_max"),
     (dict(N=3, u_max=1, du_max=-1, u_prev=0), "du_max"),
     (dict(N=3, u_max=1, du_max=1, u_prev=np.nan), "u_prev"),
-    (dict(N=2.5, u_max=1, du_max=1, u_prev=0), "horizon"),
+    (dict(N=201, u_max=1, du_max=1, u_prev=0), "horizon"),
 ])
 def test_constraints_reject_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
         constraints(**kwargs)
+
+
+def test_non_integer_horizon_is_a_type_error():
+    with pytest.raises(TypeError, match="horizon"):
+        constraints(N=2.5, u_max=1, du_max=1, u_prev=0)

@@ -9,7 +9,8 @@ from scipy import linalg
 
 from plant import seakeeping as sk
 from plant import thesis_rudder_to_roll
-from rhc.comparators import cheap_control, disturbance_filter, minimum_variance, sensitivity
+from plant.scenarios import disturbance_filter
+from rhc.comparators import cheap_control, minimum_variance, sensitivity
 
 
 def test_rms_significant_amplitude_and_reductions_of_a_sinusoid():

@@ -32,7 +32,7 @@ from plant.scenarios import Scenario, scenario
 from plant.seaway import WaveRealisation
 from plant.sensors import DEFAULT_NOISE_STD, FaultySensors, Sensors
 from plant.simulation import ShipSimulator, SimulationResult
-from plant.units import DEG
+from plant.units import DEG, check_positive
 from plant.vessel import NavalVessel
 from plant.wave_loads import WaveLoads
 from plant.wave_response import encounter_roll_spectrum
@@ -41,6 +41,7 @@ from rhc.comparators import DiscreteController, check_on_plant, thesis_design
 from rhc.controller import RHCController
 from rhc.cost import RHCWeights
 from rhc.model import MEASUREMENTS, AugmentedModel, check_disturbance, ship_load_model
+from rhc.qp import check_horizon
 
 CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
@@ -58,6 +59,20 @@ LOAD_SHIP_PROCESS_NOISE = (1e-5, 1e-6, 1e-5, 1e-7, 1e-7)
 LOAD_NOISE_FACTOR = 10.0
 # Warm-up of the augmented filter over the end of the identification record before the hand-over (s).
 WARM_UP = 60.0
+# Shortest open-loop identification: the shaping filters need a few wave periods of data (30 s = 120 samples).
+IDENTIFICATION_MIN = 30.0
+# Longest window: the realisation's 1000 jittered components do not repeat within 30 min (DESIGN.md sec. 3).
+WINDOW_MAX = 1800.0
+
+
+def check_window(name: str, value, Ts: float, minimum: float = 0.0) -> float:
+    """A time window (s): a whole number of samples ``Ts``, at least ``minimum`` and at most ``WINDOW_MAX``."""
+    value = check_positive(name, value, "s")
+    if value < minimum or value > WINDOW_MAX + 1e-9:
+        raise ValueError(f"{name} must be between {minimum:g} s and {WINDOW_MAX:g} s, got {value:g} s")
+    if abs(value / Ts - round(value / Ts)) > 1e-9:
+        raise ValueError(f"{name} must be a whole multiple of Ts = {Ts:g} s, got {value:g} s")
+    return value
 
 
 @dataclass(frozen=True)
@@ -91,14 +106,11 @@ class ExperimentConfig:
 
     def __post_init__(self) -> None:
         check_disturbance(self.disturbance)
-        if not (self.identification_time > 0 and self.duration > 0):
-            raise ValueError("identification_time and duration must be positive")
-        if self.duration > 1800.0 + 1e-9:
-            raise ValueError(f"duration must be at most 1800 s (30 min), got {self.duration}")
+        check_window("duration", self.duration, self.Ts)
+        check_window("identification_time", self.identification_time, self.Ts, minimum=IDENTIFICATION_MIN)
         if self.comparator_plant not in ("hull", "thesis"):
             raise ValueError(f"comparator_plant must be 'hull' or 'thesis', got {self.comparator_plant!r}")
-        if int(self.horizon) < 1:
-            raise ValueError(f"horizon must be >= 1, got {self.horizon}")
+        check_horizon(self.horizon)
 
 
 @dataclass
