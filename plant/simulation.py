@@ -266,6 +266,59 @@ class ShipSimulator:
         -------
         (SimulationResult, final hull state (6,), final rudder angle)
         """
+        sub, n_ctrl = self._grid(duration, Ts)
+        sensors = sensors or Sensors(noise_std=(0.0, 0.0, 0.0, 0.0), seed=0)
+        mach = RudderMachinery(**self.machinery)
+        mach.reset(min(max(float(delta0), -mach.max_angle), mach.max_angle))
+        x = self.initial_state() if x0 is None else np.asarray(x0, dtype=float).copy()
+        if x.shape != (6,) or not np.all(np.isfinite(x)):
+            raise ValueError("x0 must be 6 finite numbers [u, v, p, r, phi, psi]")
+        n = n_ctrl * sub
+        Yw, Kw, Nw, motion = self._wave_series(t0 + 0.5 * self.dt * np.arange(2 * n + 1))
+        waves = (Yw.tolist(), Kw.tolist(), Nw.tolist())
+        mp = None if motion is None else motion.T
+        states, accel, deltas = np.empty((n + 1, 6)), np.empty((n + 1, 3)), np.empty(n + 1)
+        t_ctrl = t0 + Ts * np.arange(n_ctrl)
+        Y_meas, commands, status = np.empty((n_ctrl, 4)), np.empty(n_ctrl), []
+        command = float(delta0)
+        tel0 = controller.telemetry if controller is not None else None
+        state = tuple(x.tolist())
+        for j in range(n_ctrl):
+            k = j * sub
+            _, _, p, r, phi, psi = state
+            if mp is None:
+                y = sensors.measure(p, r, phi, psi)
+            else:
+                y = sensors.measure(p + mp[2 * k, 1], r, phi + mp[2 * k, 0], psi)
+            Y_meas[j] = np.nan if y is None else y
+            if observer is not None:
+                observer(t_ctrl[j], state, mach.delta)
+            if controller is not None:
+                command = float(controller.step(y))
+                tel = controller.telemetry
+                status.append("fallback" if tel.used_fallback else tel.status)
+            else:
+                status.append("n/a")
+            commands[j] = command
+            state = self._integrate(state, command, mach, k, sub, waves, states, accel, deltas)
+        self._record(state, mach.delta, n, waves, states, accel, deltas)
+        final = states[n].copy()
+        if mp is not None:
+            _superpose_motion(states, accel, mp[::2])
+        rate = np.empty_like(deltas)
+        rate[:-1] = np.diff(deltas) / self.dt
+        rate[-1] = rate[-2] if n > 0 else 0.0
+        fallbacks, faults = 0, {}
+        if controller is not None:
+            tel = controller.telemetry
+            fallbacks = tel.fallback_count - tel0.fallback_count
+            faults = {key: val - tel0.fault_counts.get(key, 0) for key, val in tel.fault_counts.items()}
+        res = SimulationResult(t0 + self.dt * np.arange(n + 1), states, accel, deltas, rate, t_ctrl, Y_meas,
+                               commands, status, fallbacks, faults=faults)
+        return res, final, mach.delta
+
+    def _grid(self, duration: float, Ts: float) -> tuple[int, int]:
+        """``(RK4 steps per sample, samples)`` of a run, checking that the periods divide each other."""
         if not (math.isfinite(duration) and duration > 0):
             raise ValueError(f"duration must be positive, got {duration}")
         if not (math.isfinite(Ts) and Ts > 0):
@@ -276,95 +329,55 @@ class ShipSimulator:
         n_ctrl = int(round(duration / Ts))
         if abs(n_ctrl * Ts - duration) > 1e-9:
             raise ValueError(f"duration ({duration}) must be a whole multiple of Ts ({Ts})")
-        sensors = sensors or Sensors(noise_std=(0.0, 0.0, 0.0, 0.0), seed=0)
-        mach = RudderMachinery(**self.machinery)
-        mach.reset(min(max(float(delta0), -mach.max_angle), mach.max_angle))
-        n = n_ctrl * sub
-        h = self.dt
-        t_half = t0 + 0.5 * h * np.arange(2 * n + 1)
-        Yw, Kw, Nw, motion = self._wave_series(t_half)
-        Yw, Kw, Nw = Yw.tolist(), Kw.tolist(), Nw.tolist()
-        x = self.initial_state() if x0 is None else np.asarray(x0, dtype=float).copy()
-        if x.shape != (6,) or not np.all(np.isfinite(x)):
-            raise ValueError("x0 must be 6 finite numbers [u, v, p, r, phi, psi]")
-        u, v, p, r, phi, psi = x.tolist()
-        f = self._f
-        states = np.empty((n + 1, 6))
-        accel = np.empty((n + 1, 3))
-        deltas = np.empty(n + 1)
-        t_ctrl = t0 + Ts * np.arange(n_ctrl)
-        Y_meas = np.empty((n_ctrl, 4))
-        commands = np.empty(n_ctrl)
-        status = []
-        mp = None if motion is None else motion.T
-        command = float(delta0)
-        tel0 = controller.telemetry if controller is not None else None
-        k = 0
-        for j in range(n_ctrl):
-            if mp is None:
-                y = sensors.measure(p, r, phi, psi)
-            else:
-                y = sensors.measure(p + mp[2 * k, 1], r, phi + mp[2 * k, 0], psi)
-            Y_meas[j] = np.nan if y is None else y
-            if observer is not None:
-                observer(t_ctrl[j], (u, v, p, r, phi, psi), mach.delta)
-            if controller is not None:
-                command = float(controller.step(y))
-                tel = controller.telemetry
-                st = "fallback" if tel.used_fallback else tel.status
-            else:
-                st = "n/a"
-            status.append(st)
-            commands[j] = command
-            for _ in range(sub):
-                i2 = 2 * k
-                d0 = mach.delta
-                d1 = mach.advance(command, 0.5 * h)
-                d2 = mach.advance(command, 0.5 * h)
-                k1 = f(u, v, p, r, phi, d0, Yw[i2], Kw[i2], Nw[i2])
-                states[k] = (u, v, p, r, phi, psi)
-                accel[k] = k1[1:]
-                deltas[k] = d0
-                hh = 0.5 * h
-                k2 = f(u + hh * k1[0], v + hh * k1[1], p + hh * k1[2], r + hh * k1[3], phi + hh * p, d1,
-                       Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
-                p2, r2 = p + hh * k1[2], r + hh * k1[3]
-                k3 = f(u + hh * k2[0], v + hh * k2[1], p + hh * k2[2], r + hh * k2[3], phi + hh * p2, d1,
-                       Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
-                p3, r3 = p + hh * k2[2], r + hh * k2[3]
-                k4 = f(u + h * k3[0], v + h * k3[1], p + h * k3[2], r + h * k3[3], phi + h * p3, d2,
-                       Yw[i2 + 2], Kw[i2 + 2], Nw[i2 + 2])
-                p4, r4 = p + h * k3[2], r + h * k3[3]
-                s6 = h / 6.0
-                phi += s6 * (p + 2 * p2 + 2 * p3 + p4)
-                psi += s6 * (r + 2 * r2 + 2 * r3 + r4)
-                u += s6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-                v += s6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-                p += s6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
-                r += s6 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
-                k += 1
-        i2 = 2 * k
-        kf = f(u, v, p, r, phi, mach.delta, Yw[i2], Kw[i2], Nw[i2])
-        states[k] = (u, v, p, r, phi, psi)
+        return sub, n_ctrl
+
+    def _integrate(self, state, command, mach, k, sub, waves, states, accel, deltas):
+        """``sub`` RK4 steps from grid point ``k`` with the command held; records each start point."""
+        f, h = self._f, self.dt
+        hh, s6 = 0.5 * h, h / 6.0
+        Yw, Kw, Nw = waves
+        u, v, p, r, phi, psi = state
+        for _ in range(sub):
+            i2 = 2 * k
+            d0 = mach.delta
+            d1 = mach.advance(command, hh)
+            d2 = mach.advance(command, hh)
+            k1 = f(u, v, p, r, phi, d0, Yw[i2], Kw[i2], Nw[i2])
+            states[k] = (u, v, p, r, phi, psi)
+            accel[k] = k1[1:]
+            deltas[k] = d0
+            k2 = f(u + hh * k1[0], v + hh * k1[1], p + hh * k1[2], r + hh * k1[3], phi + hh * p, d1,
+                   Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
+            p2, r2 = p + hh * k1[2], r + hh * k1[3]
+            k3 = f(u + hh * k2[0], v + hh * k2[1], p + hh * k2[2], r + hh * k2[3], phi + hh * p2, d1,
+                   Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
+            p3, r3 = p + hh * k2[2], r + hh * k2[3]
+            k4 = f(u + h * k3[0], v + h * k3[1], p + h * k3[2], r + h * k3[3], phi + h * p3, d2,
+                   Yw[i2 + 2], Kw[i2 + 2], Nw[i2 + 2])
+            p4, r4 = p + h * k3[2], r + h * k3[3]
+            phi += s6 * (p + 2 * p2 + 2 * p3 + p4)
+            psi += s6 * (r + 2 * r2 + 2 * r3 + r4)
+            u += s6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            v += s6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+            p += s6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+            r += s6 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+            k += 1
+        return u, v, p, r, phi, psi
+
+    def _record(self, state, delta, k, waves, states, accel, deltas) -> None:
+        """The last grid point (state, derivative and rudder angle) after the final step."""
+        u, v, p, r, phi, _ = state
+        Yw, Kw, Nw = waves
+        kf = self._f(u, v, p, r, phi, delta, Yw[2 * k], Kw[2 * k], Nw[2 * k])
+        states[k] = state
         accel[k] = kf[1:]
-        deltas[k] = mach.delta
-        final = states[k].copy()
-        t = t0 + h * np.arange(n + 1)
-        if mp is not None:
-            w = mp[::2]
-            states[:, 4] += w[:, 0]
-            states[:, 2] += w[:, 1]
-            accel[:, 1] += w[:, 2]
-            states[:, 1] += w[:, 3]
-            states[:, 3] += w[:, 4]
-        rate = np.empty_like(deltas)
-        rate[:-1] = np.diff(deltas) / h
-        rate[-1] = rate[-2] if n > 0 else 0.0
-        fallbacks, faults = 0, {}
-        if controller is not None:
-            tel = controller.telemetry
-            fallbacks = tel.fallback_count - tel0.fallback_count
-            faults = {k: v - tel0.fault_counts.get(k, 0) for k, v in tel.fault_counts.items()}
-        res = SimulationResult(t, states, accel, deltas, rate, t_ctrl, Y_meas, commands, status, fallbacks,
-                               faults=faults)
-        return res, final, mach.delta
+        deltas[k] = delta
+
+
+def _superpose_motion(states: np.ndarray, accel: np.ndarray, w: np.ndarray) -> None:
+    """Motion superposition (slides): add the linear wave response ``[phi_w, p_w, p_w', v_w, r_w]`` at the output."""
+    states[:, 4] += w[:, 0]
+    states[:, 2] += w[:, 1]
+    accel[:, 1] += w[:, 2]
+    states[:, 1] += w[:, 3]
+    states[:, 3] += w[:, 4]
