@@ -1,7 +1,7 @@
-"""Closed-loop simulation speed (closed-loop issue): wall time of a 300 s RHC run (N = 10) in scenario A,
-the open-loop reference and the identification phase, over 5 realisations. Goal: RHC run < 1 s.
+"""Closed-loop simulation speed (closed-loop issue): wall time of a 300 s RHC run (N = 10) in scenario A beside
+the open-loop reference and the identification phase, over 5 realisations; goal: RHC run < 1 s.
 
-Usage: python benchmarks/closed_loop_timing.py [--json PATH]
+Usage: python benchmarks/closed_loop_timing.py [--realisations 5] [--quick] [--out DIR]
 """
 
 import argparse
@@ -13,13 +13,20 @@ import numpy as np
 
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
+RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--json", default="benchmarks/results/closed_loop_timing.json")
-    args = p.parse_args()
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="closed_loop_timing.py", description=__doc__.split("\n")[0])
+    p.add_argument("--realisations", type=int, default=5, help="realisations, seeds 0.. (default 5)")
+    p.add_argument("--quick", action="store_true", help="one realisation (what the test runs)")
+    p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
+    args = p.parse_args(argv)
+    if args.realisations < 1:
+        p.error("--realisations must be >= 1")
+    n = 1 if args.quick else args.realisations
     rows = []
-    for seed in range(5):
+    for seed in range(n):
         t0 = time.perf_counter()
         real = Realisation(ExperimentConfig(), seed)
         ident = time.perf_counter() - t0
@@ -28,15 +35,19 @@ def main() -> None:
         rows.append({"seed": seed, "identification_s": ident, "open_s": real.wall_time["open"],
                      "rhc_s": real.wall_time["rhc"]})
     rhc = np.array([r["rhc_s"] for r in rows])
+    op = float(np.median([r["open_s"] for r in rows]))
     print("300 s closed loop, scenario A, RK4 at 0.05 s, controller every 0.25 s (1200 RHC steps, 6000 RK4 steps)")
-    print(f"RHC N = 10 run: median {np.median(rhc):.3f} s, max {rhc.max():.3f} s (goal < 1 s); "
-          f"open-loop reference {np.median([r['open_s'] for r in rows]):.3f} s; "
-          f"identification incl. setup {np.median([r['identification_s'] for r in rows]):.3f} s")
-    os.makedirs(os.path.dirname(args.json) or ".", exist_ok=True)
-    with open(args.json, "w") as fh:
+    print(f"RHC N = 10 run: median {np.median(rhc):.3f} s, max {rhc.max():.3f} s (goal < 1 s: "
+          f"{'met' if rhc.max() < 1 else 'MISSED'}); open-loop reference {op:.3f} s (RHC / open "
+          f"{np.median(rhc) / op:.2f}); identification incl. setup "
+          f"{np.median([r['identification_s'] for r in rows]):.3f} s")
+    os.makedirs(args.out, exist_ok=True)
+    path = os.path.join(args.out, "closed_loop_timing.json")
+    with open(path, "w") as fh:
         json.dump({"rows": rows, "rhc_median_s": float(np.median(rhc))}, fh, indent=1)
-    print(f"JSON in {os.path.abspath(args.json)}")
+    print(f"JSON in {path}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -4,7 +4,7 @@ Each weight set runs the RHC (N = 10) on 4 realisations of case A (seeds 200-203
 and reports the mean roll RMS and MII reductions and the yaw RMS. The defaults of ``RHCWeights`` are a
 point of the plateau with low yaw interference; they are then kept fixed for every scenario.
 
-Usage: python benchmarks/tune_weights.py [--json PATH] [--realisations 4]
+Usage: python benchmarks/tune_weights.py [--realisations 4] [--disturbance load|slides] [--quick] [--out DIR]
 """
 
 import argparse
@@ -19,10 +19,12 @@ from plant.units import to_deg
 from rhc.cost import RHCWeights
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
+RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
+
 
 def score(args):
-    w, realisations = args
-    cfg = ExperimentConfig(weights=RHCWeights(**w))
+    w, realisations, disturbance, duration = args
+    cfg = ExperimentConfig(weights=RHCWeights(**w), disturbance=disturbance, duration=duration)
     red, mii, yaw = [], [], []
     for seed in range(200, 200 + realisations):
         real = Realisation(cfg, seed)
@@ -36,17 +38,24 @@ def score(args):
             "yaw_rms_deg": float(np.mean(yaw))}
 
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--json", default="benchmarks/results/tune_weights.json")
-    p.add_argument("--realisations", type=int, default=4)
-    args = p.parse_args()
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="tune_weights.py", description=__doc__.split("\n")[0])
+    p.add_argument("--realisations", type=int, default=4, help="realisations per weight set (default 4)")
+    p.add_argument("--disturbance", choices=("load", "slides"), default="load", help="RHC disturbance model")
+    p.add_argument("--quick", action="store_true", help="two weight sets, one 30 s realisation (the test)")
+    p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
+    args = p.parse_args(argv)
+    if args.realisations < 1:
+        p.error("--realisations must be >= 1")
     grid = [dict(Qp=a, Qphi=b, Sp=c, R=d, Qpsi=0.02)
             for a, b, c, d in itertools.product([0.0, 0.3], [1.0, 10.0, 30.0], [0.0, 20.0], [0.001, 0.01, 0.1])]
-    with ProcessPoolExecutor() as pool:
-        rows = list(pool.map(score, [(w, args.realisations) for w in grid]))
+    realisations, duration = args.realisations, 300.0
+    if args.quick:
+        grid, realisations, duration = grid[:2], 1, 30.0
+    with ProcessPoolExecutor(max_workers=1 if args.quick else None) as pool:
+        rows = list(pool.map(score, [(w, realisations, args.disturbance, duration) for w in grid]))
     rows.sort(key=lambda r: -r["roll_rms_reduction_pct"])
-    print(f"RHC weights in case A, N = 10, {args.realisations} realisations each (best first)")
+    print(f"RHC weights in case A, N = 10, {args.disturbance} model, {realisations} realisations each (best first)")
     print("   Qp   Qphi    Sp      R | roll RMS red [%] | MII red [%] | yaw RMS [deg]")
     for r in rows:
         w = r["weights"]
@@ -54,11 +63,14 @@ def main() -> None:
               f"{r['mii_reduction_pct']:11.1f} | {r['yaw_rms_deg']:8.2f}")
     d = RHCWeights()
     print(f"Defaults: Qp={d.Qp}, Qphi={d.Qphi}, Sp={d.Sp}, R={d.R}, Qpsi={d.Qpsi}")
-    os.makedirs(os.path.dirname(args.json) or ".", exist_ok=True)
-    with open(args.json, "w") as fh:
-        json.dump(rows, fh, indent=1)
-    print(f"JSON in {os.path.abspath(args.json)}")
+    os.makedirs(args.out, exist_ok=True)
+    path = os.path.join(args.out, "tune_weights.json")
+    with open(path, "w") as fh:
+        json.dump([{k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in r.items()}
+                   for r in rows], fh, indent=1, allow_nan=False)
+    print(f"JSON in {path}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

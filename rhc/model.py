@@ -240,3 +240,25 @@ class AugmentedModel:
         """The load-disturbance model for our hull at ``speed`` with the identified load filter ``Ad``."""
         Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, Ts)
         return cls.build_load(Ac, Bc, Ec, Ad, Ts)
+
+
+def roll_spectrum(model: AugmentedModel, Qd, omega) -> np.ndarray:
+    """One-sided PSD of the roll ``phi`` (rad^2 s/rad) that the model's disturbance filter generates, u = 0.
+
+    The disturbance states are driven by white noise of covariance ``Qd`` per sample (the identified filter's
+    driving noise); ``phi_k = C_phi x_k`` with transfer ``h(w) = C_phi (e^{j w Ts} I - A)^{-1} E_d`` from that
+    noise, and ``S(w) = (Ts / pi) h(w) Qd h(w)^H`` for ``0 < w < pi / Ts``.
+    """
+    Qd = np.atleast_2d(np.asarray(Qd, dtype=float))
+    sl = model.disturbance_slice
+    if Qd.shape != (sl.stop - sl.start,) * 2:
+        raise ValueError(f"Qd must be the {sl.stop - sl.start}x{sl.stop - sl.start} disturbance noise covariance")
+    w = np.asarray(omega, dtype=float)
+    Ed = np.zeros((model.n, Qd.shape[0]))
+    Ed[sl] = np.eye(Qd.shape[0])
+    c = model.C[MEASUREMENTS.index("phi")]
+    out = np.empty(w.shape)
+    for i, wi in enumerate(w.ravel()):
+        h = c @ np.linalg.solve(np.exp(1j * wi * model.Ts) * np.eye(model.n) - model.A, Ed)
+        out.flat[i] = float(np.real(h @ Qd @ h.conj())) * model.Ts / np.pi
+    return out

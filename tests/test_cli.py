@@ -1,6 +1,7 @@
-"""The rrs command: a short real run end to end, JSON layout, figures, and bad arguments."""
+"""The rrs command: a short real run end to end, the JSON layout, figures, and bad arguments."""
 
 import json
+import math
 
 import pytest
 
@@ -8,38 +9,92 @@ from rhc.studies.cli import main
 from rhc.studies.runner import RECORD_FIELDS
 
 
-def test_rrs_run_writes_table_json_and_figures(tmp_path, capsys):
-    out, js = tmp_path / "figs", tmp_path / "runs.json"
-    code = main(["run", "--scenario", "A", "--controllers", "rhc,notch", "--realisations", "2", "--duration", "30",
-                 "--identification", "100", "--workers", "1", "--json", str(js), "--out", str(out)])
-    assert code == 0
+def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
+    out, js, ts = tmp_path / "figs", tmp_path / "deep" / "runs.json", tmp_path / "ts"
+    argv = ["run", "--scenario", "a", "--controllers", "rhc,notch", "--realisations", "2", "--duration", "30",
+            "--identification", "100", "--workers", "1", "--json", str(js), "--out", str(out), "--timeseries",
+            str(ts)]
+    assert main(argv) == 0
     text = capsys.readouterr().out
     assert "roll RMS [deg]" in text and "rhc" in text and "notch" in text
-    data = json.loads(js.read_text())
-    assert data["scenario"] == "A"
+    raw = js.read_text()
+    assert "NaN" not in raw and "Infinity" not in raw  # strict JSON
+    data = json.loads(raw)
+    assert set(data) == {"config", "runs", "summary"}
+    cfg = data["config"]
+    assert cfg["command_line"] == ["rrs", *argv] and cfg["seed"] == 0 and cfg["duration_s"] == 30
+    assert cfg["identification_s"] == 100 and cfg["disturbance_models"] == ["load"] and cfg["horizons"] == [10]
+    assert cfg["package_version"]
     assert {r["controller"] for r in data["runs"]} == {"open", "rhc", "notch"}
     assert len(data["runs"]) == 6
     for r in data["runs"]:
-        assert set(RECORD_FIELDS) <= set(r)
-    assert data["summary"]["rhc"]["bound_violations"] == 0
+        assert set(RECORD_FIELDS) <= set(r) and "realisation_seed" in r and "identification_stable" in r
+    rhc = data["summary"]["A"]["rhc"]["load"]["10"]
+    assert rhc["bound_violations"] == 0 and rhc["n"] == 2
+    assert data["summary"]["A"]["notch"]["n"] == 2
+    # What holds is stored: the rate never exceeds the machinery's 20 deg/s, not even by rounding.
+    assert max(r["max_abs_rudder_rate_deg_s"] for r in data["runs"]) <= 20.0
     assert (out / "timeseries_rhc.png").stat().st_size > 10_000
-    assert (out / "reductions.png").exists()
+    assert (out / "reductions.png").exists() and (out / "roll_spectra.png").exists()
+    csvs = sorted(p.name for p in ts.iterdir())
+    assert len(csvs) == 6 and "A_r1_rhc-load-N10.csv" in csvs
+    header = (ts / "A_r0_notch.csv").read_text().splitlines()[0]
+    assert header == "t_s,roll_deg,roll_rate_deg_s,yaw_deg,rudder_command_deg,rudder_angle_deg"
 
 
-@pytest.mark.parametrize("argv", [
-    ["run", "--scenario", "Z"],
-    ["run", "--controllers", "rhc,lqg"],
-    ["run", "--horizon", "0"],
-    ["run", "--duration", "0.3"],
-    ["run", "--realisations", "x"],
-    ["horizon-study", "--horizons", "0,1"],
-    ["frobnicate"],
+@pytest.mark.parametrize("argv, option", [
+    (["run", "--scenario", "Z"], "--scenario"),
+    (["run", "--controllers", "rhc,lqg"], "--controllers"),
+    (["run", "--horizon", "0"], "--horizon"),
+    (["run", "--horizon", "100000"], "--horizon"),
+    (["run", "--duration", "0.3"], "--duration"),
+    (["run", "--identification", "1e9"], "--identification"),
+    (["run", "--identification", "0.3"], "--identification"),
+    (["run", "--identification", "5"], "--identification"),
+    (["run", "--seed", "-1"], "--seed"),
+    (["run", "--workers", "-2"], "--workers"),
+    (["run", "--workers", "0"], "--workers"),
+    (["run", "--realisations", "x"], "--realisations"),
+    (["horizon-study", "--horizons", "0,1"], "--horizons"),
+    (["horizon-study", "--horizons", "1,x"], "--horizons"),
+    (["run", "--disturbance", "slides,load"], "--disturbance"),
+    (["run", "--out", "README.md"], "--out"),
+    (["run", "--json", "tests"], "--json"),
+    (["run", "--out", "/proc/rrs-cannot-write"], "--out"),
+    (["frobnicate"], "invalid choice"),
 ])
-def test_bad_arguments_give_one_line_and_exit_2(argv, capsys):
+def test_bad_arguments_give_one_line_naming_the_option_and_exit_2(argv, option, capsys):
     try:
         code = main(argv)
     except SystemExit as exc:
         code = exc.code
     assert code == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("rrs: error:") and "\n" not in err
+    assert err.startswith("rrs: error:") and "\n" not in err and option in err
+
+
+def test_version_and_help(capsys):
+    for argv in (["--version"], ["--help"], ["run", "--help"]):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "rudder-rhc" in out and "rrs run" in out and "double-notch" in out and "quartering" in out
+    assert "(default: 5)" in out  # defaults are shown
+
+
+def test_bare_options_mean_run(tmp_path, capsys):
+    assert main(["--realisations", "1", "--duration", "10", "--identification", "60", "--controllers", "open",
+                 "--workers", "1", "--out", str(tmp_path)]) == 0
+    assert "Scenario A" in capsys.readouterr().out
+
+
+def test_strict_json_has_null_for_missing_values(tmp_path):
+    js = tmp_path / "b.json"
+    # Case B at Hs 2.5 m has no MII in the open loop: the reduction does not exist and is null.
+    assert main(["run", "--scenario", "B", "--controllers", "rhc", "--realisations", "1", "--duration", "30",
+                 "--identification", "60", "--workers", "1", "--json", str(js), "--out", str(tmp_path)]) == 0
+    data = json.loads(js.read_text())
+    rhc = [r for r in data["runs"] if r["controller"] == "rhc"][0]
+    assert rhc["mii_reduction_pct"] is None
+    assert not any(isinstance(v, float) and not math.isfinite(v) for v in rhc.values())

@@ -1,13 +1,19 @@
 """The ``rrs`` command: rudder-roll stabilisation studies from the terminal.
 
-``rrs`` alone runs scenario A with the open loop, the RHC (N = 10) and the three thesis comparators on
-5 realisations, prints the results table and writes figures to ``./rrs-results/``. Subcommands:
+``rrs`` alone means ``rrs run``: scenario A with the open loop, the RHC (N = 10) and the three thesis
+comparators on 5 realisations; it prints the results table and writes figures to ``./rrs-results/``.
+Subcommands:
 
 - ``rrs run``: one scenario, chosen controllers, options for horizon, realisations, duration, seed;
-- ``rrs horizon-study``: the RHC over horizons and scenarios (``benchmarks/horizon_study.py``);
+- ``rrs horizon-study``: the RHC over horizons, scenarios and disturbance models (``benchmarks/horizon_study.py``);
 - ``rrs compare``: RHC against the comparators, and the thesis grid (``benchmarks/comparators.py``).
 
-Degrees, percent and MII per minute appear only here, in the tables and the JSON records.
+Every option is checked before any work starts (an error is one line naming the option, exit status 2), and
+the output folders are created, or refused, up front. Every subcommand writes the same JSON layout
+(``--json``): ``config`` (what was run), ``runs`` (one record per realisation and controller) and ``summary``
+(means and standard deviations, nested by scenario, controller, disturbance model and horizon); strict JSON,
+``null`` where a value does not exist. Degrees, percent and MII per minute appear only here, in the tables,
+the JSON records, the CSV time series and the figures.
 """
 
 from __future__ import annotations
@@ -19,10 +25,13 @@ import os
 import sys
 import time
 from dataclasses import replace
+from importlib import metadata
 
+from plant.scenarios import SCENARIOS
+from plant.units import DEG
 from rhc.model import DISTURBANCE_MODELS
-from rhc.studies import figures
-from rhc.studies.experiment import CONTROLLERS, ExperimentConfig
+from rhc.qp import MAX_HORIZON
+from rhc.studies.experiment import CONTROLLERS, IDENTIFICATION_MIN, WINDOW_MAX, ExperimentConfig
 from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise, thesis_grid_table
 
 TABLE_COLUMNS = (
@@ -45,12 +54,88 @@ TABLE_COLUMNS = (
 )
 BOUND_COLUMNS = (("bound_roll_rms_reduction_pct", "bound [%]", "{:>8.1f}"),
                  ("fraction_of_bound", "% of bound", "{:>8.1%}"))
+SCENARIO_HELP = ("scenarios (15 kn): A beam seas 90 deg, Hs 2.5 m, T1 7.5 s; B quartering 45 deg, Hs 2.5 m, T1 7.5 s; "
+                 "C bow 135 deg, Hs 4 m, T1 9.5 s; M moderate: as A with Hs 1.5 m")
+CONTROLLER_HELP = ("controllers: open (course autopilot only), rhc (receding-horizon control), cheap (minimum-variance "
+                   "cheap control, thesis 5.29), notch (single notch 6.10), double-notch (6.19)")
+
+
+def version() -> str:
+    try:
+        return metadata.version("rudder-rhc")
+    except metadata.PackageNotFoundError:
+        return "unknown (not installed)"
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit status 2
         sys.stderr.write(f"rrs: error: {message}\n")
         raise SystemExit(2)
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    pass
+
+
+# Option types: each raises argparse.ArgumentTypeError, which argparse reports as one line naming the option.
+def _int_at_least(least: int, most: int | None = None):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < least or (most is not None and value > most):
+            bound = f"in {least}..{most}" if most is not None else f">= {least}"
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {value}")
+        return value
+    return parse
+
+
+def _window(least: float):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+        if not (math.isfinite(value) and least <= value <= WINDOW_MAX):
+            raise argparse.ArgumentTypeError(f"must be between {least:g} and {WINDOW_MAX:g} s, got {text}")
+        if abs(value / 0.25 - round(value / 0.25)) > 1e-9:
+            raise argparse.ArgumentTypeError(f"must be a whole multiple of 0.25 s, got {text}")
+        return value
+    return parse
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
+
+
+def _choices_list(allowed, upper: bool = False):
+    def parse(text: str) -> list[str]:
+        items = [x.strip().upper() if upper else x.strip() for x in text.split(",") if x.strip()]
+        if not items:
+            raise argparse.ArgumentTypeError("empty list")
+        bad = [x for x in items if x not in allowed]
+        if bad:
+            raise argparse.ArgumentTypeError(f"unknown {', '.join(bad)}; choose from {', '.join(allowed)}")
+        return list(dict.fromkeys(items))
+    return parse
+
+
+def _horizons(text: str) -> list[int]:
+    parse = _int_at_least(1, MAX_HORIZON)
+    items = [x.strip() for x in text.split(",") if x.strip()]
+    if not items:
+        raise argparse.ArgumentTypeError("empty list")
+    try:
+        return sorted(set(parse(x) for x in items))
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"each horizon {exc}") from None
 
 
 def _fmt(fmt: str, value) -> str:
@@ -78,147 +163,222 @@ def format_table(summary: dict, names) -> str:
     return "\n".join(lines)
 
 
-def _progress(done: int, total: int) -> None:
-    width = 30
-    filled = int(width * done / total)
-    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} realisations")
-    if done == total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
+def _progress(total: int):
+    """A tqdm bar on a terminal; nothing when stderr is redirected (no bar characters in logs)."""
+    if not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="realisation", file=sys.stderr)
+
+    def update(done: int, _total: int) -> None:
+        bar.update(done - bar.n)
+        if done == total:
+            bar.close()
+    return update
 
 
-def _csv_list(text: str, allowed=None, cast=str) -> list:
-    items = [cast(x.strip()) for x in text.split(",") if x.strip()]
-    if not items:
-        raise ValueError("empty list")
-    if allowed is not None:
-        bad = [x for x in items if x not in allowed]
-        if bad:
-            raise ValueError(f"unknown {bad}; choose from {', '.join(allowed)}")
-    return items
+def _prepare_outputs(args) -> None:
+    """Create (or refuse) every output folder and check every output file before any computation."""
+    for option, folder in (("--out", args.out), ("--timeseries", getattr(args, "timeseries", None))):
+        if folder is None:
+            continue
+        if os.path.exists(folder) and not os.path.isdir(folder):
+            raise ValueError(f"{option} {folder!r} exists and is not a folder")
+        try:
+            os.makedirs(folder, exist_ok=True)
+            probe = os.path.join(folder, ".rrs-write-test")
+            with open(probe, "w"):
+                pass
+            os.remove(probe)
+        except OSError as exc:
+            raise ValueError(f"{option} {folder!r} cannot be written: {exc.strerror or exc}") from None
+    if args.json:
+        if os.path.isdir(args.json):
+            raise ValueError(f"--json {args.json!r} is a folder; give a file name")
+        parent = os.path.dirname(os.path.abspath(args.json))
+        existed = os.path.exists(args.json)
+        try:
+            os.makedirs(parent, exist_ok=True)
+            with open(args.json, "a"):
+                pass
+            if not existed:
+                os.remove(args.json)
+        except OSError as exc:
+            raise ValueError(f"--json {args.json!r} cannot be written: {exc.strerror or exc}") from None
 
 
 def _base_config(args) -> ExperimentConfig:
-    cfg = ExperimentConfig()
-    if getattr(args, "duration", None) is not None:
-        cfg = replace(cfg, duration=float(args.duration))
-    if getattr(args, "identification", None) is not None:
-        cfg = replace(cfg, identification_time=float(args.identification))
-    if getattr(args, "wave_input", None):
+    cfg = replace(ExperimentConfig(), duration=args.duration, identification_time=args.identification,
+                  disturbance=args.disturbance[0])
+    if args.wave_input:
         cfg = replace(cfg, wave_input=args.wave_input)
-    disturbances = _disturbances(args)
-    return replace(cfg, disturbance=disturbances[0])
+    return cfg
 
 
-def _disturbances(args) -> list[str]:
-    items = _csv_list(args.disturbance, DISTURBANCE_MODELS)
-    if len(items) > 1 and args.command != "horizon-study":
-        raise ValueError("--disturbance takes one model here (a list only for horizon-study)")
-    return items
+def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dict:
+    """What was run: the ``config`` block of every JSON output."""
+    return {"package_version": version(), "command_line": ["rrs", *argv], "subcommand": args.command,
+            "seed": args.seed, "realisations": args.realisations, "duration_s": base.duration,
+            "identification_s": base.identification_time, "wave_input": base.wave_input,
+            "disturbance_models": list(args.disturbance), "rudder_area_m2": args.rudder_area or base.rudder.area,
+            "u_max_deg": base.u_max / DEG, "rate_deg_s": base.rate / DEG, "Ts_s": base.Ts,
+            "bound": bool(getattr(args, "bound", False)), **extra}
 
 
-def cmd_run(args) -> int:
-    controllers = _csv_list(args.controllers, CONTROLLERS)
+def nest_summary(flat: dict) -> dict:
+    """``{(scenario, controller, disturbance, horizon): entry}`` as nested objects: ``summary[scenario][controller]``
+    for the open loop and the comparators, ``summary[scenario]["rhc"][disturbance][horizon]`` for the RHC."""
+    out: dict = {}
+    for (sc, ctrl, dist, N), entry in flat.items():
+        node = out.setdefault(sc, {})
+        if ctrl == "rhc":
+            node.setdefault("rhc", {}).setdefault(dist, {})[str(N)] = entry
+        else:
+            node[ctrl] = entry
+    return out
+
+
+def _strict(obj):
+    """NaN and inf as null, recursively (strict JSON)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _strict(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_strict(v) for v in obj]
+    return obj
+
+
+def _write_json(path, payload) -> None:
+    if path:
+        with open(path, "w") as fh:
+            json.dump(_strict(payload), fh, indent=1, allow_nan=False)
+        print(f"JSON in {os.path.abspath(path)}")
+
+
+def _write_timeseries(folder, study: dict) -> None:
+    """One CSV per run: time, roll, roll rate, yaw, rudder command and angle (degrees, seconds)."""
+    if not folder:
+        return
+    import numpy as np
+
+    n = 0
+    for (sc, index), results in study["results"].items():
+        for label, res in results.items():
+            sub = max(1, int(round((res.t_ctrl[1] - res.t_ctrl[0]) / (res.t[1] - res.t[0])))) if res.t_ctrl.size > 1 \
+                else 1
+            command = np.append(np.repeat(res.command, sub), res.command[-1])[: res.t.size]
+            cols = np.column_stack([res.t, res.roll / DEG, res.roll_rate / DEG, res.yaw / DEG, command / DEG,
+                                    res.delta / DEG])
+            path = os.path.join(folder, f"{sc}_r{index}_{label}.csv")
+            np.savetxt(path, cols, delimiter=",", fmt="%.6g", comments="",
+                       header="t_s,roll_deg,roll_rate_deg_s,yaw_deg,rudder_command_deg,rudder_angle_deg")
+            n += 1
+    print(f"{n} time series (CSV) in {os.path.abspath(folder)}")
+
+
+def cmd_run(args, argv) -> int:
+    from rhc.studies import figures
+
+    controllers = list(args.controllers)
     if "open" not in controllers:
         controllers = ["open", *controllers]
-    if args.horizon < 1:
-        raise ValueError(f"--horizon must be >= 1, got {args.horizon}")
-    if not (0 < args.duration <= 1800) or abs(args.duration / 0.25 - round(args.duration / 0.25)) > 1e-9:
-        raise ValueError(f"--duration must be a multiple of 0.25 s in (0, 1800], got {args.duration}")
     base = _base_config(args)
     t0 = time.perf_counter()
     study = run_study((args.scenario,), controllers, (args.horizon,), args.realisations, args.seed,
-                      args.workers, base, args.rudder_area, keep_results=True, progress=_progress, bound=args.bound)
+                      args.workers, base, args.rudder_area, keep_results="all" if args.timeseries else "first",
+                      progress=_progress(args.realisations), bound=args.bound)
     wall = time.perf_counter() - t0
-    summary = summarise(study["runs"], ("controller",))
+    flat = summarise(study["runs"], ("controller",))
+    summary = {name[0]: entry for name, entry in flat.items()}
     names = [n for n in controllers if n in summary]
     print(f"Scenario {args.scenario}: {args.realisations} realisation(s) of {args.duration:g} s after "
           f"{base.identification_time:g} s of open-loop identification; RHC horizon N = {args.horizon}, "
-          f"{base.disturbance} disturbance model; "
-          f"rudder {args.rudder_area or base.rudder.area:g} m^2; {wall:.1f} s wall")
+          f"{base.disturbance} disturbance model; rudder {args.rudder_area or base.rudder.area:g} m^2; "
+          f"{wall:.1f} s wall")
     print(format_table(summary, names))
     bound = scenario_bound(args.scenario, base, args.rudder_area)
     print(f"Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= {bound:.1f} %")
-    if args.scenario.upper() == "A":
+    if args.scenario == "A":
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
         print(f"Slides, case A on their vessel: {lo:g}-{hi:g} % roll RMS and {mlo:g}-{mhi:g} % MII reduction")
-    os.makedirs(args.out, exist_ok=True)
-    results = study["results"].get((args.scenario.upper(), 0), {})
-    for name in names:
-        if name == "open" or "open" not in results:
-            continue
-        label = rhc_label(base.disturbance, args.horizon) if name == "rhc" else name
-        if label in results:
-            figures.time_series(results["open"], results[label], os.path.join(args.out, f"timeseries_{name}.png"),
-                                f"Scenario {args.scenario}, realisation 0: open loop vs {name}")
+    results = study["results"].get((args.scenario, 0), {})
+    label = rhc_label(base.disturbance, args.horizon)
+    runs = {n: results[label if n == "rhc" else n] for n in names if (label if n == "rhc" else n) in results}
+    if "open" in runs:
+        for name, res in runs.items():
+            if name != "open":
+                figures.time_series(runs["open"], res, os.path.join(args.out, f"timeseries_{name}.png"),
+                                    f"Scenario {args.scenario}, realisation 0: open loop vs {name}", name,
+                                    base.u_max, base.rate)
+        figures.roll_spectra(runs, os.path.join(args.out, "roll_spectra.png"), study["models"].get(args.scenario),
+                             f"Scenario {args.scenario}, realisation 0: roll spectra")
     figures.reductions_bar({n: summary[n] for n in names if n != "open"}, os.path.join(args.out, "reductions.png"),
                            f"Scenario {args.scenario}: mean reductions over {args.realisations} realisation(s)")
     print(f"Figures in {os.path.abspath(args.out)}")
-    if args.json:
-        payload = {"scenario": args.scenario.upper(), "disturbance": base.disturbance, "runs": study["runs"],
-                   "summary": summary}
-        with open(args.json, "w") as fh:
-            json.dump(payload, fh, indent=1)
-        print(f"JSON in {os.path.abspath(args.json)}")
+    _write_timeseries(args.timeseries, study)
+    nested = nest_summary(summarise(study["runs"], ("scenario", "controller", "disturbance", "horizon")))
+    _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=[args.scenario],
+                                                    controllers=controllers, horizons=[args.horizon],
+                                                    wall_s=wall),
+                            "runs": study["runs"], "summary": nested})
     return 0
 
 
 def _pm(entry: dict, field: str, fmt: str = "{:6.1f}") -> str:
     m, sd = entry.get(field), entry.get(field + "_std")
     if m is None:
-        return "   n/a        "
-    return (fmt.format(m) + " +- " + (fmt.format(sd) if sd is not None else "   n/a")).rjust(14)
+        return "n/a".center(len(fmt.format(0)) * 2 + 4)
+    return fmt.format(m) + " +- " + (fmt.format(sd) if sd is not None else "n/a".rjust(len(fmt.format(0))))
 
 
-def _write_json(path, payload) -> None:
-    if path:
-        with open(path, "w") as fh:
-            json.dump(payload, fh, indent=1)
-        print(f"JSON in {os.path.abspath(path)}")
+def cmd_horizon_study(args, argv) -> int:
+    from rhc.studies import figures
 
-
-def cmd_horizon_study(args) -> int:
-    scenarios = [x.upper() for x in _csv_list(args.scenarios, ("A", "B", "C", "M", "a", "b", "c", "m"))]
-    horizons = _csv_list(args.horizons, cast=int)
-    if min(horizons) < 1:
-        raise ValueError("--horizons must all be >= 1")
+    scenarios, horizons, disturbances = args.scenarios, args.horizons, args.disturbance
     base = _base_config(args)
-    disturbances = _disturbances(args)
     t0 = time.perf_counter()
     study = run_study(scenarios, ("open", "rhc"), horizons, args.realisations, args.seed, args.workers, base,
-                      args.rudder_area, progress=_progress, disturbances=disturbances, bound=args.bound)
+                      args.rudder_area, progress=_progress(args.realisations * len(scenarios)),
+                      disturbances=disturbances, bound=args.bound)
     wall = time.perf_counter() - t0
-    summary = study["summary"]
+    flat = study["summary"]
     area = args.rudder_area or base.rudder.area
     print(f"Horizon study: {len(study['runs'])} runs ({args.realisations} realisations x {len(scenarios)} scenarios "
-          f"x (open + {len(horizons)} horizons)), rudder {area:g} m^2, {wall:.1f} s wall on "
-          f"{args.workers or os.cpu_count()} worker(s)")
+          f"x (open + {len(horizons)} horizons x {len(disturbances)} models)), rudder {area:g} m^2, {wall:.1f} s "
+          f"wall on {args.workers or os.cpu_count()} worker(s); mean +- SD over realisations")
     extra = {}
+    cols = (("roll RMS red [%]", "roll_rms_reduction_pct", "{:6.1f}"), ("MII red [%]", "mii_reduction_pct", "{:6.1f}"),
+            ("yaw RMS [deg]", "yaw_rms_deg", "{:5.2f}"), ("rudder RMS [deg]", "rudder_rms_deg", "{:5.2f}"))
     for sc in scenarios:
-        op = summary[f"{sc} open None None"]
+        op = flat[(sc, "open", None, None)]
         bound = scenario_bound(sc, base, args.rudder_area)
         print(f"\nCase {sc}: open-loop roll RMS {op['roll_rms_deg']:.2f} +- {op['roll_rms_deg_std'] or 0:.2f} deg, "
               f"MII {op['mii_per_min']:.2f}/min; cheap-control limit {bound:.1f} %")
         if args.bound:
             print(f"Clairvoyant bound (exact loads, both rudder bounds): {_pm(op, 'bound_roll_rms_reduction_pct')} %")
-        print(" model      N | roll RMS red [%] |    MII red [%]  | yaw RMS [deg] | rudder RMS [deg] | at rate lim | "
-              "viol | fallbacks")
+        width = [max(len(h), 18) for h, _, _ in cols]
+        head = f"{'model':<7} {'N':>4} | " + " | ".join(h.center(w) for (h, _, _), w in zip(cols, width, strict=True))
+        head += " | at rate lim | viol | fallbacks" + (" | of bound" if args.bound else "")
+        print(head)
         for d in disturbances:
             for N in horizons:
-                e = summary[f"{sc} rhc {d} {N}"]
-                of_bound = f" | {100 * e['fraction_of_bound']:5.1f} % of bound" if args.bound else ""
-                print(f"{d:<7} {N:>4} | {_pm(e, 'roll_rms_reduction_pct')}   | {_pm(e, 'mii_reduction_pct')}  | "
-                      f"{_pm(e, 'yaw_rms_deg', '{:5.2f}')}| {_pm(e, 'rudder_rms_deg', '{:5.2f}')}   | "
-                      f"{e['fraction_at_rate_limit']:10.2f}  | {e['bound_violations']:4d} | {e['fallbacks']:9d}"
-                      f"{of_bound}")
+                e = flat[(sc, "rhc", d, N)]
+                line = f"{d:<7} {N:>4} | " + " | ".join(_pm(e, f, fmt).center(w)
+                                                        for (_, f, fmt), w in zip(cols, width, strict=True))
+                line += f" | {e['fraction_at_rate_limit']:11.2f} | {e['bound_violations']:4d} | {e['fallbacks']:9d}"
+                if args.bound:
+                    line += f" | {100 * e['fraction_of_bound']:6.1f} %"
+                print(line)
             if 1 in horizons and 10 in horizons:
-                r1 = summary[f"{sc} rhc {d} 1"]["roll_rms_reduction_pct"]
-                r10 = summary[f"{sc} rhc {d} 10"]["roll_rms_reduction_pct"]
+                r1 = flat[(sc, "rhc", d, 1)]["roll_rms_reduction_pct"]
+                r10 = flat[(sc, "rhc", d, 10)]["roll_rms_reduction_pct"]
                 # A relative gain is only meaningful over a positive N = 1 reduction.
                 rel = 100 * (r10 - r1) / r1 if r1 > 0 else None
-                extra[f"{sc} {d}"] = {"n1_pct": r1, "n10_pct": r10, "n10_minus_n1_points": r10 - r1,
-                                      "n10_over_n1_relative_pct": rel}
+                extra.setdefault(sc, {})[d] = {"n1_pct": r1, "n10_pct": r10, "n10_minus_n1_points": r10 - r1,
+                                               "n10_over_n1_relative_pct": rel}
                 rel_text = f"{rel:+.1f} % relative" if rel is not None else "N = 1 does not reduce roll"
                 print(f"  {d} model, N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points "
                       f"({rel_text}); slides: about +10 %")
@@ -226,104 +386,134 @@ def cmd_horizon_study(args) -> int:
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
         print(f"\nSlides (their vessel, case A, N = 10): {lo:g}-{hi:g} % roll RMS, {mlo:g}-{mhi:g} % MII reduction")
-    os.makedirs(args.out, exist_ok=True)
     png = os.path.join(args.out, "horizon_study.png")
-    figures.horizon_curves(summary, scenarios, horizons, png, disturbances)
+    figures.horizon_curves(flat, scenarios, horizons, png, disturbances, args.realisations)
     print(f"Figure in {os.path.abspath(png)}")
-    _write_json(args.json, {"scenarios": scenarios, "horizons": horizons, "disturbances": disturbances,
-                            "rudder_area": area,
-                            "wall_s": wall, "runs": study["runs"], "summary": summary, "n10_vs_n1": extra})
+    _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=scenarios, controllers=["open", "rhc"],
+                                                    horizons=horizons, wall_s=wall),
+                            "runs": study["runs"], "summary": nest_summary(flat), "n10_vs_n1": extra})
     return 0
 
 
-def cmd_compare(args) -> int:
-    scenarios = [x.upper() for x in _csv_list(args.scenarios, ("A", "B", "C", "M", "a", "b", "c", "m"))]
+def cmd_compare(args, argv) -> int:
+    from rhc.studies import figures
+
+    scenarios = args.scenarios
     base = _base_config(args)
     t0 = time.perf_counter()
     study = run_study(scenarios, CONTROLLERS, (args.horizon,), args.realisations, args.seed, args.workers, base,
-                      args.rudder_area, progress=_progress)
+                      args.rudder_area, progress=_progress(args.realisations * len(scenarios)))
     wall = time.perf_counter() - t0
     area = args.rudder_area or base.rudder.area
-    print(f"Comparators (redesigned on our hull) vs RHC N = {args.horizon}, {args.realisations} realisations, "
-          f"rudder {area:g} m^2, {wall:.1f} s wall")
-    per = {}
-    os.makedirs(args.out, exist_ok=True)
+    print(f"Comparators (redesigned on our hull) vs RHC N = {args.horizon} ({base.disturbance} model), "
+          f"{args.realisations} realisations, rudder {area:g} m^2, {wall:.1f} s wall")
     for sc in scenarios:
         runs = [r for r in study["runs"] if r["scenario"] == sc]
-        summary = summarise(runs, ("controller",))
-        per[sc] = summary
+        summary = {k[0]: v for k, v in summarise(runs, ("controller",)).items()}
         print(f"\nCase {sc}:")
         print(format_table(summary, [n for n in CONTROLLERS if n in summary]))
         figures.reductions_bar({n: summary[n] for n in CONTROLLERS if n in summary and n != "open"},
                                os.path.join(args.out, f"compare_{sc}.png"), f"Case {sc}")
     grid = thesis_grid_table()
-    print("\nThesis grid on the eq. 2.13 linear plant, roll RMS reduction [%] ours | thesis "
-          "(lambda = 0.25; in brackets the narrow-band limit 1 - |S(j we)|)")
-    print("  T [s] heading     we    |      cheap         |       notch        |    double notch")
+    print("\nThesis grid (8 m/s, lambda = 0.25): the thesis tables' \"RMS\" column is a variance ratio,\n"
+          "1 - var_closed / var_open (its RSR column is 1 - (1 - RMS)^2 and its figures 5.5, 5.13, 6.16 agree).\n"
+          "The thesis designs: variance reduction [%] through eq. 2.13 | through our hull (15 kn) | thesis [%]")
+    print("  T [s] heading     we    |     cheap      |     notch      |  double notch")
     for row in grid:
         cells = []
         for name in ("cheap", "notch", "double-notch"):
             c = row[name]
-            cells.append(f"{c['rms_pct']:5.0f} |{c['thesis_rms_pct']:3.0f} ({c['narrowband_rms_pct']:4.0f})")
+            cells.append(f"{c['var_pct']:4.0f} {c['hull_var_pct']:4.0f} {c['thesis_rms_pct']:4.0f}")
         print(f"  {row['period_s']:5.0f} {row['heading']:<10} {row['omega_e']:5.3f} | " + " | ".join(
-            f"{x:<18}" for x in cells))
+            f"{x:<14}" for x in cells))
+    for key, what in (("var_pct", "eq. 2.13"), ("hull_var_pct", "our hull")):
+        gaps = {name: max(abs(r[name][key] - r[name]["thesis_rms_pct"]) for r in grid)
+                for name in ("cheap", "notch", "double-notch")}
+        print(f"  largest |ours through {what} - thesis|: " + ", ".join(f"{k} {v:.0f}" for k, v in gaps.items())
+              + " points")
+    figures.thesis_grid(grid, os.path.join(args.out, "thesis_grid.png"))
     print(f"Figures in {os.path.abspath(args.out)}")
-    _write_json(args.json, {"scenarios": scenarios, "rudder_area": area, "wall_s": wall, "runs": study["runs"],
-                            "summary": per, "thesis_grid": grid})
+    per = nest_summary(summarise(study["runs"], ("scenario", "controller", "disturbance", "horizon")))
+    _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=scenarios,
+                                                    controllers=list(CONTROLLERS), horizons=[args.horizon],
+                                                    wall_s=wall),
+                            "runs": study["runs"], "summary": per, "thesis_grid": grid})
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="rrs", description="Rudder roll stabilisation by receding-horizon control (RHC).")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
+    p = _Parser(prog=prog, formatter_class=_Formatter,
+                description="Rudder roll stabilisation by receding-horizon control (RHC). Without a subcommand, "
+                            "rrs means 'rrs run' with its defaults.",
+                epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.")
+    p.add_argument("--version", action="version", version=f"rrs (rudder-rhc) {version()}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="{run,horizon-study,compare}")
 
     def common(q, realisations):
-        q.add_argument("--realisations", type=int, default=realisations, help="realisations per scenario")
-        q.add_argument("--seed", type=int, default=0, help="seed of realisation 0 (i uses seed + i)")
-        q.add_argument("--duration", type=float, default=300.0, help="evaluation length in s (<= 1800)")
-        q.add_argument("--identification", type=float, default=None, help="open-loop identification length in s")
-        q.add_argument("--rudder-area", type=float, default=None, help="rudder area in m^2 (default 2)")
-        q.add_argument("--wave-input", choices=("force", "motion"), default=None)
-        q.add_argument("--workers", type=int, default=None, help="processes (default: all cores; 1 = serial)")
-        q.add_argument("--disturbance", default="load",
-                       help="RHC disturbance model: load (wave loads through the hull, default) or slides "
-                            "(the slides' output shaping filter); horizon-study takes a list, e.g. slides,load")
-        q.add_argument("--json", default=None, help="write the records as JSON here")
-        q.add_argument("--out", default="rrs-results", help="directory for the figures")
+        q.add_argument("--realisations", type=_int_at_least(1, 1000), default=realisations,
+                       help="realisations per scenario")
+        q.add_argument("--seed", type=_int_at_least(0), default=0, help="seed of realisation 0 (i uses seed + i)")
+        q.add_argument("--duration", type=_window(0.25), default=300.0, help="evaluation window in s")
+        q.add_argument("--identification", type=_window(IDENTIFICATION_MIN), default=200.0,
+                       help="open-loop identification before the evaluation, in s")
+        q.add_argument("--rudder-area", type=_positive, default=None, help="rudder area in m^2 (default 2)")
+        q.add_argument("--wave-input", choices=("force", "motion"), default=None,
+                       help="wave loads on the hull (force, default) or roll added at the output (motion)")
+        q.add_argument("--workers", type=_int_at_least(1, 256), default=None,
+                       help="processes (default: all cores; 1 = serial)")
+        q.add_argument("--json", default=None, help="write config, runs and summary as JSON to this file")
+        q.add_argument("--out", default="rrs-results", help="folder for the figures (created if missing)")
 
-    def bound_option(q):
-        q.add_argument("--bound", action="store_true",
-                       help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
+    def disturbance(q, many: bool):
+        q.add_argument("--disturbance", type=_choices_list(DISTURBANCE_MODELS), default=["load"],
+                       help="RHC disturbance model: load (wave loads through the hull) or slides (the slides' "
+                            "output shaping filter)" + ("; a comma list runs each" if many else ""))
 
-    run = sub.add_parser("run", help="one scenario, chosen controllers")
-    bound_option(run)
-    run.add_argument("--scenario", default="A", choices=("A", "B", "C", "M", "a", "b", "c", "m"))
-    run.add_argument("--controllers", default=",".join(CONTROLLERS))
-    run.add_argument("--horizon", type=int, default=10)
+    scenario_names = tuple(SCENARIOS)
+    # A benchmark script that wraps one subcommand shows its own name in the usage line.
+    own = {} if prog == "rrs" else {"prog": prog}
+    run = sub.add_parser("run", help="one scenario, chosen controllers (the default)", formatter_class=_Formatter,
+                         epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.", **own)
+    run.add_argument("--scenario", type=lambda s: _choices_list(scenario_names, upper=True)(s)[0], default="A",
+                     help="A, B, C or M (see below)")
+    run.add_argument("--controllers", type=_choices_list(CONTROLLERS), default=list(CONTROLLERS),
+                     help="comma list of " + ", ".join(CONTROLLERS))
+    run.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=10, help="RHC horizon N (samples)")
+    run.add_argument("--bound", action="store_true",
+                     help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
+    run.add_argument("--timeseries", default=None, help="folder for per-run CSV time series (created if missing)")
     common(run, 5)
-    hs = sub.add_parser("horizon-study", help="RHC roll reduction versus horizon N")
-    hs.add_argument("--scenarios", default="A,B,C")
-    hs.add_argument("--horizons", default="1,2,5,10,15,20")
+    disturbance(run, False)
+    hs = sub.add_parser("horizon-study", help="RHC roll reduction versus horizon N", formatter_class=_Formatter,
+                        epilog=f"{SCENARIO_HELP}.", **own)
+    hs.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=["A", "B", "C"],
+                    help="comma list of A, B, C, M")
+    hs.add_argument("--horizons", type=_horizons, default=[1, 2, 5, 10, 15, 20], help="comma list of N")
+    hs.add_argument("--bound", action="store_true", help="also compute each realisation's clairvoyant bound")
     common(hs, 20)
-    bound_option(hs)
-    cp = sub.add_parser("compare", help="RHC against the thesis comparators, and the thesis grid")
-    cp.add_argument("--scenarios", default="A,B,C")
-    cp.add_argument("--horizon", type=int, default=10)
+    disturbance(hs, True)
+    cp = sub.add_parser("compare", help="RHC against the thesis comparators, and the thesis grid",
+                        formatter_class=_Formatter, epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.", **own)
+    cp.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=["A", "B", "C"],
+                    help="comma list of A, B, C, M")
+    cp.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=10, help="RHC horizon N (samples)")
     common(cp, 20)
+    disturbance(cp, False)
     return p
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
+def main(argv=None, prog: str = "rrs") -> int:
+    parser = build_parser(prog)
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser.parse_args(argv or ["run"])
+    if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version"):
+        argv = ["run", *argv]
+    args = parser.parse_args(argv)
     try:
-        if args.command == "run":
-            args.scenario = args.scenario.upper()
-            return cmd_run(args)
-        if args.command == "horizon-study":
-            return cmd_horizon_study(args)
-        return cmd_compare(args)
+        if args.command != "horizon-study" and len(args.disturbance) > 1:
+            raise ValueError("--disturbance takes one model here (a comma list only for horizon-study)")
+        _prepare_outputs(args)
+        command = {"run": cmd_run, "horizon-study": cmd_horizon_study, "compare": cmd_compare}[args.command]
+        return command(args, argv)
     except ValueError as exc:
         sys.stderr.write(f"rrs: error: {exc}\n")
         return 2

@@ -1,39 +1,85 @@
-"""Figures of the studies (matplotlib, Agg backend, PNG files); angles shown in degrees."""
+"""Figures of the studies (matplotlib, PNG files); angles shown in degrees.
+
+The Agg backend is chosen when this module is imported by ``rrs`` (``matplotlib.use`` only if no backend
+was picked yet by the caller), so that importing the controller library never touches matplotlib.
+"""
 
 from __future__ import annotations
 
 import matplotlib
 
-matplotlib.use("Agg")
+if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+    matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from scipy import signal  # noqa: E402
 
 from plant.simulation import SimulationResult  # noqa: E402
-from plant.units import to_deg  # noqa: E402
+from plant.units import DEG, to_deg  # noqa: E402
 
 
-def time_series(open_res: SimulationResult, closed_res: SimulationResult, path, title: str = "") -> None:
-    """The slides' five-panel figure (pages 45-49): roll, roll rate, roll acceleration, yaw and rudder."""
-    panels = [("Roll [deg]", lambda r: r.roll), ("Roll rate [deg/s]", lambda r: r.roll_rate),
-              ("Roll acc [deg/s$^2$]", lambda r: r.roll_acceleration), ("Yaw [deg]", lambda r: r.yaw),
-              ("Rudder [deg]", lambda r: r.delta)]
-    fig, axes = plt.subplots(5, 1, figsize=(9, 10), sharex=True)
-    for ax, (label, get) in zip(axes, panels, strict=True):
-        ax.plot(open_res.t, to_deg(get(open_res)), color="0.6", lw=0.8, label="Open loop")
-        ax.plot(closed_res.t, to_deg(get(closed_res)), color="C0", lw=0.9, label="Closed")
+def time_series(open_res: SimulationResult, closed_res: SimulationResult, path, title: str = "",
+                name: str = "closed loop", u_max: float = 25 * DEG, rate: float = 20 * DEG) -> None:
+    """Roll, roll rate, yaw, rudder (commanded and actual, with the angle bound) and rudder rate (with its
+    bound), open loop against controller ``name`` (the slides' figures, pages 45-49)."""
+    fig, axes = plt.subplots(5, 1, figsize=(9, 11), sharex=True)
+    for ax, label, get in ((axes[0], "roll [deg]", lambda r: r.roll), (axes[1], "roll rate [deg/s]",
+                                                                         lambda r: r.roll_rate),
+                           (axes[2], "yaw [deg]", lambda r: r.yaw)):
+        ax.plot(open_res.t, to_deg(get(open_res)), color="0.6", lw=0.8, label="open loop (autopilot)")
+        ax.plot(closed_res.t, to_deg(get(closed_res)), color="C0", lw=0.9, label=name)
         ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
+    ax = axes[3]
+    ax.step(closed_res.t_ctrl, to_deg(closed_res.command), where="post", color="C1", lw=0.8,
+            label=f"{name}: commanded")
+    ax.plot(closed_res.t, to_deg(closed_res.delta), color="C0", lw=0.9, label=f"{name}: actual")
+    for s in (-1, 1):
+        ax.axhline(s * to_deg(u_max), color="k", ls="--", lw=0.7)
+    ax.set_ylabel("rudder [deg]")
+    ax.legend(loc="upper right", ncol=2, fontsize=8)
+    ax = axes[4]
+    ax.plot(closed_res.t, to_deg(closed_res.delta_rate), color="C0", lw=0.8, label=f"{name}: actual rate")
+    for s in (-1, 1):
+        ax.axhline(s * to_deg(rate), color="k", ls="--", lw=0.7)
+    ax.set_ylabel("rudder rate [deg/s]")
+    ax.set_xlabel("time [s]")
     axes[0].legend(loc="upper right", ncol=2, fontsize=8)
+    axes[3].text(0.01, 0.9, f"dashed: +-{to_deg(u_max):g} deg", transform=axes[3].transAxes, fontsize=8)
+    axes[4].text(0.01, 0.9, f"dashed: +-{to_deg(rate):g} deg/s", transform=axes[4].transAxes, fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
     axes[0].set_title(title)
-    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def roll_spectra(runs: dict, path, model: dict | None = None, title: str = "") -> None:
+    """Welch roll spectra of each run (open loop and controllers), and the identified model's spectrum."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for name, res in runs.items():
+        fs = 1.0 / (res.t[1] - res.t[0])
+        f, S = signal.welch(to_deg(res.roll), fs=fs, nperseg=min(2048, res.t.size))
+        w = 2 * np.pi * f
+        keep = (w > 0.05) & (w < 3.0)
+        ax.semilogy(w[keep], S[keep] / (2 * np.pi), lw=1.3 if name == "open" else 0.9,
+                    color="0.4" if name == "open" else None, label=name)
+    if model is not None:
+        ax.semilogy(model["omega"], model["roll_psd"] / DEG**2, "k--", lw=1,
+                    label=f"identified {model['disturbance']} model (open loop)")
+    ax.set_xlabel("encounter frequency [rad/s]")
+    ax.set_ylabel("roll PSD [deg$^2$ s/rad]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
 def reductions_bar(summary: dict, path, title: str = "") -> None:
-    """Bar chart of roll RMS and MII reductions (mean +- standard deviation) per controller."""
+    """Bar chart of roll RMS and MII reductions (mean, error bar 1 SD over realisations) per controller."""
     names = list(summary)
     x = np.arange(len(names))
     fig, ax = plt.subplots(figsize=(8, 4))
@@ -42,7 +88,7 @@ def reductions_bar(summary: dict, path, title: str = "") -> None:
         errs = [summary[n].get(field + "_std") or 0.0 for n in names]
         ax.bar(x + (k - 0.5) * 0.38, vals, 0.38, yerr=errs, label=label, capsize=3)
     ax.set_xticks(x, names)
-    ax.set_ylabel("reduction [%]")
+    ax.set_ylabel("reduction [%] (error bar: 1 SD)")
     ax.axhline(0, color="k", lw=0.6)
     ax.grid(axis="y", alpha=0.3)
     ax.legend()
@@ -52,21 +98,52 @@ def reductions_bar(summary: dict, path, title: str = "") -> None:
     plt.close(fig)
 
 
-def horizon_curves(summary: dict, scenarios, horizons, path, disturbances=("load",)) -> None:
-    """Roll RMS reduction of the RHC versus horizon N, one curve per scenario and disturbance model.
+def horizon_curves(summary: dict, scenarios, horizons, path, disturbances=("load",), realisations: int = 0) -> None:
+    """Roll RMS and MII reductions of the RHC versus horizon N, per scenario and disturbance model.
 
-    Error bars are one standard deviation over the realisations.
+    ``summary`` is keyed by ``(scenario, "rhc", disturbance, N)``; error bars are one standard deviation over
+    the realisations.
     """
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for sc in scenarios:
-        for d, style in zip(disturbances, ("-", "--"), strict=False):
-            m = [summary[f"{sc} rhc {d} {N}"]["roll_rms_reduction_pct"] for N in horizons]
-            s = [summary[f"{sc} rhc {d} {N}"]["roll_rms_reduction_pct_std"] or 0.0 for N in horizons]
-            ax.errorbar(horizons, m, yerr=s, marker="o", capsize=3, linestyle=style, label=f"case {sc}, {d} model")
-    ax.set_xlabel("horizon N [samples of 0.25 s]")
-    ax.set_ylabel("roll RMS reduction [%]")
-    ax.grid(alpha=0.3)
-    ax.legend()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, field, label in ((axes[0], "roll_rms_reduction_pct", "roll RMS reduction [%]"),
+                             (axes[1], "mii_reduction_pct", "MII reduction [%]")):
+        for i, sc in enumerate(scenarios):
+            for d, style in zip(disturbances, ("-", "--"), strict=False):
+                entries = [summary[(sc, "rhc", d, N)] for N in horizons]
+                m = [np.nan if e[field] is None else e[field] for e in entries]
+                s = [e.get(field + "_std") or 0.0 for e in entries]
+                ax.errorbar(horizons, m, yerr=s, marker="o", capsize=3, linestyle=style, color=f"C{i}",
+                            label=f"case {sc}, {d} model")
+        ax.set_xscale("log")
+        ax.set_xticks(horizons, [str(N) for N in horizons])
+        ax.set_xlabel("horizon N [samples of 0.25 s]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    n = f" over {realisations} realisations" if realisations else ""
+    fig.suptitle(f"RHC versus horizon: mean, error bar 1 SD{n} (MII: n/a where the open loop has none)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def thesis_grid(grid: list[dict], path) -> None:
+    """The thesis designs' variance reduction through our hull against the thesis tables 5.1-6.6."""
+    names = ("cheap", "notch", "double-notch")
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4), sharey=True)
+    for ax, name in zip(axes, names, strict=True):
+        ours = [row[name]["hull_var_pct"] for row in grid]
+        theirs = [row[name]["thesis_rms_pct"] for row in grid]
+        for heading, marker in (("quartering", "v"), ("beam", "o"), ("bow", "^"), ("head", "s")):
+            idx = [i for i, row in enumerate(grid) if row["heading"] == heading]
+            ax.scatter([theirs[i] for i in idx], [ours[i] for i in idx], marker=marker, label=heading)
+        ax.plot([0, 100], [0, 100], "k--", lw=0.7)
+        ax.set_title(name)
+        ax.set_xlabel("thesis tables, \"RMS\" [%]")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("ours through our hull, 1 - var_closed/var_open [%]")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Thesis grid (periods 6/8/10 s): ours through eq. 2.13 against the printed tables")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -17,10 +17,13 @@ import control
 import numpy as np
 from scipy import linalg
 
-from plant.linearize import thesis_rudder_to_roll
-from plant.scenarios import scenario, thesis_grid
+from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
+from plant.rudder import Rudder
+from plant.scenarios import SERVICE_SPEED, scenario, thesis_grid
 from plant.units import to_deg
+from plant.vessel import NavalVessel
 from rhc.comparators import THESIS_DESIGN_NAMES, sensitivity, thesis_design
+from rhc.model import roll_spectrum
 from rhc.studies.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
 from rhc.studies.limits import clairvoyant_bound
 
@@ -38,8 +41,13 @@ def _finite_or_none(x):
 
 
 def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name: str,
-           disturbance: str | None = None) -> dict:
-    """One run as a flat dict in display units (the ``rrs --json`` record)."""
+           disturbance: str | None = None, seed: int | None = None,
+           identification_stable: bool | None = None) -> dict:
+    """One run as a flat dict in display units (the ``rrs --json`` record).
+
+    ``identification_stable`` says whether the identified disturbance filter of an RHC run was stable (an
+    unstable one is scaled to spectral radius 0.995 before use).
+    """
     rhc = m.controller == "rhc"
     rec = {
         "scenario": scenario_name,
@@ -47,6 +55,8 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "disturbance": disturbance if rhc else None,
         "horizon": horizon if rhc else None,
         "realisation": realisation,
+        "realisation_seed": seed,
+        "identification_stable": identification_stable if rhc else None,
         "roll_rms_deg": float(to_deg(m.roll_rms)),
         "roll_rms_open_deg": float(to_deg(m.roll_rms_open)),
         "roll_rms_reduction_pct": m.roll_rms_reduction_pct,
@@ -55,8 +65,9 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "mii_reduction_pct": m.mii_reduction_pct,
         "yaw_rms_deg": float(to_deg(m.yaw_rms)),
         "rudder_rms_deg": float(to_deg(m.rudder_rms)),
-        "max_abs_rudder_deg": float(to_deg(m.max_abs_rudder)),
-        "max_abs_rudder_rate_deg_s": float(to_deg(m.max_abs_rudder_rate)),
+        # 10 significant digits: a rate that holds exactly at the bound is not 20.00000000000003 deg/s.
+        "max_abs_rudder_deg": float(f"{to_deg(m.max_abs_rudder):.10g}"),
+        "max_abs_rudder_rate_deg_s": float(f"{to_deg(m.max_abs_rudder_rate):.10g}"),
         "bound_violations": m.bound_violations,
         "fallbacks": m.fallbacks,
         "faults": m.faults,
@@ -71,7 +82,11 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
 
 
 def summarise(records: list[dict], key=("controller",)) -> dict:
-    """Means (and standard deviations, suffix ``_std``) of the numeric fields, grouped by ``key`` fields."""
+    """Means (and standard deviations, suffix ``_std``) of the numeric fields, grouped by ``key`` fields.
+
+    The result is keyed by tuples of the ``key`` fields' values (``rhc.studies.cli.nest_summary`` nests them
+    for JSON).
+    """
     groups: dict = {}
     for r in records:
         groups.setdefault(tuple(r[k] for k in key), []).append(r)
@@ -86,7 +101,7 @@ def summarise(records: list[dict], key=("controller",)) -> dict:
         entry["bound_violations"] = int(sum(r["bound_violations"] for r in rs))
         entry["fallbacks"] = int(sum(r["fallbacks"] for r in rs))
         entry["faults"] = int(sum(r["faults"] for r in rs))
-        out[" ".join(str(x) for x in k)] = entry
+        out[k] = entry
     return out
 
 
@@ -115,7 +130,7 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
     cfg = _config(scenario_name, base, rudder_area)
     real = Realisation(cfg, seed)
     real.evaluate("open")
-    recs = [record(real.measures("open"), None, index, scenario_name)]
+    recs = [record(real.measures("open"), None, index, scenario_name, seed=seed)]
     for name in controllers:
         if name == "open":
             continue
@@ -124,31 +139,42 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
                 for N in horizons:
                     label = rhc_label(d, N)
                     real.evaluate("rhc", horizon=N, label=label, disturbance=d)
-                    recs.append(record(real.measures(label), N, index, scenario_name, d))
+                    recs.append(record(real.measures(label), N, index, scenario_name, d, seed,
+                                       bool(real.estimator(d).is_stable)))
         else:
             real.evaluate(name)
-            recs.append(record(real.measures(name), None, index, scenario_name))
+            recs.append(record(real.measures(name), None, index, scenario_name, seed=seed))
     if bound:
         add_bound(recs, clairvoyant_bound(real).reduction_pct)
-    kept = dict(real.results) if keep and index == 0 else {}
+    kept = dict(real.results) if keep == "all" or (keep == "first" and index == 0) else {}
+    model = None
+    if index == 0 and "rhc" in controllers:
+        ctrl = real.controller("rhc")
+        est = real.estimator(cfg.disturbance)
+        omega = np.linspace(0.05, 3.0, 300)
+        model = {"disturbance": cfg.disturbance, "omega": omega,
+                 "roll_psd": roll_spectrum(ctrl.model, est.process_noise_covariance(), omega)}
     wall = {k: v for k, v in real.wall_time.items()}
-    return recs, {"results": kept, "wall": wall}
+    return recs, {"results": kept, "wall": wall, "model": model}
 
 
 def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisations: int = 5, seed: int = 0,
               workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
-              keep_results: bool = False, progress=None, disturbances=None, bound: bool = False) -> dict:
+              keep_results: str = "none", progress=None, disturbances=None, bound: bool = False) -> dict:
     """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations.
 
-    ``disturbances`` defaults to the base config's model; summary keys are
-    ``"<scenario> <controller> <disturbance> <horizon>"`` (``None`` for the last two of a comparator).
+    ``disturbances`` defaults to the base config's model; summary keys are tuples
+    ``(scenario, controller, disturbance, horizon)`` (``None`` for the last two of a comparator).
     With ``bound`` every record carries the realisation's clairvoyant bound (``rhc.studies.limits``).
     Realisation ``i`` of every scenario uses seed ``seed + i``. ``workers=1`` runs serially; ``None`` uses
-    every core. Returns ``{"runs": [...], "summary": {...}, "results": {...}, "wall": [...]}``; with
-    ``keep_results`` the time series of the first realisation of each scenario are in ``results``.
+    every core. Returns ``{"runs": [...], "summary": {...}, "results": {...}, "models": {...}, "wall": [...]}``;
+    ``keep_results`` ("none", "first" or "all") says whose time series are kept in ``results``, and
+    ``models`` holds the identified disturbance model's roll spectrum of realisation 0 per scenario.
     """
     if realisations < 1:
         raise ValueError(f"realisations must be >= 1, got {realisations}")
+    if keep_results not in ("none", "first", "all"):
+        raise ValueError(f"keep_results must be 'none', 'first' or 'all', got {keep_results!r}")
     for name in scenarios:
         scenario(name)
     base = base or ExperimentConfig()
@@ -170,8 +196,9 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
                     progress(k + 1, len(tasks))
     runs = [r for recs, _ in outs for r in recs]
     results = {(t[0], t[2]): o["results"] for t, (_, o) in zip(tasks, outs, strict=True)}
+    models = {t[0]: o["model"] for t, (_, o) in zip(tasks, outs, strict=True) if o["model"] is not None}
     key = ("scenario", "controller", "disturbance", "horizon")
-    return {"runs": runs, "summary": summarise(runs, key), "results": results,
+    return {"runs": runs, "summary": summarise(runs, key), "results": results, "models": models,
             "wall": [o["wall"] for _, o in outs]}
 
 
@@ -201,16 +228,23 @@ def _h2_squared(tf: control.TransferFunction) -> float:
     return float((ss.C @ P @ ss.C.T)[0, 0])
 
 
-def thesis_grid_table() -> list[dict]:
-    """The thesis grid on the eq. 2.13 linear plant: ours beside tables 5.1-6.6 for each cell.
+def thesis_grid_table(vessel: NavalVessel | None = None, rudder: Rudder | None = None,
+                      speed: float = SERVICE_SPEED) -> list[dict]:
+    """The thesis grid: ours beside tables 5.1-6.6 for each cell.
 
     Each cell's roll disturbance is ``H(s)`` of thesis eq. 3.13 (``lambda = 0.25``, ``w0`` the encounter
-    frequency) added at the output of eq. 2.13; the variance with a controller is ``||S H||_2^2`` and without
-    ``||H||_2^2`` (Lyapunov equations), so the reductions are exact for the linear, unsaturated loop.
-    ``narrowband_rms_pct`` is the limit of a sinusoidal disturbance at ``w0``, ``100 (1 - |S(j w0)|)``.
+    frequency) added at the plant's output; the variance with a controller is ``||S H||_2^2`` and without
+    ``||H||_2^2`` (Lyapunov equations), so the reductions are exact for the linear, unsaturated loop. The
+    controllers are the thesis designs (eq. 5.29, 6.10, 6.19 on eq. 2.13), run on eq. 2.13 (``var_pct``,
+    ``rms_pct``) and on our hull's linearisation at ``speed`` (``hull_var_pct``). The tables' "RMS" column
+    reads as a variance reduction, ``1 - var_closed / var_open``. ``narrowband_rms_pct`` is the limit of a
+    sinusoidal disturbance at ``w0``, ``100 (1 - |S(j w0)|)``.
     """
     G = thesis_rudder_to_roll()
-    sens = {k: sensitivity(thesis_design(k, G)[0], G) for k in THESIS_DESIGN_NAMES}
+    ours = rudder_to_roll(vessel or NavalVessel(), rudder or Rudder(), speed)
+    designs = {k: thesis_design(k, G)[0] for k in THESIS_DESIGN_NAMES}
+    sens = {k: sensitivity(C, G) for k, C in designs.items()}
+    sens_hull = {k: sensitivity(C, ours) for k, C in designs.items()}
     rows = []
     for case in thesis_grid():
         H = case.disturbance_filter()
@@ -221,6 +255,7 @@ def thesis_grid_table() -> list[dict]:
             printed = THESIS_TABLES[name][(int(case.period), case.heading_name)]
             narrow = 100 * (1 - abs(complex(S(1j * case.omega_e))))
             row[name] = {"rms_pct": 100 * (1 - math.sqrt(ratio)), "var_pct": 100 * (1 - ratio),
+                         "hull_var_pct": 100 * (1 - _h2_squared(sens_hull[name] * H) / off),
                          "narrowband_rms_pct": narrow, "thesis_rms_pct": printed[0], "thesis_var_pct": printed[1]}
         rows.append(row)
     return rows
