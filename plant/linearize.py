@@ -19,7 +19,6 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import signal
 
 from plant.rudder import Rudder
 from plant.vessel import NavalVessel
@@ -93,6 +92,7 @@ def linearize(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.Stat
 def rudder_to_roll(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.TransferFunction:
     """Rudder-to-roll transfer function ``phi(s)/delta(s)`` of our hull (thesis eq. 2.11 form)."""
     import control
+    from scipy import signal
 
     A, B = linear_matrices(vessel, rudder, speed)
     C = np.zeros((1, 5))
