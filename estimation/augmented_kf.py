@@ -368,6 +368,21 @@ class AugmentedKalmanFilter:
         self.reinitialise(usable)
         return True
 
+    def run(self, y, u) -> np.ndarray:
+        """Filter a record (update with ``y_k``, predict with the applied ``u_k``); return the last prior.
+
+        For the hand-over from the open loop: run the filter over the last open-loop samples, then start
+        the controller from the returned estimate.
+        """
+        y = np.asarray(y, dtype=float)
+        u = np.asarray(u, dtype=float).ravel()
+        if y.ndim != 2 or y.shape != (u.size, self.p):
+            raise ValueError(f"y must be (n, {self.p}) and u (n,), got {y.shape} and {u.shape}")
+        for yk, uk in zip(y, u.tolist(), strict=True):
+            self.update(yk)
+            self.predict(uk)
+        return self.x
+
     def steady_state_gain(self) -> np.ndarray:
         """Steady-state filter gain ``L = Sigma C' (C Sigma C' + R)^{-1}`` of eq. (18) from the DARE."""
         return self._K_ss.copy()

@@ -40,6 +40,17 @@ from filterpy.kalman import KalmanFilter
 # Random-walk intensity of the load in the reconstruction, rad^2 of equivalent heel per 0.25 s, chosen by the
 # closed loop in case A (seeds 0-5, roll RMS reduction: 1e-5 38.4 %, 3e-5 38.8, 1e-4 39.0, 1e-3 38.1, 1e-2 37.7).
 LOAD_RANDOM_WALK = 1e-4
+# Process noise of the hull states [v, p, r, phi, psi] per sample, in the reconstruction and in the controller's
+# augmented filter: with the roll moment a state of its own, only the sway force and yaw moment of the waves and
+# the linear model's error remain. The yaw moment drives r by about 3e-3 rad/s per sample in these seas
+# (variance 1e-5; with 1e-7 the yaw-rate innovations were 10 filter sigmas RMS); seeds 0-5, r variance
+# 1e-7 -> 1e-5: roll RMS reduction A 39.5 -> 39.2, B 35.2 -> 38.3, C 38.5 -> 40.7 %. A sway variance of 1e-4
+# was too large for this model (A 38.1 %).
+SHIP_PROCESS_NOISE = (1e-5, 1e-6, 1e-5, 1e-7, 1e-7)
+# The AR residual variance of the smoothed load reconstruction understates the one-step uncertainty of the
+# load the causal filter meets; the filter's load noise is this multiple of it (case A, seeds 0-5: factor 1
+# 38.5 %, 3 39.3 %, 10 39.5 %, 30-100 39.5 % roll RMS reduction).
+LOAD_NOISE_FACTOR = 10.0
 # Candidate AR orders of order="auto", the forecast length (samples, 3 s) that scores them, and the parsimony
 # rule: the lowest order whose score is within ORDER_TOLERANCE of the best. AR(2) suffices in beam and bow seas
 # (a higher order fits the reconstruction better, by 10-35 %, and controls worse, by 1-2 points); the slow
@@ -94,8 +105,8 @@ class LoadFilterEstimator:
     measurement_noise : (4, 4)
         Sensor-noise covariance of ``y = [p, r, phi, psi]`` (rad, rad/s squared).
     ship_process_noise : sequence of 5 floats
-        Process-noise variances of ``[v, p, r, phi, psi]`` per sample in the reconstruction (the sway force
-        and yaw moment of the waves and the linear model's error).
+        Process-noise variances of ``[v, p, r, phi, psi]`` per sample (the sway force and yaw moment of the
+        waves and the linear model's error); default ``SHIP_PROCESS_NOISE``.
     order : int or "auto"
         AR order ``q`` (1..20), or ``"auto"`` (default): the order of ``ORDERS`` that forecasts the
         reconstructed load best over ``SELECTION_STEPS`` samples.
@@ -108,7 +119,8 @@ class LoadFilterEstimator:
         ``R`` of stage 2 (rad^2); only ``random_walk / parameter_noise`` shapes the estimate (its memory).
     """
 
-    def __init__(self, Ac, Bc, Ec, measurement_noise, ship_process_noise, order: int | str = "auto",
+    def __init__(self, Ac, Bc, Ec, measurement_noise, ship_process_noise=SHIP_PROCESS_NOISE,
+                 order: int | str = "auto",
                  load_random_walk: float | None = None, random_walk: float = 1e-8,
                  parameter_noise: float = 1e-3) -> None:
         self.Ac = np.asarray(Ac, dtype=float)
@@ -263,6 +275,17 @@ class LoadFilterEstimator:
         e = self.residuals()
         Q = np.zeros((self.order, self.order))
         Q[0, 0] = float(e @ e) / max(e.size - self.order, 1)
+        return Q
+
+    def augmented_process_noise(self, load_noise_factor: float = LOAD_NOISE_FACTOR) -> np.ndarray:
+        """Process-noise covariance of the controller's augmented filter (hull, then the AR load states).
+
+        ``diag(ship_process_noise)`` and ``load_noise_factor`` times ``process_noise_covariance()``.
+        """
+        n = 5 + self.order
+        Q = np.zeros((n, n))
+        Q[:5, :5] = np.diag(self.q_ship)
+        Q[5:, 5:] = _positive("load_noise_factor", load_noise_factor) * self.process_noise_covariance()
         return Q
 
     def continuous_frequencies(self, Ts: float = 0.25) -> np.ndarray:

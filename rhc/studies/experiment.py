@@ -22,7 +22,6 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import linalg
 
-from estimation.augmented_kf import AugmentedKalmanFilter
 from estimation.load_filter import LoadFilterEstimator
 from estimation.shaping_filter import ShapingFilterEstimator
 from plant import seakeeping as sk
@@ -47,16 +46,6 @@ CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
 # for the wave forces on sway and yaw and for the linear model's error on the nonlinear hull.
 SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
-# The same for the load-disturbance model, whose roll moment is a state of its own: only the sway force and
-# yaw moment of the waves and the model error remain. The yaw moment drives r by about 3e-3 rad/s per sample
-# in these seas (variance 1e-5; with 1e-7 the yaw-rate innovations were 10 filter sigmas RMS); seeds 0-5,
-# r variance 1e-7 -> 1e-5: roll RMS reduction A 39.5 -> 39.2, B 35.2 -> 38.3, C 38.5 -> 40.7 %. A sway
-# variance of 1e-4 was too large for this model (A 38.1 %).
-LOAD_SHIP_PROCESS_NOISE = (1e-5, 1e-6, 1e-5, 1e-7, 1e-7)
-# The AR residual variance of the smoothed load reconstruction understates the one-step uncertainty of the
-# load the causal filter meets; the filter's load noise is this multiple of it (case A, seeds 0-5: factor 1
-# 38.5 %, 3 39.3 %, 10 39.5 %, 30-100 39.5 % roll RMS reduction).
-LOAD_NOISE_FACTOR = 10.0
 # Warm-up of the augmented filter over the end of the identification record before the hand-over (s).
 WARM_UP = 60.0
 # Shortest open-loop identification: the shaping filters need a few wave periods of data (30 s = 120 samples).
@@ -183,24 +172,15 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     v, r = config.vessel, config.rudder
     if config.disturbance == "slides":
         model = AugmentedModel.for_ship(v, r, config.scenario.speed, estimator.A_w * scale, config.Ts)
-        ship_noise = config.ship_process_noise
     else:
         Ad = estimator.A_d
         Ad[0] *= scale ** np.arange(1, Ad.shape[0] + 1)  # scales every AR pole by `scale`
         model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts)
-        ship_noise = LOAD_SHIP_PROCESS_NOISE
-    factor = 1.0 if config.disturbance == "slides" else LOAD_NOISE_FACTOR
-    Q = linalg.block_diag(np.diag(ship_noise), factor * estimator.process_noise_covariance())
+        return RHCController(model, estimator.augmented_process_noise(), sensors_cov, config.weights, config.horizon,
+                             config.u_max, config.rate, solver=config.solver)
+    Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
     return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate,
                          solver=config.solver)
-
-
-def warm_up(kalman: AugmentedKalmanFilter, y, u) -> np.ndarray:
-    """Run ``kalman`` over a record (update with ``y_k``, predict with ``u_k``); return the last prior."""
-    for yk, uk in zip(y, u, strict=True):
-        kalman.update(yk)
-        kalman.predict(uk)
-    return kalman.x
 
 
 def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,
@@ -267,8 +247,7 @@ class Realisation:
         order = order or cfg.load_order
         if order not in self._load_estimators:
             Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts)
-            est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, LOAD_SHIP_PROCESS_NOISE,
-                                      order=order)
+            est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, order=order)
             self._load_estimators[order] = est.fit(self.ident.y, self.ident.command)
         return self._load_estimators[order]
 
@@ -292,7 +271,7 @@ class Realisation:
                 ctrl.reset(ctrl.model.initial_state(self.ident.y[-1]))
             else:
                 n = int(round(min(WARM_UP, config.identification_time) / config.Ts))
-                ctrl.reset(warm_up(ctrl.kalman, self.ident.y[-n:], self.ident.command[-n:]))
+                ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
             ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
             return ctrl
         return make_comparator(name, config, self.autopilot)
