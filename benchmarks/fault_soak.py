@@ -27,6 +27,7 @@ import numpy as np
 
 from plant import seakeeping as sk
 from plant.sensors import FAULT_KINDS as SENSOR_FAULTS
+from plant.sensors import corrupt
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
 SOLVER_FAULTS = ("not_solved", "nan", "none", "garbage", "raise")
@@ -64,36 +65,6 @@ class Switch:
     def __call__(self, t, x, delta) -> None:
         self.proxy.mode = self.mode if self.k0 <= self.k < self.k0 + self.n else None
         self.k += 1
-
-
-def corrupt(y: np.ndarray, kind: str, history: list, last_good: np.ndarray):
-    """``y`` spoilt by sensor fault ``kind`` (as ``plant.sensors.FaultySensors``)."""
-    out = y.copy()
-    if kind == "nan_one":
-        out[2] = np.nan
-    elif kind == "nan_all":
-        out[:] = np.nan
-    elif kind == "none":
-        return None
-    elif kind == "inf":
-        out[2] = np.inf
-    elif kind == "big_1e3":
-        out[:] = 1e3
-    elif kind == "big_1e9":
-        out[:] = 1e9
-    elif kind == "overflow":
-        out[:] = 1.7e308
-    elif kind == "stuck":
-        out = last_good.copy()
-    elif kind == "sign_flip":
-        out = -y
-    elif kind == "bias_phi":
-        out[2] += math.radians(10.0)
-    elif kind == "delayed":
-        out = history[max(0, len(history) - 9)].copy()
-    elif kind == "duplicated":
-        out = history[max(0, len(history) - 2)].copy()
-    return out
 
 
 def soak(real: Realisation, steps: int, rng: np.random.Generator) -> dict:

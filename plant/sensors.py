@@ -76,29 +76,40 @@ class FaultySensors(Sensors):
         if kind is None:
             self.last_good = y
             return y
-        out = y.copy()
-        if kind == "nan_one":
-            out[2] = np.nan
-        elif kind == "nan_all":
-            out[:] = np.nan
-        elif kind == "none":
-            return None
-        elif kind == "inf":
-            out[2] = np.inf
-        elif kind == "big_1e3":
-            out[:] = 1e3
-        elif kind == "big_1e9":
-            out[:] = 1e9
-        elif kind == "overflow":
-            out[:] = 1.7e308
-        elif kind == "stuck":
-            out = (self.last_good if self.last_good is not None else y).copy()
-        elif kind == "sign_flip":
-            out = -y
-        elif kind == "bias_phi":
-            out[2] += 10 * DEG
-        elif kind == "delayed":
-            out = self.history[max(0, len(self.history) - 9)].copy()
-        elif kind == "duplicated":
-            out = self.history[max(0, len(self.history) - 2)].copy()
-        return out
+        return corrupt(y, kind, self.history, self.last_good if self.last_good is not None else y)
+
+
+def corrupt(y: np.ndarray, kind: str, history: list, last_good: np.ndarray):
+    """Measurement ``y`` spoilt by fault ``kind`` of ``FAULT_KINDS`` (see ``FaultySensors``).
+
+    ``history`` holds the true measurements up to and including ``y`` (for the delayed and duplicated
+    kinds), ``last_good`` the last measurement delivered unspoilt (for a stuck sensor).
+    """
+    out = np.array(y, dtype=float)
+    if kind == "nan_one":
+        out[2] = np.nan
+    elif kind == "nan_all":
+        out[:] = np.nan
+    elif kind == "none":
+        return None
+    elif kind == "inf":
+        out[2] = np.inf
+    elif kind == "big_1e3":
+        out[:] = 1e3
+    elif kind == "big_1e9":
+        out[:] = 1e9
+    elif kind == "overflow":
+        out[:] = 1.7e308
+    elif kind == "stuck":
+        out = np.array(last_good, dtype=float)
+    elif kind == "sign_flip":
+        out = -out
+    elif kind == "bias_phi":
+        out[2] += 10 * DEG
+    elif kind == "delayed":
+        out = np.array(history[max(0, len(history) - 9)], dtype=float)
+    elif kind == "duplicated":
+        out = np.array(history[max(0, len(history) - 2)], dtype=float)
+    else:
+        raise ValueError(f"unknown fault kind {kind!r}; choose from {FAULT_KINDS}")
+    return out
