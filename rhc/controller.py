@@ -79,10 +79,17 @@ class RHCController:
     ----------
     model : AugmentedModel
         Augmented model of slides eq. (15) (ship part and identified shaping filter).
-    process_noise : (7, 7) array
-        Covariance of ``w_k`` for the Kalman filter (``R_w`` of eq. (17)).
+    process_noise : (n, n) array
+        Covariance of ``w_k`` for the Kalman filter (``R_w`` of eq. (17)); kept as ``process_noise``.
     measurement_noise : (4, 4) array
-        Covariance of the sensor noise ``n_k`` (``R_v`` of eq. (18)).
+        Covariance of the sensor noise ``n_k`` (``R_v`` of eq. (18)); kept as ``measurement_noise``.
+
+    Notes
+    -----
+    Two pairs of matrices share letters in the sources: the cost weights of slides eq. (11)-(13) (``weights``
+    with ``Q``, ``S``, ``R``; here ``Qbar``, ``Rbar``, ``Tbar`` and the terminal ``P``) and the noise
+    covariances of eq. (17)-(18) (``R_w``, ``R_v``; filterpy's ``Q``, ``R`` inside ``kalman``). The
+    controller names the latter ``process_noise`` and ``measurement_noise`` and never calls them Q or R.
     weights : RHCWeights
         Output weights ``Q, S`` and input weight ``R`` (slides eq. (11)).
     horizon : int
@@ -123,6 +130,7 @@ class RHCController:
         self.Ts = model.Ts
         self.kalman = AugmentedKalmanFilter(model.A, model.B, model.C, process_noise, measurement_noise,
                                             limits=MEASUREMENT_LIMITS, initial_state=model.initial_state)
+        self.process_noise, self.measurement_noise = self.kalman.Q.copy(), self.kalman.R.copy()
         w = self.weights
         self.Qbar, self.Rbar, self.Tbar = stage_weights(model.A, model.B, model.C, w.Q, w.S, np.array([[w.R]]))
         self.P = terminal_weight(model.A, model.B, self.Qbar, self.Rbar, self.Tbar)
