@@ -2,10 +2,13 @@
 
 1. Open-loop identification: the ship sails the realisation for ``identification_time`` (default 200 s)
    with the stabiliser off and only the PD course autopilot on the rudder; every 0.25 s the measured roll
-   angle and rate feed the ``ShapingFilterEstimator`` (slides eq. (5)).
+   angle and rate feed the ``ShapingFilterEstimator`` (slides eq. (5)), and the whole record (measurements
+   and commands) the ``LoadFilterEstimator`` of the load-disturbance model (on first use).
 2. Controller design: the augmented model (slides eq. (15)) from the linearised hull and the identified
-   ``A_w``; the augmented Kalman filter's wave process noise from the identification residuals; the
-   RHC of slides eq. (16). The comparators are designed on the hull's linearisation (or eq. 2.13).
+   disturbance filter (``config.disturbance``: ``"load"``, the default, or the slides' ``"slides"``); the
+   augmented Kalman filter's disturbance noise from the identification residuals; the RHC of slides eq. (16),
+   handed over with the filter run over the last 60 s of the record (load model) or the slides' split of the
+   last measurement. The comparators are designed on the hull's linearisation (or eq. 2.13).
 3. Evaluation: from the state reached at the end of step 1, each controller sails the same realisation for
    ``duration`` (default 300 s) with the same sensor-noise sequence; the open-loop reference is the
    autopilot alone on the same realisation.
