@@ -48,6 +48,8 @@ import numpy as np
 from filterpy.kalman import KalmanFilter
 from scipy import linalg
 
+from plant.units import check_matrix
+
 # Default chi-square gate per channel: a 6-sigma innovation (false alarm about 2e-9 per sample on a model
 # that fits; the nonlinear hull's innovations stay well inside it, tests/test_faults.py).
 GATE = 36.0
@@ -61,20 +63,8 @@ REINIT_INFLATION = 10.0
 REJECTION_KINDS = ("nonfinite", "out_of_range", "gated", "reinitialised")
 
 
-def _matrix(name: str, M, shape: tuple[int, int]) -> np.ndarray:
-    try:
-        M = np.asarray(M, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a real matrix of shape {shape}, got {type(M).__name__}") from exc
-    if M.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {M.shape}")
-    if not np.all(np.isfinite(M)):
-        raise ValueError(f"{name} must be finite")
-    return M
-
-
 def _covariance(name: str, M, n: int, definite: bool) -> np.ndarray:
-    M = _matrix(name, M, (n, n))
+    M = check_matrix(name, M, (n, n))
     if not np.allclose(M, M.T, atol=1e-14 * max(1.0, np.abs(M).max())):
         raise ValueError(f"{name} must be symmetric")
     lo = np.linalg.eigvalsh(M).min()
@@ -113,11 +103,11 @@ class AugmentedKalmanFilter:
                  reinit_after: int = REINIT_AFTER, initial_state=None) -> None:
         A = np.atleast_2d(np.asarray(A, dtype=float))
         n = A.shape[0]
-        self.A = _matrix("A", A, (n, n))
-        self.B = _matrix("B", np.asarray(B, dtype=float).reshape(n, -1), (n, 1))
+        self.A = check_matrix("A", A, (n, n))
+        self.B = check_matrix("B", np.asarray(B, dtype=float).reshape(n, -1), (n, 1))
         C = np.atleast_2d(np.asarray(C, dtype=float))
         p = C.shape[0]
-        self.C = _matrix("C", C, (p, n))
+        self.C = check_matrix("C", C, (p, n))
         self.Q = _covariance("Q", Q, n, definite=False)
         self.R = _covariance("R", R, p, definite=True)
         self.n, self.p = n, p
@@ -164,7 +154,7 @@ class AugmentedKalmanFilter:
         if x0 is None:
             x0 = np.zeros(self.n)
         else:
-            x0 = _matrix("x0", x0, np.shape(x0)).ravel()
+            x0 = check_matrix("x0", x0, np.shape(x0)).ravel()
             if x0.size != self.n:
                 raise ValueError(f"x0 must have {self.n} entries (one per state), got {x0.size}")
         P0 = self._P_ss.copy() if P0 is None else _covariance("P0", P0, self.n, definite=False)

@@ -1,4 +1,4 @@
-"""Unit conversions at the edges of the package.
+"""Unit conversions at the edges of the package, and the argument checks every package shares.
 
 Everything inside rudder-rhc is SI with angles in radians. Degrees, knots and percent appear only in
 the command line, tables and plots, and they are converted here and nowhere else.
@@ -38,3 +38,16 @@ def check_positive(name: str, value, unit: str = "") -> float:
     if isinstance(value, bool) or not (math.isfinite(v) and v > 0):
         raise ValueError(f"{name} must be a positive finite number{' in ' + unit if unit else ''}, got {value!r}")
     return v
+
+
+def check_matrix(name: str, value, shape: tuple) -> np.ndarray:
+    """``value`` as a finite float array of ``shape``, else ``TypeError``/``ValueError`` naming ``name``."""
+    try:
+        M = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be a real matrix of shape {shape}, got {type(value).__name__}") from exc
+    if M.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {M.shape}")
+    if not np.all(np.isfinite(M)):
+        raise ValueError(f"{name} must be finite")
+    return M

@@ -45,6 +45,7 @@ from scipy import linalg
 
 from plant.linearize import linear_matrices, load_matrix
 from plant.rudder import Rudder
+from plant.units import check_matrix
 from plant.vessel import NavalVessel
 
 SLIDES_STATES = ("v", "p_c", "r", "phi_c", "psi", "phi_w", "p_w")
@@ -104,18 +105,6 @@ def _stable(name: str, M: np.ndarray) -> np.ndarray:
     return M
 
 
-def _finite(name: str, M, shape) -> np.ndarray:
-    try:
-        M = np.asarray(M, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be a real matrix of shape {shape}, got {type(M).__name__}") from exc
-    if M.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {M.shape}")
-    if not np.all(np.isfinite(M)):
-        raise ValueError(f"{name} must be finite")
-    return M
-
-
 @dataclass(frozen=True)
 class AugmentedModel:
     """The augmented model of slides eq. (15) and (9), or its load-disturbance form (module docstring).
@@ -144,9 +133,9 @@ class AugmentedModel:
         n = np.shape(self.A)[0] if np.ndim(self.A) == 2 and not isinstance(self.A, str) else -1
         if n < 1:
             raise ValueError(f"A must be a square matrix, got shape {np.shape(self.A)}")
-        _finite("A", self.A, (n, n))
-        _finite("B", self.B, (n, 1))
-        _finite("C", self.C, (len(MEASUREMENTS), n))
+        check_matrix("A", self.A, (n, n))
+        check_matrix("B", self.B, (n, 1))
+        check_matrix("C", self.C, (len(MEASUREMENTS), n))
         if not (np.isfinite(self.Ts) and self.Ts > 0):
             raise ValueError(f"Ts must be a positive sampling period in s, got {self.Ts}")
         if len(self.states) != n:
@@ -190,9 +179,9 @@ class AugmentedModel:
     @classmethod
     def build(cls, Ac: np.ndarray, Bc: np.ndarray, Aw: np.ndarray, Ts: float = 0.25) -> AugmentedModel:
         """Stack the ship model ``(Ac, Bc)`` (5 states) and the shaping filter ``Aw`` (2x2, [phi_w, p_w])."""
-        Ac = _finite("Ac", Ac, (5, 5))
-        Bc = _finite("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (5, 1))
-        Aw = _stable("Aw", _finite("Aw", Aw, (2, 2)))
+        Ac = check_matrix("Ac", Ac, (5, 5))
+        Bc = check_matrix("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (5, 1))
+        Aw = _stable("Aw", check_matrix("Aw", Aw, (2, 2)))
         A = np.zeros((7, 7))
         A[:5, :5] = Ac
         A[5:, 5:] = Aw
@@ -209,12 +198,12 @@ class AugmentedModel:
     def build_load(cls, Ac: np.ndarray, Bc: np.ndarray, Ec: np.ndarray, Ad: np.ndarray,
                    Ts: float = 0.25) -> AugmentedModel:
         """Stack the ship model ``(Ac, Bc)``, its load input ``Ec`` (5x1) and the load filter ``Ad`` (q x q)."""
-        Ac = _finite("Ac", Ac, (5, 5))
-        Bc = _finite("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (5, 1))
-        Ec = _finite("Ec", np.reshape(np.asarray(Ec, float), (-1, 1)), (5, 1))
+        Ac = check_matrix("Ac", Ac, (5, 5))
+        Bc = check_matrix("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (5, 1))
+        Ec = check_matrix("Ec", np.reshape(np.asarray(Ec, float), (-1, 1)), (5, 1))
         Ad = np.atleast_2d(np.asarray(Ad, dtype=float))
         q = Ad.shape[0]
-        _stable("Ad", _finite("Ad", Ad, (q, q)))
+        _stable("Ad", check_matrix("Ad", Ad, (q, q)))
         n = 5 + q
         A = np.zeros((n, n))
         A[:5, :5] = Ac
