@@ -33,7 +33,10 @@ estimate (an overflow) also re-initialises it. None of this happens on clean dat
 The recursion is filterpy's ``KalmanFilter`` (which uses the Joseph form of the covariance update). While
 the prior covariance equals the stationary one (the DARE solution, which is also the default ``P0``) the
 gain is constant, so filterpy's ``update_steadystate``/``predict_steadystate`` give the same estimate without
-recomputing ``P`` and ``K`` (a quarter of the cost, which matters on the 0.25 s control step); after a partial
+recomputing ``P`` and ``K`` (a quarter of the cost, which matters on the 0.25 s control step). In that regime a
+clean measurement's update is one product ``[nu; x_{k|k}] = M [x_{k-1|k-1}; u_{k-1}; y_k]``: the prediction is
+deferred to it (or to reading ``x``), and the gate is tested on plain floats; ``tests/test_estimation.py``
+checks it equal to filterpy's recursion. After a partial
 or skipped update the full recursion runs until ``P`` has returned to the stationary value. Here
 the process noise is called ``Q`` and the measurement noise ``R``, as filterpy names them (``R_w`` and
 ``R_v`` on the slides). A measurement with missing (NaN) entries updates with its finite entries only;
@@ -119,6 +122,15 @@ class AugmentedKalmanFilter:
         self._K_ss = self._P_ss @ self.C.T @ np.linalg.inv(self._S_ss)
         I_KC = np.eye(n) - self._K_ss @ self.C
         self._P_post_ss = I_KC @ self._P_ss @ I_KC.T + self._K_ss @ self.R @ self._K_ss.T
+        # The stationary update in one product: [nu; x_post] = M [x_prior; y] with M = [[-C, I], [I - K C, K]].
+        self._M_ss = np.block([[-self.C, np.eye(p)], [I_KC, self._K_ss]])
+        self._AB = np.hstack((self.A, self.B))
+        # The stationary prediction is deferred to the next update (``_u_pending``), whose product then takes
+        # the posterior and the input: [nu; x_post] = M_pred [x_post_prev; u; y], M_pred = M [A, B, 0; 0, 0, I].
+        self._M_pred = self._M_ss @ linalg.block_diag(self._AB, np.eye(p))
+        self._z = np.empty(n + p)
+        self._z_pred = np.empty(n + 1 + p)
+        self._w = np.empty(n + 1)
         self._kf = KalmanFilter(dim_x=n, dim_z=p, dim_u=1)
         self._kf.F, self._kf.B, self._kf.H = self.A, self.B, self.C
         self._kf.Q, self._kf.R = self.Q, self.R
@@ -159,6 +171,7 @@ class AugmentedKalmanFilter:
                 raise ValueError(f"x0 must have {self.n} entries (one per state), got {x0.size}")
         P0 = self._P_ss.copy() if P0 is None else _covariance("P0", P0, self.n, definite=False)
         self._kf.x = x0.reshape(self.n, 1).copy()
+        self._u_pending = None
         self._kf.P = P0.copy()
         self._check_stationary()
         self.innovation = np.zeros(self.p)
@@ -170,7 +183,7 @@ class AugmentedKalmanFilter:
         self._any_rejected = False
         self._rejected_run = np.zeros(self.p, dtype=int)
         self._since_reset = 0
-        self._nu_var = np.diag(self.innovation_covariance).copy()
+        self._nu_var = np.diag(self.innovation_covariance).tolist()  # a list: the fast path works on floats
 
     def _check_stationary(self) -> None:
         scale = np.abs(self._P_ss).max()
@@ -181,6 +194,7 @@ class AugmentedKalmanFilter:
     @property
     def x(self) -> np.ndarray:
         """Current estimate (after the last ``update`` or ``predict``), shape (n,)."""
+        self._materialise()
         return self._kf.x[:, 0].copy()
 
     @property
@@ -196,17 +210,28 @@ class AugmentedKalmanFilter:
             u = float(u)
         if not math.isfinite(u):
             raise ValueError(f"u must be finite (rad), got {u}")
+        self._materialise()
         if self.stationary:
-            # filterpy's predict_steadystate in plain numpy (the P of the stationary regime does not change).
-            x = self.A @ self._kf.x + self.B * u
-            self._kf.x = x
+            # filterpy's predict_steadystate, deferred: the next update (or reading x) applies it.
+            self._u_pending = u
             self._kf.P = self._P_ss
-            if not np.isfinite(x).all():
-                self.reinitialise(None)
             return
         self._kf.predict(u=np.array([[u]]))
         self._check_stationary()
         self._guard(None)
+
+    def _materialise(self) -> None:
+        """Apply a deferred stationary prediction ``x = A x + B u`` (re-initialise if it overflowed)."""
+        u = self._u_pending
+        if u is None:
+            return
+        self._u_pending = None
+        w = self._w
+        w[:-1], w[-1] = self._kf.x[:, 0], u
+        x = self._AB @ w
+        self._kf.x = x[:, None]
+        if not math.isfinite(x @ x):  # NaN or inf anywhere (or an overflow) makes the square sum non-finite
+            self.reinitialise(None)
 
     def _guard(self, y) -> None:
         """Re-initialise if the estimate or its covariance is no longer finite (an overflow)."""
@@ -251,7 +276,8 @@ class AugmentedKalmanFilter:
                 self.rejections["gated"] += int(np.sum(gated))
                 ok = ok & ~gated
             alpha = max(1.0 / self._since_reset, 1.0 / INNOVATION_MEMORY)
-            self._nu_var = np.where(ok, self._nu_var + alpha * (nu2 - self._nu_var), self._nu_var)
+            var = np.asarray(self._nu_var)
+            self._nu_var = np.where(ok, var + alpha * (nu2 - var), var).tolist()
         self.last_rejected = ~ok
         self._any_rejected = bool(self.last_rejected.any())
         self._rejected_run = np.where(ok, 0, self._rejected_run + 1)
@@ -268,6 +294,7 @@ class AugmentedKalmanFilter:
             If ``y`` is not ``p`` real numbers.
         """
         if y is None:
+            self._materialise()
             self.skipped_updates += 1
             self.stationary = False
             self.last_rejected = np.ones(self.p, dtype=bool)
@@ -284,6 +311,7 @@ class AugmentedKalmanFilter:
         y = y.ravel()
         if self._fast_update(y):
             return
+        self._materialise()
         ok = self._screen(y)
         if self._persistent(y):
             ok = self._screen(y)
@@ -319,22 +347,34 @@ class AugmentedKalmanFilter:
         """
         if not (self.stationary and self._since_reset >= self.reinit_after and not self._any_rejected):
             return False
-        # Four channels: plain floats are several times faster here than numpy's small-array calls.
-        ys = y.tolist()
-        if not all(abs(a) <= b for a, b in zip(ys, self._limits_list, strict=True)):  # also False for NaN
-            return False
-        x = self._kf.x
-        nu = y - (self.C @ x)[:, 0]
-        nus, var = nu.tolist(), self._nu_var.tolist()
+        # Plain floats, one channel at a time: numpy's small-array calls cost more here. The range test comes
+        # first (an absurd value must not reach the product, where it would overflow) and fails for NaN too.
+        for a, lim in zip(y.tolist(), self._limits_list, strict=True):
+            if not abs(a) <= lim:
+                return False
+        n = self.n
+        if self._u_pending is None:
+            z = self._z
+            z[:n], z[n:] = self._kf.x[:, 0], y
+            z = self._M_ss @ z
+        else:
+            z = self._z_pred
+            z[:n], z[n], z[n + 1:] = self._kf.x[:, 0], self._u_pending, y
+            z = self._M_pred @ z
+        p = self.p
+        nu = z[:p].tolist()
+        var = self._nu_var
         gate = self._gate_ss
-        if not all(n * n <= gate * (s if s > v else v) for n, s, v in zip(nus, self._S_list, var, strict=True)):
-            return False
+        for e, s, v in zip(nu, self._S_list, var, strict=True):
+            if not e * e <= gate * (s if s > v else v):
+                return False
         self._since_reset += 1
+        self._u_pending = None
         alpha = max(1.0 / self._since_reset, 1.0 / INNOVATION_MEMORY)
-        self._nu_var = np.array([v + alpha * (n * n - v) for n, v in zip(nus, var, strict=True)])
-        self._kf.x = x + self._K_ss @ nu[:, None]
+        self._nu_var = [v + alpha * (e * e - v) for e, v in zip(nu, var, strict=True)]
+        self._kf.x = z[p:, None]
         self._kf.P = self._P_post_ss
-        self.innovation = nu
+        self.innovation = z[:p]
         self.innovation_covariance = self._S_ss
         return True
 

@@ -235,11 +235,11 @@ class RHCController:
         # step() calls this directly: its x0 is the filter's (always finite) estimate, its u_prev is clipped.
         self._l[self.N], self._u[self.N] = u_prev - self.du_max, u_prev + self.du_max
         q = self.F @ x0
-        t0 = time.perf_counter()
+        warm = self._warm
+        warm[:-1], warm[-1] = self._plan[1:], self._plan[-1]
         kind = None
+        t0 = time.perf_counter()
         try:
-            warm = self._warm
-            warm[:-1], warm[-1] = self._plan[1:], self._plan[-1]
             x, solved, self.last_status, self.last_iterations = self.backend.solve(q, self._l, self._u, warm)
             self.last_status = str(self.last_status)
         except Exception as exc:  # noqa: BLE001 - whatever the solver does, the loop must go on
@@ -247,16 +247,27 @@ class RHCController:
             x, solved, kind = None, False, "solver_exception"
         self.last_solve_time = time.perf_counter() - t0
         if solved:
-            x = np.asarray(x, dtype=float) if x is not None else None
-            if x is None or x.shape != (self.N,) or not np.isfinite(x).all():
+            # A copy (a backend may hand out its own buffer, which the next solve overwrites), read once as
+            # Python floats: their sum is NaN or inf if any entry is, and on these ten-odd numbers lists beat
+            # numpy's calls.
+            try:
+                plan = np.array(x, dtype=float)
+            except (TypeError, ValueError):
+                plan = None
+            moves = plan.tolist() if plan is not None and plan.shape == (self.N,) else None
+            if moves is None or not math.isfinite(sum(moves)):
                 solved, kind = False, "solver_nonfinite"
         elif kind is None:
             kind = "solver_not_solved"
         if solved:
             if self.last_status != "solved":
                 self._faults["solver_inaccurate"] += 1
-            plan = np.minimum(np.maximum(x, -self.u_max), self.u_max)
-            plan[0] = self._project(float(plan[0]), u_prev)
+            # The solver meets the magnitude bound to its tolerance; the later moves (warm start, fallback)
+            # are clipped onto it, the first is projected onto both bounds.
+            u_max = self.u_max
+            if max(moves) > u_max or min(moves) < -u_max:
+                np.minimum(np.maximum(plan, -u_max, out=plan), u_max, out=plan)
+            plan[0] = self._project(moves[0], u_prev)
             self.last_used_fallback = False
         else:
             plan = self._fallback(u_prev)

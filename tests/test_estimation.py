@@ -194,4 +194,6 @@ def test_stationary_fast_path_equals_the_full_recursion():
         u = rng.normal()
         kf.predict(u)
         ref.predict(u=np.array([[u]]))
+        if k % 10 == 0:  # reading the prior applies the deferred prediction; otherwise the update fuses it
+            np.testing.assert_allclose(kf.x, ref.x[:, 0], rtol=1e-8, atol=1e-10)
     assert kf.stationary and kf.partial_updates == 5
