@@ -57,7 +57,10 @@ def rro(phi_star: float, var_on: float, var_off: float) -> float:
     """Reduction of the probability of roll peaks above ``phi_star`` (thesis eq. 4.8-4.9), percent."""
     if not (var_on > 0 and var_off > 0):
         raise ValueError("variances must be positive")
-    return 100.0 * (1.0 - math.exp(-0.5 * phi_star**2 * (1.0 / var_on - 1.0 / var_off)))
+    e = -0.5 * phi_star**2 * (1.0 / var_on - 1.0 / var_off)
+    # In a calm sea (following or head waves) a worse controller gives a ratio of two tiny probabilities
+    # beyond float range: the reduction is then minus infinity, not an overflow.
+    return -100.0 * math.expm1(e) if e < 700.0 else -math.inf
 
 
 def lateral_force_estimator(state, accel, deck_point=DEFAULT_DECK_POINT, h: float = PERSON_HEIGHT):

@@ -20,8 +20,10 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     raw = js.read_text()
     assert "NaN" not in raw and "Infinity" not in raw  # strict JSON
     data = json.loads(raw)
-    assert set(data) == {"config", "runs", "summary"}
+    assert set(data) == {"config", "engine", "runs", "summary", "failures"}
+    assert data["engine"] == "serial" and data["failures"] == []  # --workers 1 runs in this process
     cfg = data["config"]
+    assert cfg["sea"] == {"name": "A", "hs_m": 2.5, "period_s": 7.5, "heading_deg": 90.0, "speed_kn": 15.0}
     assert cfg["command_line"] == ["rrs", *argv] and cfg["seed"] == 0 and cfg["duration_s"] == 30
     assert cfg["identification_s"] == 100 and cfg["disturbance_models"] == ["load"] and cfg["horizons"] == [10]
     assert cfg["package_version"]
@@ -62,6 +64,16 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["run", "--json", "tests"], "--json"),
     (["run", "--out", "/proc/rrs-cannot-write"], "--out"),
     (["frobnicate"], "invalid choice"),
+    (["run", "--speed", "0"], "speed"),
+    (["run", "--speed", "25"], "speed"),
+    (["run", "--heading", "200"], "heading"),
+    (["run", "--hs", "-1"], "--hs"),
+    (["run", "--scheduler", "udp://x"], "--scheduler"),
+    (["run", "--scheduler", "tcp://host"], "--scheduler"),
+    (["operability", "--headings", "0:180:0"], "--headings"),
+    (["operability", "--speeds", "10,x"], "--speeds"),
+    (["operability", "--speeds", "0,10"], "speed"),
+    (["operability", "--headings", "0,90", "--heading-weights", "1"], "--heading-weights"),
 ])
 def test_bad_arguments_give_one_line_naming_the_option_and_exit_2(argv, option, capsys):
     try:
@@ -98,3 +110,32 @@ def test_strict_json_has_null_for_missing_values(tmp_path):
     rhc = [r for r in data["runs"] if r["controller"] == "rhc"][0]
     assert rhc["mii_reduction_pct"] is None
     assert not any(isinstance(v, float) and not math.isfinite(v) for v in rhc.values())
+
+
+def test_any_sea_on_the_command_line(tmp_path, capsys):
+    js = tmp_path / "s.json"
+    assert main(["run", "--hs", "3", "--period", "8.5", "--heading", "60", "--speed", "12", "--controllers", "rhc",
+                 "--realisations", "1", "--duration", "30", "--identification", "60", "--workers", "1",
+                 "--json", str(js), "--out", str(tmp_path)]) == 0
+    assert "Hs 3 m, T1 8.5 s, heading 60 deg, 12 kn" in capsys.readouterr().out
+    sea = json.loads(js.read_text())["config"]["sea"]
+    assert sea["hs_m"] == 3 and sea["period_s"] == 8.5 and sea["heading_deg"] == 60
+    assert sea["speed_kn"] == 12
+
+
+def test_rrs_operability_writes_cells_and_operability(tmp_path, capsys):
+    js = tmp_path / "op.json"
+    assert main(["operability", "--speeds", "12", "--headings", "0:180:90", "--hs", "2.5", "--controllers",
+                 "open,rhc", "--realisations", "1", "--duration", "30", "--identification", "60",
+                 "--scheduler", "none", "--json", str(js), "--out", str(tmp_path)]) == 0
+    data = json.loads(js.read_text())
+    assert data["engine"] == "serial" and data["failures"] == []
+    assert len(data["cells"]) == 6
+    keys = {"speed_kn", "heading_deg", "hs_m", "period_s", "controller", "roll_rms_deg", "mii_per_min",
+            "lateral_acc_rms_g", "yaw_rms_deg", "operable"}
+    assert all(keys <= set(c) for c in data["cells"])
+    # Operability is the share of operable cells, recomputed here from the cells.
+    for name in ("open", "rhc"):
+        ok = [c["operable"] for c in data["cells"] if c["controller"] == name]
+        assert data["operability_pct"][name] == pytest.approx(100 * sum(ok) / len(ok))
+    assert (tmp_path / "operability_polar.png").stat().st_size > 10_000

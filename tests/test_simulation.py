@@ -93,12 +93,12 @@ def test_bad_arguments():
         run_realisation(ExperimentConfig(), 0, controllers=("lqr",))
 
 
-def test_process_pool_gives_the_serial_numbers():
+def test_local_dask_cluster_gives_the_serial_numbers():
     from rhc.studies.runner import run_study
 
     base = ExperimentConfig(identification_time=50.0, duration=20.0)
     kw = dict(scenarios=("A", "C"), controllers=("open", "rhc"), horizons=(1, 5), realisations=2, seed=7, base=base)
-    serial = run_study(workers=1, **kw)["runs"]
-    parallel = run_study(workers=2, **kw)["runs"]
+    serial = run_study(scheduler="none", **kw)["runs"]
+    parallel = run_study(scheduler="local", workers=2, **kw)["runs"]
     assert serial == parallel
     assert len(serial) == 2 * 2 * 3

@@ -6,7 +6,13 @@ Subcommands:
 
 - ``rrs run``: one scenario, chosen controllers, options for horizon, realisations, duration, seed;
 - ``rrs horizon-study``: the RHC over horizons, scenarios and disturbance models (``benchmarks/horizon_study.py``);
-- ``rrs compare``: RHC against the comparators, and the thesis grid (``benchmarks/comparators.py``).
+- ``rrs compare``: RHC against the comparators, and the thesis grid (``benchmarks/comparators.py``);
+- ``rrs operability``: the operability polar over speeds, headings and sea states (``rhc.studies.operability``).
+
+``rrs run`` sails a named scenario or any sea (``--hs``, ``--period``, ``--heading``, ``--speed`` override the
+scenario's values). The runs go to a Dask cluster (``--scheduler local``, the default, one worker per core;
+``tcp://HOST:PORT`` for a running cluster) or run serially (``--scheduler none``, or ``--workers 1``), with the
+same numbers either way (``rhc.studies.engine``).
 
 Every option is checked before any work starts (an error is one line naming the option, exit status 2), and
 the output folders are created, or refused, up front. Every subcommand writes the same JSON layout
@@ -28,9 +34,10 @@ from dataclasses import replace
 from importlib import metadata
 
 from plant.scenarios import SCENARIOS
-from plant.units import DEG
+from plant.units import DEG, KNOT
 from rhc.model import DISTURBANCE_MODELS
 from rhc.qp import MAX_HORIZON
+from rhc.studies.engine import Engine, check_scheduler
 from rhc.studies.experiment import CONTROLLERS, IDENTIFICATION_MIN, WINDOW_MAX, ExperimentConfig
 from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise, thesis_grid_table
 
@@ -127,6 +134,43 @@ def _choices_list(allowed, upper: bool = False):
     return parse
 
 
+def _scheduler(text: str) -> str:
+    try:
+        return check_scheduler(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("scheduler ")) from None
+
+
+def _floats(text: str) -> list[float]:
+    items = [x.strip() for x in text.split(",") if x.strip()]
+    try:
+        values = [float(x) for x in items]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a comma list of numbers, got {text!r}") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"expected a comma list of finite numbers, got {text!r}")
+    return values
+
+
+def _headings(text: str) -> list[float]:
+    """``START:STOP:STEP`` (inclusive, degrees) or a comma list."""
+    if ":" not in text:
+        return sorted(set(_floats(text)))
+    try:
+        start, stop, step = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected START:STOP:STEP in degrees, got {text!r}") from None
+    if not (step > 0 and stop >= start and math.isfinite(start + stop + step)) or (stop - start) / step > 360:
+        raise argparse.ArgumentTypeError(f"expected START <= STOP and 0 < STEP (at most 360 headings), got {text!r}")
+    return [start + k * step for k in range(int(math.floor((stop - start) / step + 1e-9)) + 1)]
+
+
+def _engine(args) -> Engine:
+    """The engine of ``--scheduler`` and ``--workers`` (one local worker means: in this process)."""
+    scheduler = "none" if args.workers == 1 and args.scheduler == "local" else args.scheduler
+    return Engine(scheduler, args.workers)
+
+
 def _horizons(text: str) -> list[int]:
     parse = _int_at_least(1, MAX_HORIZON)
     items = [x.strip() for x in text.split(",") if x.strip()]
@@ -163,13 +207,13 @@ def format_table(summary: dict, names) -> str:
     return "\n".join(lines)
 
 
-def _progress(total: int):
+def _progress(total: int, unit: str = "realisation"):
     """A tqdm bar on a terminal; nothing when stderr is redirected (no bar characters in logs)."""
     if not sys.stderr.isatty():
         return None
     from tqdm import tqdm
 
-    bar = tqdm(total=total, unit="realisation", file=sys.stderr)
+    bar = tqdm(total=total, unit=unit, file=sys.stderr)
 
     def update(done: int, _total: int) -> None:
         bar.update(done - bar.n)
@@ -278,6 +322,39 @@ def _write_timeseries(folder, study: dict) -> None:
     print(f"{n} time series (CSV) in {os.path.abspath(folder)}")
 
 
+def _sailing(args):
+    """The scenario name, or the sea of ``--hs/--period/--heading/--speed`` over the named scenario's values."""
+    given = {k: getattr(args, k, None) for k in ("hs", "period", "heading", "speed")}
+    if all(v is None for v in given.values()):
+        return args.scenario
+    from rhc.studies.operability import sailing_condition
+
+    named = SCENARIOS[args.scenario]
+    return sailing_condition(given["speed"] if given["speed"] is not None else named.speed / KNOT,
+                             given["heading"] if given["heading"] is not None else named.sea.heading / DEG,
+                             given["hs"] if given["hs"] is not None else named.sea.hs,
+                             given["period"] if given["period"] is not None else named.sea.t1)
+
+
+def _sea_block(sc) -> dict:
+    sc = SCENARIOS[sc] if isinstance(sc, str) else sc
+    # 10 significant digits: 60 deg through radians and back is 60, not 59.99999999999999.
+    return {"name": sc.name, "hs_m": sc.sea.hs, "period_s": sc.sea.t1,
+            "heading_deg": float(f"{sc.sea.heading / DEG:.10g}"), "speed_kn": float(f"{sc.speed / KNOT:.10g}")}
+
+
+def _describe(sc) -> str:
+    b = _sea_block(sc)
+    return (f"{b['name']} (Hs {b['hs_m']:g} m, T1 {b['period_s']:g} s, heading {b['heading_deg']:g} deg, "
+            f"{b['speed_kn']:.3g} kn)")
+
+
+def _report_failures(failures: list[dict]) -> None:
+    for f in failures:
+        where = ", ".join(f"{k} {v}" for k, v in f.items() if k != "error")
+        sys.stderr.write(f"rrs: a task failed ({where}): {f['error']}\n")
+
+
 def cmd_run(args, argv) -> int:
     from rhc.studies import figures
 
@@ -285,45 +362,53 @@ def cmd_run(args, argv) -> int:
     if "open" not in controllers:
         controllers = ["open", *controllers]
     base = _base_config(args)
+    sc = _sailing(args)
+    name = sc if isinstance(sc, str) else sc.name
     t0 = time.perf_counter()
-    study = run_study((args.scenario,), controllers, (args.horizon,), args.realisations, args.seed,
-                      args.workers, base, args.rudder_area, keep_results="all" if args.timeseries else "first",
-                      progress=_progress(args.realisations), bound=args.bound)
+    with _engine(args) as engine:
+        study = run_study((sc,), controllers, (args.horizon,), args.realisations, args.seed,
+                          args.workers, base, args.rudder_area, keep_results="all" if args.timeseries else "first",
+                          progress=_progress(args.realisations), bound=args.bound, engine=engine)
     wall = time.perf_counter() - t0
+    _report_failures(study["failures"])
     flat = summarise(study["runs"], ("controller",))
     summary = {name[0]: entry for name, entry in flat.items()}
     names = [n for n in controllers if n in summary]
-    print(f"Scenario {args.scenario}: {args.realisations} realisation(s) of {args.duration:g} s after "
+    print(f"Scenario {_describe(sc)}: {args.realisations} realisation(s) of {args.duration:g} s after "
           f"{base.identification_time:g} s of open-loop identification; RHC horizon N = {args.horizon}, "
           f"{base.disturbance} disturbance model; rudder {args.rudder_area or base.rudder.area:g} m^2; "
           f"{wall:.1f} s wall")
     print(format_table(summary, names))
-    bound = scenario_bound(args.scenario, base, args.rudder_area)
-    print(f"Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= {bound:.1f} %")
-    if args.scenario == "A":
+    try:
+        bound = scenario_bound(sc, base, args.rudder_area)
+        print(f"Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= {bound:.1f} %")
+    except (ValueError, ArithmeticError) as exc:  # e.g. a sea with no roll excitation (head or following)
+        print(f"Cheap-control limit (thesis eq. 5.8): not defined here ({exc})")
+    if name == "A":
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
         print(f"Slides, case A on their vessel: {lo:g}-{hi:g} % roll RMS and {mlo:g}-{mhi:g} % MII reduction")
-    results = study["results"].get((args.scenario, 0), {})
+    results = study["results"].get((name, 0), {})
     label = rhc_label(base.disturbance, args.horizon)
     runs = {n: results[label if n == "rhc" else n] for n in names if (label if n == "rhc" else n) in results}
     if "open" in runs:
-        for name, res in runs.items():
-            if name != "open":
-                figures.time_series(runs["open"], res, os.path.join(args.out, f"timeseries_{name}.png"),
-                                    f"Scenario {args.scenario}, realisation 0: open loop vs {name}", name,
+        for ctrl, res in runs.items():
+            if ctrl != "open":
+                figures.time_series(runs["open"], res, os.path.join(args.out, f"timeseries_{ctrl}.png"),
+                                    f"Scenario {name}, realisation 0: open loop vs {ctrl}", ctrl,
                                     base.u_max, base.rate)
-        figures.roll_spectra(runs, os.path.join(args.out, "roll_spectra.png"), study["models"].get(args.scenario),
-                             f"Scenario {args.scenario}, realisation 0: roll spectra")
+        figures.roll_spectra(runs, os.path.join(args.out, "roll_spectra.png"), study["models"].get(name),
+                             f"Scenario {name}, realisation 0: roll spectra")
     figures.reductions_bar({n: summary[n] for n in names if n != "open"}, os.path.join(args.out, "reductions.png"),
-                           f"Scenario {args.scenario}: mean reductions over {args.realisations} realisation(s)")
+                           f"Scenario {name}: mean reductions over {args.realisations} realisation(s)")
     print(f"Figures in {os.path.abspath(args.out)}")
     _write_timeseries(args.timeseries, study)
     nested = nest_summary(summarise(study["runs"], ("scenario", "controller", "disturbance", "horizon")))
-    _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=[args.scenario],
+    _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=[name], sea=_sea_block(sc),
                                                     controllers=controllers, horizons=[args.horizon],
                                                     wall_s=wall),
-                            "runs": study["runs"], "summary": nested})
+                            "engine": engine.name, "runs": study["runs"], "summary": nested,
+                            "failures": study["failures"]})
     return 0
 
 
@@ -340,15 +425,18 @@ def cmd_horizon_study(args, argv) -> int:
     scenarios, horizons, disturbances = args.scenarios, args.horizons, args.disturbance
     base = _base_config(args)
     t0 = time.perf_counter()
-    study = run_study(scenarios, ("open", "rhc"), horizons, args.realisations, args.seed, args.workers, base,
-                      args.rudder_area, progress=_progress(args.realisations * len(scenarios)),
-                      disturbances=disturbances, bound=args.bound)
+    with _engine(args) as engine:
+        study = run_study(scenarios, ("open", "rhc"), horizons, args.realisations, args.seed, args.workers, base,
+                          args.rudder_area, progress=_progress(args.realisations * len(scenarios)),
+                          disturbances=disturbances, bound=args.bound, engine=engine)
+        n_workers = engine.n_workers
     wall = time.perf_counter() - t0
+    _report_failures(study["failures"])
     flat = study["summary"]
     area = args.rudder_area or base.rudder.area
     print(f"Horizon study: {len(study['runs'])} runs ({args.realisations} realisations x {len(scenarios)} scenarios "
           f"x (open + {len(horizons)} horizons x {len(disturbances)} models)), rudder {area:g} m^2, {wall:.1f} s "
-          f"wall on {args.workers or os.cpu_count()} worker(s); mean +- SD over realisations")
+          f"wall on {n_workers} worker(s) ({engine.name}); mean +- SD over realisations")
     extra = {}
     cols = (("roll RMS red [%]", "roll_rms_reduction_pct", "{:6.1f}"), ("MII red [%]", "mii_reduction_pct", "{:6.1f}"),
             ("yaw RMS [deg]", "yaw_rms_deg", "{:5.2f}"), ("rudder RMS [deg]", "rudder_rms_deg", "{:5.2f}"))
@@ -391,7 +479,8 @@ def cmd_horizon_study(args, argv) -> int:
     print(f"Figure in {os.path.abspath(png)}")
     _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=scenarios, controllers=["open", "rhc"],
                                                     horizons=horizons, wall_s=wall),
-                            "runs": study["runs"], "summary": nest_summary(flat), "n10_vs_n1": extra})
+                            "engine": engine.name, "runs": study["runs"], "summary": nest_summary(flat),
+                            "n10_vs_n1": extra, "failures": study["failures"]})
     return 0
 
 
@@ -401,9 +490,11 @@ def cmd_compare(args, argv) -> int:
     scenarios = args.scenarios
     base = _base_config(args)
     t0 = time.perf_counter()
-    study = run_study(scenarios, CONTROLLERS, (args.horizon,), args.realisations, args.seed, args.workers, base,
-                      args.rudder_area, progress=_progress(args.realisations * len(scenarios)))
+    with _engine(args) as engine:
+        study = run_study(scenarios, CONTROLLERS, (args.horizon,), args.realisations, args.seed, args.workers, base,
+                          args.rudder_area, progress=_progress(args.realisations * len(scenarios)), engine=engine)
     wall = time.perf_counter() - t0
+    _report_failures(study["failures"])
     area = args.rudder_area or base.rudder.area
     print(f"Comparators (redesigned on our hull) vs RHC N = {args.horizon} ({base.disturbance} model), "
           f"{args.realisations} realisations, rudder {area:g} m^2, {wall:.1f} s wall")
@@ -437,7 +528,73 @@ def cmd_compare(args, argv) -> int:
     _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=scenarios,
                                                     controllers=list(CONTROLLERS), horizons=[args.horizon],
                                                     wall_s=wall),
-                            "runs": study["runs"], "summary": per, "thesis_grid": grid})
+                            "engine": engine.name, "runs": study["runs"], "summary": per, "thesis_grid": grid,
+                            "failures": study["failures"]})
+    return 0
+
+
+def cmd_operability(args, argv) -> int:
+    from rhc.studies import figures
+    from rhc.studies.operability import Criteria, run_operability, sailing_condition
+
+    base = _base_config(args)
+    if args.rudder_area:
+        base = replace(base, rudder=replace(base.rudder, area=args.rudder_area))
+    criteria = Criteria(args.roll_limit, args.lateral_acc_limit, args.mii_limit)
+    for speed in args.speeds:  # every cell's sea and speed checked before any work starts
+        for heading in args.headings:
+            for hs in args.hs:
+                sailing_condition(speed, heading, hs, args.period)
+    if args.heading_weights is not None and len(args.heading_weights) != len(args.headings):
+        raise ValueError(f"--heading-weights needs {len(args.headings)} weights (one per heading), "
+                         f"got {len(args.heading_weights)}")
+    n_tasks = len(args.speeds) * len(args.headings) * len(args.hs) * args.realisations
+    t0 = time.perf_counter()
+    with _engine(args) as engine:
+        out = run_operability(args.speeds, args.headings, args.hs, args.period, args.controllers, args.realisations,
+                              args.seed, base, criteria, args.heading_weights, engine, _progress(n_tasks, "task"))
+        n_workers = engine.n_workers
+    wall = time.perf_counter() - t0
+    _report_failures(out["failures"])
+    runs = n_tasks * len(args.controllers)
+    print(f"Operability: {len(args.speeds)} speeds x {len(args.headings)} headings x {len(args.hs)} seas (T1 "
+          f"{args.period:g} s) x {len(args.controllers)} controllers x {args.realisations} realisations = {runs} runs "
+          f"of {args.duration:g} s; {wall:.1f} s wall on {n_workers} worker(s) ({engine.name})")
+    print(f"Criteria (NATO STANAG 4154, general): roll {criteria.roll_rms_deg:g} deg RMS, lateral acceleration "
+          f"{criteria.lateral_acc_rms_g:g} g RMS, MII {criteria.mii_per_min:g}/min (pitch and vertical acceleration: "
+          f"not evaluated by a 4-DOF model)")
+    cells = out["cells"]
+    for hs in args.hs:
+        for ctrl in args.controllers:
+            print(f"\nHs {hs:g} m, {ctrl}: roll RMS [deg] per speed (rows, kn) and heading (columns, deg); "
+                  f"* = operable")
+            print("  kn  | " + " ".join(f"{h:>6g}" for h in args.headings))
+            for speed in args.speeds:
+                row = {c["heading_deg"]: c for c in cells if c["controller"] == ctrl and c["hs_m"] == hs
+                       and c["speed_kn"] == speed}
+                print(f"{speed:5g} | " + " ".join(
+                    (f"{row[h]['roll_rms_deg']:5.2f}" + ("*" if row[h]["operable"] else " ")) if h in row
+                    else "  n/a " for h in args.headings))
+    print("\nOperability [%] (" + ("headings weighted as given" if args.heading_weights else
+                                    "headings weighted uniformly") + "): "
+          + ", ".join(f"{k} {v:.1f}" if v is not None else f"{k} n/a" for k, v in out["operability_pct"].items()))
+    rhc_viol = sum(c["bound_violations"] for c in cells if c["controller"] == "rhc")
+    if "rhc" in args.controllers:
+        print(f"RHC bound violations over all cells: {rhc_viol}")
+    png = os.path.join(args.out, "operability_polar.png")
+    if cells:
+        figures.operability_polar(cells, png, criteria.roll_rms_deg)
+        print(f"Figure in {os.path.abspath(png)}")
+    _write_json(args.json, {"config": _config_block(args, base, argv, speeds_kn=args.speeds,
+                                                    headings_deg=args.headings, hs_m=args.hs,
+                                                    period_s=args.period, controllers=list(args.controllers),
+                                                    heading_weights=args.heading_weights,
+                                                    criteria={"roll_rms_deg": criteria.roll_rms_deg,
+                                                              "lateral_acc_rms_g": criteria.lateral_acc_rms_g,
+                                                              "mii_per_min": criteria.mii_per_min},
+                                                    wall_s=wall),
+                            "engine": engine.name, "cells": cells, "operability_pct": out["operability_pct"],
+                            "failures": out["failures"]})
     return 0
 
 
@@ -447,7 +604,7 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                             "rrs means 'rrs run' with its defaults.",
                 epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.")
     p.add_argument("--version", action="version", version=f"rrs (rudder-rhc) {version()}")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="{run,horizon-study,compare}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="{run,horizon-study,compare,operability}")
 
     def common(q, realisations):
         q.add_argument("--realisations", type=_int_at_least(1, 1000), default=realisations,
@@ -459,8 +616,11 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
         q.add_argument("--rudder-area", type=_positive, default=None, help="rudder area in m^2 (default 2)")
         q.add_argument("--wave-input", choices=("force", "motion"), default=None,
                        help="wave loads on the hull (force, default) or roll added at the output (motion)")
+        q.add_argument("--scheduler", type=_scheduler, default="local",
+                       help="where the runs go: local (a Dask LocalCluster), tcp://HOST:PORT (a running Dask "
+                            "scheduler) or none (serially, in this process)")
         q.add_argument("--workers", type=_int_at_least(1, 256), default=None,
-                       help="processes (default: all cores; 1 = serial)")
+                       help="local cluster's worker processes (default: one per core; 1 = in this process)")
         q.add_argument("--json", default=None, help="write config, runs and summary as JSON to this file")
         q.add_argument("--out", default="rrs-results", help="folder for the figures (created if missing)")
 
@@ -482,6 +642,12 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     run.add_argument("--bound", action="store_true",
                      help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
     run.add_argument("--timeseries", default=None, help="folder for per-run CSV time series (created if missing)")
+    run.add_argument("--hs", type=_positive, default=None, help="significant wave height in m (instead of the "
+                     "scenario's)")
+    run.add_argument("--period", type=_positive, default=None, help="mean wave period T1 in s")
+    run.add_argument("--heading", type=float, default=None,
+                     help="heading in deg from the stern: 0 following, 90 beam, 180 head seas")
+    run.add_argument("--speed", type=float, default=None, help="ship speed in kn (0 < speed <= 17)")
     common(run, 5)
     disturbance(run, False)
     hs = sub.add_parser("horizon-study", help="RHC roll reduction versus horizon N", formatter_class=_Formatter,
@@ -499,6 +665,22 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     cp.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=10, help="RHC horizon N (samples)")
     common(cp, 20)
     disturbance(cp, False)
+    op = sub.add_parser("operability", help="operability polar over speeds, headings and sea states",
+                        formatter_class=_Formatter, epilog=f"{CONTROLLER_HELP}.", **own)
+    op.add_argument("--speeds", type=_floats, default=[10.0, 12.0, 15.0, 17.0], help="comma list of speeds in kn")
+    op.add_argument("--headings", type=_headings, default=_headings("0:180:15"),
+                    help="headings in deg from the stern: START:STOP:STEP (inclusive) or a comma list")
+    op.add_argument("--hs", type=_floats, default=[1.5, 2.5, 4.0], help="comma list of significant wave heights in m")
+    op.add_argument("--period", type=_positive, default=7.5, help="mean wave period T1 in s")
+    op.add_argument("--controllers", type=_choices_list(CONTROLLERS), default=["open", "rhc", "double-notch"],
+                    help="comma list of " + ", ".join(CONTROLLERS))
+    op.add_argument("--heading-weights", type=_floats, default=None,
+                    help="comma list of heading probabilities, one per heading (default: uniform)")
+    op.add_argument("--roll-limit", type=_positive, default=4.0, help="roll RMS criterion in deg")
+    op.add_argument("--lateral-acc-limit", type=_positive, default=0.1, help="lateral acceleration RMS criterion in g")
+    op.add_argument("--mii-limit", type=_positive, default=1.0, help="MII criterion per minute")
+    common(op, 3)
+    disturbance(op, False)
     return p
 
 
@@ -512,7 +694,8 @@ def main(argv=None, prog: str = "rrs") -> int:
         if args.command != "horizon-study" and len(args.disturbance) > 1:
             raise ValueError("--disturbance takes one model here (a comma list only for horizon-study)")
         _prepare_outputs(args)
-        command = {"run": cmd_run, "horizon-study": cmd_horizon_study, "compare": cmd_compare}[args.command]
+        command = {"run": cmd_run, "horizon-study": cmd_horizon_study, "compare": cmd_compare,
+                   "operability": cmd_operability}[args.command]
         return command(args, argv)
     except ValueError as exc:
         sys.stderr.write(f"rrs: error: {exc}\n")

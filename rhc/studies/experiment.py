@@ -315,7 +315,10 @@ class Realisation:
         if "open" not in self.results:
             self.evaluate("open")
         name = self.results[label].meta["controller"]
-        return measure(self.results[label], self.results["open"], name, self.config, float(self.ident.command[-1]))
+        # The rate bound counts from the last open-loop command as the machinery took it (within +-u_max),
+        # which is what the controllers are handed (``controller``).
+        u_prev = float(np.clip(self.ident.command[-1], -self.config.u_max, self.config.u_max))
+        return measure(self.results[label], self.results["open"], name, self.config, u_prev)
 
 
 def run_realisation(config: ExperimentConfig, seed: int, controllers=CONTROLLERS) -> RealisationOutcome:

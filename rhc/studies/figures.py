@@ -147,3 +147,44 @@ def thesis_grid(grid: list[dict], path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def operability_polar(cells: list[dict], path, criteria_roll_deg: float = 4.0) -> None:
+    """Operability polars: heading around (0 deg following at the top, mirrored to 360), speed as radius.
+
+    One column per controller and two rows per sea state: roll RMS (colour, the roll criterion as the
+    colour bar's tick) and the operable cells (green) against the inoperable ones (red).
+    """
+    names = list(dict.fromkeys(c["controller"] for c in cells))
+    seas = sorted({c["hs_m"] for c in cells})
+    vmax = max(c["roll_rms_deg"] for c in cells) or 1.0
+    fig, axes = plt.subplots(2 * len(seas), len(names), subplot_kw={"projection": "polar"},
+                             figsize=(3.6 * len(names), 3.6 * 2 * len(seas)), squeeze=False)
+    for i, hs in enumerate(seas):
+        for j, name in enumerate(names):
+            sub = [c for c in cells if c["controller"] == name and c["hs_m"] == hs]
+            th = np.radians([c["heading_deg"] for c in sub])
+            th = np.concatenate((th, 2 * np.pi - th))
+            rad = np.tile([c["speed_kn"] for c in sub], 2)
+            roll = np.tile([c["roll_rms_deg"] for c in sub], 2)
+            ok = np.tile([c["operable"] for c in sub], 2)
+            for row, ax in enumerate((axes[2 * i, j], axes[2 * i + 1, j])):
+                ax.set_theta_zero_location("N")
+                ax.set_theta_direction(-1)
+                if row == 0:
+                    sc = ax.scatter(th, rad, c=roll, cmap="viridis", vmin=0, vmax=vmax, s=40)
+                    ax.set_title(f"{name}: roll RMS [deg], Hs {hs:g} m", fontsize=9)
+                else:
+                    ax.scatter(th[ok], rad[ok], color="tab:green", s=40, label="operable")
+                    ax.scatter(th[~ok], rad[~ok], color="tab:red", marker="x", s=40, label="not operable")
+                    share = 100 * np.mean(ok) if ok.size else 0.0
+                    ax.set_title(f"{name}: operable cells ({share:.0f} %), Hs {hs:g} m", fontsize=9)
+                ax.set_rlim(0, max(rad) * 1.1 if rad.size else 1)
+                ax.tick_params(labelsize=7)
+            cbar = fig.colorbar(sc, ax=axes[2 * i, j], shrink=0.7, pad=0.1)
+            cbar.ax.axhline(criteria_roll_deg, color="r", lw=1.5)
+    axes[1, 0].legend(loc="lower left", fontsize=7, bbox_to_anchor=(-0.25, -0.2))
+    fig.suptitle("Operability: heading from the stern (0 following, 180 head seas), radius speed [kn]", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -1,16 +1,15 @@
 """Studies over many realisations: the horizon study, the comparator study and the thesis grid.
 
 These functions are what ``benchmarks/*.py`` and the ``rrs`` command run. Each realisation is an
-independent task (identification, open-loop reference, then the controllers), so the studies run in a
-process pool over all cores; a realisation's seed fixes everything random in it, so the pool gives the
-same numbers as a serial run. Records use degrees, percent and MII per minute (converted here, at the edge).
+independent task (identification, open-loop reference, then the controllers), so the studies run on an
+``rhc.studies.engine.Engine`` (a Dask cluster, local by default, or serially); a realisation's seed fixes
+everything random in it, so every engine gives the same numbers. Records use degrees, percent and MII per
+minute (converted here, at the edge).
 """
 
 from __future__ import annotations
 
 import math
-import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
 import control
@@ -19,11 +18,12 @@ from scipy import linalg
 
 from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
 from plant.rudder import Rudder
-from plant.scenarios import SERVICE_SPEED, scenario, thesis_grid
+from plant.scenarios import SERVICE_SPEED, Scenario, scenario, thesis_grid
 from plant.units import to_deg
 from plant.vessel import NavalVessel
 from rhc.comparators import THESIS_DESIGN_NAMES, sensitivity, thesis_design
 from rhc.model import roll_spectrum
+from rhc.studies.engine import Engine, TaskFailure
 from rhc.studies.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
 from rhc.studies.limits import clairvoyant_bound
 
@@ -105,8 +105,9 @@ def summarise(records: list[dict], key=("controller",)) -> dict:
     return out
 
 
-def _config(scenario_name: str, base: ExperimentConfig | None, rudder_area: float | None) -> ExperimentConfig:
-    cfg = replace(base or ExperimentConfig(), scenario=scenario(scenario_name))
+def _config(sc: str | Scenario, base: ExperimentConfig | None, rudder_area: float | None) -> ExperimentConfig:
+    """``base`` sailing scenario ``sc`` (a name of ``plant.scenarios.SCENARIOS`` or a ``Scenario``)."""
+    cfg = replace(base or ExperimentConfig(), scenario=scenario(sc) if isinstance(sc, str) else sc)
     if rudder_area is not None:
         cfg = replace(cfg, rudder=replace(cfg.rudder, area=float(rudder_area)))
     return cfg
@@ -126,8 +127,9 @@ def add_bound(recs: list[dict], bound_pct: float) -> None:
 
 
 def _realisation_task(args) -> tuple[list[dict], dict]:
-    scenario_name, seed, index, controllers, horizons, disturbances, base, rudder_area, keep, bound = args
-    cfg = _config(scenario_name, base, rudder_area)
+    sc, seed, index, controllers, horizons, disturbances, base, rudder_area, keep, bound = args
+    cfg = _config(sc, base, rudder_area)
+    scenario_name = cfg.scenario.name
     real = Realisation(cfg, seed)
     real.evaluate("open")
     recs = [record(real.measures("open"), None, index, scenario_name, seed=seed)]
@@ -160,49 +162,56 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
 
 def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisations: int = 5, seed: int = 0,
               workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
-              keep_results: str = "none", progress=None, disturbances=None, bound: bool = False) -> dict:
+              keep_results: str = "none", progress=None, disturbances=None, bound: bool = False,
+              scheduler: str = "local", engine: Engine | None = None) -> dict:
     """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations.
 
     ``disturbances`` defaults to the base config's model; summary keys are tuples
     ``(scenario, controller, disturbance, horizon)`` (``None`` for the last two of a comparator).
     With ``bound`` every record carries the realisation's clairvoyant bound (``rhc.studies.limits``).
-    Realisation ``i`` of every scenario uses seed ``seed + i``. ``workers=1`` runs serially; ``None`` uses
-    every core. Returns ``{"runs": [...], "summary": {...}, "results": {...}, "models": {...}, "wall": [...]}``;
-    ``keep_results`` ("none", "first" or "all") says whose time series are kept in ``results``, and
-    ``models`` holds the identified disturbance model's roll spectrum of realisation 0 per scenario.
+    Realisation ``i`` of every scenario uses seed ``seed + i``. The tasks run on ``engine`` if given, else
+    on ``Engine(scheduler, workers)`` (``rhc.studies.engine``); ``workers=1`` with the local scheduler runs
+    in this process (a one-worker cluster would only add its start-up). Returns ``{"runs": [...],
+    "summary": {...}, "results": {...}, "models": {...}, "wall": [...], "failures": [...]}``;
+    ``keep_results`` ("none", "first" or "all") says whose time series are kept in ``results``, ``models``
+    holds the identified disturbance model's roll spectrum of realisation 0 per scenario, and ``failures``
+    one ``{"scenario", "realisation", "error"}`` per realisation whose task raised (its runs are missing).
     """
     if realisations < 1:
         raise ValueError(f"realisations must be >= 1, got {realisations}")
     if keep_results not in ("none", "first", "all"):
         raise ValueError(f"keep_results must be 'none', 'first' or 'all', got {keep_results!r}")
-    for name in scenarios:
-        scenario(name)
+    for sc in scenarios:
+        if isinstance(sc, str):
+            scenario(sc)  # raises for an unknown name before any work starts
     base = base or ExperimentConfig()
     disturbances = tuple(disturbances or (base.disturbance,))
     tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), disturbances, base, rudder_area, keep_results,
               bound) for name in scenarios for i in range(realisations)]
-    workers = workers or os.cpu_count() or 1
-    outs = []
-    if workers == 1:
-        for k, task in enumerate(tasks):
-            outs.append(_realisation_task(task))
-            if progress:
-                progress(k + 1, len(tasks))
+    if engine is not None:
+        outs = engine.map(_realisation_task, tasks, progress)
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for k, out in enumerate(pool.map(_realisation_task, tasks)):
-                outs.append(out)
-                if progress:
-                    progress(k + 1, len(tasks))
-    runs = [r for recs, _ in outs for r in recs]
-    results = {(t[0], t[2]): o["results"] for t, (_, o) in zip(tasks, outs, strict=True)}
-    models = {t[0]: o["model"] for t, (_, o) in zip(tasks, outs, strict=True) if o["model"] is not None}
+        if workers == 1 and scheduler == "local":
+            scheduler = "none"
+        with Engine(scheduler, workers) as eng:
+            outs = eng.map(_realisation_task, tasks, progress)
+    failures = [{"scenario": _scenario_name(t[0]), "realisation": t[2], "error": o.error}
+                for t, o in zip(tasks, outs, strict=True) if isinstance(o, TaskFailure)]
+    done = [(t, o) for t, o in zip(tasks, outs, strict=True) if not isinstance(o, TaskFailure)]
+    runs = [r for _, (recs, _) in done for r in recs]
+    results = {(_scenario_name(t[0]), t[2]): o["results"] for t, (_, o) in done}
+    models = {_scenario_name(t[0]): o["model"] for t, (_, o) in done if o["model"] is not None}
     key = ("scenario", "controller", "disturbance", "horizon")
     return {"runs": runs, "summary": summarise(runs, key), "results": results, "models": models,
-            "wall": [o["wall"] for _, o in outs]}
+            "wall": [o["wall"] for _, (_, o) in done], "failures": failures}
 
 
-def scenario_bound(scenario_name: str, base: ExperimentConfig | None = None, rudder_area: float | None = None) -> float:
+def _scenario_name(sc) -> str:
+    return sc if isinstance(sc, str) else sc.name
+
+
+def scenario_bound(scenario_name: str | Scenario, base: ExperimentConfig | None = None,
+                   rudder_area: float | None = None) -> float:
     """Best roll RMS reduction (%) any linear controller with unlimited rudder could reach (thesis eq. 5.8)."""
     return 100.0 * (1.0 - math.sqrt(cheap_control_bound(_config(scenario_name, base, rudder_area))))
 

@@ -1,0 +1,108 @@
+"""Operability study and its engine: seeding, serial == Dask LocalCluster, failures, and the physics' sanity."""
+
+import numpy as np
+import pytest
+
+from rhc.studies.engine import Engine, TaskFailure, check_scheduler
+from rhc.studies.experiment import ExperimentConfig
+from rhc.studies.operability import (
+    Criteria,
+    cell_seed,
+    check_heading_weights,
+    lateral_acceleration,
+    run_operability,
+    sailing_condition,
+)
+
+SHORT = ExperimentConfig(duration=60.0, identification_time=60.0)
+
+
+def _fails_on_odd(x):
+    if x % 2:
+        raise RuntimeError(f"odd {x}")
+    return x * x
+
+
+@pytest.mark.parametrize("scheduler", ["none", "local"])
+def test_a_failing_task_is_reported_not_fatal(scheduler):
+    with Engine(scheduler, 2) as engine:
+        out = engine.map(_fails_on_odd, range(5))
+    assert [o for o in out if not isinstance(o, TaskFailure)] == [0, 4, 16]
+    failures = [o for o in out if isinstance(o, TaskFailure)]
+    assert [f.index for f in failures] == [1, 3] and "RuntimeError: odd 3" in failures[1].error
+
+
+def test_scheduler_forms():
+    assert check_scheduler("LOCAL") == "local" and check_scheduler("none") == "none"
+    assert check_scheduler("tcp://10.0.0.1:8786") == "tcp://10.0.0.1:8786"
+    for bad in ("tcp://host", "tcp://host:0", "http://host:8786", "", "process"):
+        with pytest.raises(ValueError, match="scheduler"):
+            check_scheduler(bad)
+    with pytest.raises(RuntimeError, match="with Engine"):
+        Engine("local").map(abs, [1])
+
+
+def test_cell_seeds_are_distinct_and_reproducible():
+    seeds = {cell_seed(0, c, r) for c in range(50) for r in range(3)}
+    assert len(seeds) == 150 and cell_seed(0, 7, 2) == cell_seed(0, 7, 2) != cell_seed(1, 7, 2)
+
+
+def test_bad_conditions_are_refused():
+    for args, match in (((0, 90, 2.5, 7.5), "speed"), ((18, 90, 2.5, 7.5), "speed"), ((10, -5, 2.5, 7.5), "heading"),
+                        ((10, 190, 2.5, 7.5), "heading"), ((10, 90, 0, 7.5), "hs"), ((10, 90, 2.5, 1), "period")):
+        with pytest.raises(ValueError, match=match):
+            sailing_condition(*args)
+    with pytest.raises(ValueError, match="heading weights"):
+        check_heading_weights([1, -1], [0, 90])
+    assert check_heading_weights([1, 3], [0, 90]).tolist() == [0.25, 0.75]
+    with pytest.raises(ValueError, match="roll_rms_deg"):
+        Criteria(roll_rms_deg=0)
+
+
+def test_lateral_acceleration_of_a_still_heeled_ship_is_g_sin_phi():
+    state = np.zeros((3, 6))
+    state[:, 4] = np.radians(10.0)
+    assert lateral_acceleration(state, np.zeros((3, 3))) == pytest.approx(9.81 * np.sin(np.radians(10.0)), rel=1e-3)
+
+
+@pytest.fixture(scope="module")
+def polar():
+    kw = dict(speeds_kn=[10, 17], headings_deg=[0, 45, 90, 135, 180], hs=[2.5], period=7.5,
+              controllers=("open", "rhc"), realisations=1, seed=3, base=SHORT)
+    serial = run_operability(**kw)
+    with Engine("local", 2) as engine:
+        local = run_operability(engine=engine, **kw)
+    return serial, local
+
+
+def test_serial_and_local_cluster_give_the_same_cells(polar):
+    serial, local = polar
+    assert serial == local and serial["failures"] == []
+    assert len(serial["cells"]) == 2 * 5 * 2
+
+
+def test_head_and_following_seas_roll_least_and_the_rhc_helps_where_it_rolls(polar):
+    cells = polar[0]["cells"]
+    for speed in (10, 17):
+        open_roll = {c["heading_deg"]: c["roll_rms_deg"] for c in cells
+                     if c["controller"] == "open" and c["speed_kn"] == speed}
+        least = min(open_roll, key=open_roll.get)
+        assert least in (0.0, 180.0), (speed, open_roll)
+        assert max(open_roll[0.0], open_roll[180.0]) < min(open_roll[h] for h in (45.0, 90.0, 135.0))
+    by = {(c["speed_kn"], c["heading_deg"], c["controller"]): c for c in cells}
+    for (speed, heading, name), c in by.items():
+        if name == "rhc":
+            assert c["bound_violations"] == 0 and c["fallbacks"] == 0
+            if by[(speed, heading, "open")]["roll_rms_deg"] > 2.0:
+                assert c["roll_rms_deg"] < by[(speed, heading, "open")]["roll_rms_deg"], (speed, heading)
+
+
+def test_operability_is_the_weighted_share_of_operable_cells(polar):
+    out = polar[0]
+    for name in ("open", "rhc"):
+        ok = [c["operable"] for c in out["cells"] if c["controller"] == name]
+        assert out["operability_pct"][name] == pytest.approx(100 * np.mean(ok))
+    crit = Criteria()
+    for c in out["cells"]:
+        assert c["operable"] == (c["roll_rms_deg"] <= 4 and c["lateral_acc_rms_g"] <= 0.1 and c["mii_per_min"] <= 1)
+        assert crit.holds(c) == c["operable"]
