@@ -11,7 +11,8 @@ For each scenario and realisation (the same waves, hand-over state and sensor no
 
 The loss then splits into estimation (3 - 2), forecast (4 at N = 10 - 3), horizon (4 at 40 - 4 at 10) and
 what remains to the bound (5 - 4 at 40). Prints a table (mean +- SD of the roll RMS reduction), writes JSON and
-a PNG to benchmarks/results/. Realisations run in parallel processes (``--workers``).
+a PNG to benchmarks/results/. Realisations run on the Dask engine (``--scheduler``, ``--workers``;
+``rhc.studies.engine``).
 
 Usage: python benchmarks/loss_decomposition.py [--scenarios A,B,C] [--realisations 6] [--variants] [--quick]
 """
@@ -19,12 +20,12 @@ Usage: python benchmarks/loss_decomposition.py [--scenarios A,B,C] [--realisatio
 import argparse
 import json
 import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
 import numpy as np
 
 from plant.scenarios import scenario
+from rhc.studies.engine import Engine, TaskFailure, check_scheduler
 from rhc.studies.experiment import ExperimentConfig, Realisation
 from rhc.studies.limits import ClairvoyantBound
 from rhc.studies.oracles import PreviewRHC, TrueStateRHC
@@ -61,7 +62,10 @@ def main(argv=None) -> int:
     ap.add_argument("--realisations", type=int, default=6, help="realisations per scenario, seeds 0.. (default 6)")
     ap.add_argument("--duration", type=float, default=300.0, help="evaluation window in s (default 300)")
     ap.add_argument("--variants", action="store_true", help="also the bound with only one rudder bound")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                    help="local Dask workers (default: one per core; 1 = in this process)")
+    ap.add_argument("--scheduler", type=check_scheduler, default="local",
+                    help="local (Dask LocalCluster), tcp://HOST:PORT or none (default local)")
     ap.add_argument("--quick", action="store_true", help="one 60 s realisation of A (what the test runs)")
     ap.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "results"),
                     help="folder for the JSON and PNG (default benchmarks/results)")
@@ -77,11 +81,11 @@ def main(argv=None) -> int:
         scenario(s)
     os.makedirs(args.out, exist_ok=True)
     tasks = [(sc, seed, args.duration, args.variants) for sc in scenarios for seed in range(args.realisations)]
-    if args.workers == 1:
-        outs = [realisation_task(t) for t in tasks]
-    else:
-        with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            outs = list(pool.map(realisation_task, tasks))
+    with Engine("none" if args.workers == 1 else args.scheduler, args.workers) as engine:
+        outs = engine.map(realisation_task, tasks)
+    failed = [o for o in outs if isinstance(o, TaskFailure)]
+    if failed:
+        raise SystemExit(f"{len(failed)} realisation(s) failed, first: {failed[0].error}")
     rows = ROWS + (VARIANT_ROWS if args.variants else ())
     summary = {}
     for sc in scenarios:

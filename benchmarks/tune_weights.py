@@ -11,12 +11,12 @@ import argparse
 import itertools
 import json
 import os
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
 from plant.units import to_deg
 from rhc.cost import RHCWeights
+from rhc.studies.engine import Engine, TaskFailure
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
@@ -52,8 +52,11 @@ def main(argv=None) -> int:
     realisations, duration = args.realisations, 300.0
     if args.quick:
         grid, realisations, duration = grid[:2], 1, 30.0
-    with ProcessPoolExecutor(max_workers=1 if args.quick else None) as pool:
-        rows = list(pool.map(score, [(w, realisations, args.disturbance, duration) for w in grid]))
+    with Engine("none" if args.quick else "local") as engine:
+        rows = engine.map(score, [(w, realisations, args.disturbance, duration) for w in grid])
+    failed = [r for r in rows if isinstance(r, TaskFailure)]
+    if failed:
+        raise SystemExit(f"{len(failed)} weight set(s) failed, first: {failed[0].error}")
     rows.sort(key=lambda r: -r["roll_rms_reduction_pct"])
     print(f"RHC weights in case A, N = 10, {args.disturbance} model, {realisations} realisations each (best first)")
     print("   Qp   Qphi    Sp      R | roll RMS red [%] | MII red [%] | yaw RMS [deg]")

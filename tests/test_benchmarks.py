@@ -20,6 +20,7 @@ QUICK = {
     "loss_decomposition.py": "loss_decomposition.json",
     "horizon_study.py": "horizon_study.json",
     "comparators.py": "comparators.json",
+    "operability_scaling.py": "operability_scaling.json",
 }
 
 
