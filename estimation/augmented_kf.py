@@ -117,8 +117,7 @@ class AugmentedKalmanFilter:
         self._P_ss = self._steady_prior()
         S_ss = self.C @ self._P_ss @ self.C.T + self.R
         self._S_ss = 0.5 * (S_ss + S_ss.T)
-        self._S_diag = np.diag(self._S_ss).copy()
-        self._S_list = self._S_diag.tolist()
+        self._S_list = np.diag(self._S_ss).tolist()  # the fast path's yardstick, as plain floats
         self._K_ss = self._P_ss @ self.C.T @ np.linalg.inv(self._S_ss)
         I_KC = np.eye(n) - self._K_ss @ self.C
         self._P_post_ss = I_KC @ self._P_ss @ I_KC.T + self._K_ss @ self.R @ self._K_ss.T
@@ -144,7 +143,6 @@ class AugmentedKalmanFilter:
             raise ValueError(f"gate must be a positive chi-square threshold, got {gate!r}")
         self.gate = float(gate)
         self._limits_list = self.limits.tolist()
-        self._gate_ss = self.gate if math.isfinite(self.gate) else np.inf
         if isinstance(reinit_after, bool) or not isinstance(reinit_after, int) or reinit_after < 1:
             raise ValueError(f"reinit_after must be an integer >= 1 (samples), got {reinit_after!r}")
         self.reinit_after = reinit_after
@@ -364,7 +362,7 @@ class AugmentedKalmanFilter:
         p = self.p
         nu = z[:p].tolist()
         var = self._nu_var
-        gate = self._gate_ss
+        gate = self.gate
         for e, s, v in zip(nu, self._S_list, var, strict=True):
             if not e * e <= gate * (s if s > v else v):
                 return False

@@ -535,19 +535,18 @@ def cmd_compare(args, argv) -> int:
 
 def cmd_operability(args, argv) -> int:
     from rhc.studies import figures
-    from rhc.studies.operability import Criteria, run_operability, sailing_condition
+    from rhc.studies.operability import Criteria, check_grid, check_heading_weights, run_operability
 
     base = _base_config(args)
     if args.rudder_area:
         base = replace(base, rudder=replace(base.rudder, area=args.rudder_area))
     criteria = Criteria(args.roll_limit, args.lateral_acc_limit, args.mii_limit)
-    for speed in args.speeds:  # every cell's sea and speed checked before any work starts
-        for heading in args.headings:
-            for hs in args.hs:
-                sailing_condition(speed, heading, hs, args.period)
-    if args.heading_weights is not None and len(args.heading_weights) != len(args.headings):
-        raise ValueError(f"--heading-weights needs {len(args.headings)} weights (one per heading), "
-                         f"got {len(args.heading_weights)}")
+    # Before the cluster starts: every cell's sea and speed, and the weights (one per heading).
+    check_grid(args.speeds, args.headings, args.hs, args.period)
+    try:
+        check_heading_weights(args.heading_weights, args.headings)
+    except ValueError as exc:
+        raise ValueError(f"--heading-weights: {exc}") from None
     n_tasks = len(args.speeds) * len(args.headings) * len(args.hs) * args.realisations
     t0 = time.perf_counter()
     with _engine(args) as engine:

@@ -28,8 +28,6 @@ import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-
 
 def _single_thread_plugin():
     """A Dask worker plugin that limits the worker's BLAS and OpenMP pools to one thread."""
@@ -116,7 +114,7 @@ class Engine:
             method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
             with dask.config.set({"distributed.worker.multiprocessing-method": method}):
                 self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                             dashboard_address=None, env=dict(SINGLE_THREAD))
+                                             dashboard_address=None)
             self._client = Client(self._cluster)
         else:
             self._client = Client(self.scheduler, timeout="10s")

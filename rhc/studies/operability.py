@@ -123,6 +123,24 @@ def check_heading_weights(weights, headings: Sequence[float]) -> np.ndarray:
     return w / w.sum()
 
 
+def check_grid(speeds_kn: Sequence[float], headings_deg: Sequence[float], hs: Sequence[float], period: float,
+               heading_weights=None) -> np.ndarray:
+    """Check every cell's condition (``sailing_condition``) and the heading weights; return the weights.
+
+    Raises
+    ------
+    ValueError
+        Naming the first bad speed, heading, wave height or period, or the weights.
+    """
+    if not (speeds_kn and headings_deg and hs):
+        raise ValueError("speeds, headings and hs must each name at least one value")
+    for s in speeds_kn:
+        for h in headings_deg:
+            for a in hs:
+                sailing_condition(s, h, a, period)
+    return check_heading_weights(heading_weights, headings_deg)
+
+
 def run_operability(speeds_kn: Sequence[float], headings_deg: Sequence[float], hs: Sequence[float], period: float,
                     controllers: Sequence[str] = ("open", "rhc"), realisations: int = 3, seed: int = 0,
                     base: ExperimentConfig | None = None, criteria: Criteria | None = None,
@@ -143,10 +161,8 @@ def run_operability(speeds_kn: Sequence[float], headings_deg: Sequence[float], h
         raise ValueError(f"realisations must be a whole number >= 1, got {realisations!r}")
     base = base or ExperimentConfig()
     criteria = criteria or Criteria()
+    weights = dict(zip(headings_deg, check_grid(speeds_kn, headings_deg, hs, period, heading_weights), strict=True))
     grid = [(s, h, a) for a in hs for s in speeds_kn for h in headings_deg]
-    for s, h, a in grid:
-        sailing_condition(s, h, a, period)  # every cell is checked before any work starts
-    weights = dict(zip(headings_deg, check_heading_weights(heading_weights, headings_deg), strict=True))
     tasks = [(c, s, h, a, period, r, cell_seed(seed, c, r), tuple(controllers), base)
              for c, (s, h, a) in enumerate(grid) for r in range(realisations)]
     if engine is None:
