@@ -59,7 +59,7 @@ class DAQPBackend:
         N = H.shape[0]
         self._solver = daqp.Model()
         self._solver.setup(np.array(H), np.zeros(N), np.array(A[N:]), upper.copy(), lower.copy(),
-                           np.zeros(2 * N, dtype=np.int32))
+                           np.zeros(A.shape[0], dtype=np.int32))
 
     def solve(self, q, lower, upper, warm):
         self._solver.update(f=q, bupper=upper, blower=lower)
@@ -87,8 +87,9 @@ class QpsolversBackend:
 
     def solve(self, q, lower, upper, warm):
         N = self.H.shape[0]
-        problem = self._qpsolvers.Problem(self.H, q, self.G, np.concatenate([upper[N:], -lower[N:]]),
-                                          lb=lower[:N], ub=upper[:N])
+        h = np.concatenate([upper[N:], -lower[N:]])
+        rows = np.isfinite(h)  # one-sided rows (soft heading constraint): qpsolvers' solvers reject inf in h
+        problem = self._qpsolvers.Problem(self.H, q, self.G[rows], h[rows], lb=lower[:N], ub=upper[:N])
         sol = self._qpsolvers.solve_problem(problem, solver=self._solver_name, initvals=warm, **self.options)
         return sol.x, bool(sol.found), "solved" if sol.found else "not found", 0
 

@@ -42,7 +42,7 @@ from rhc.backends import make_backend
 from rhc.cost import RHCWeights, stage_weights, terminal_weight
 from rhc.interface import Telemetry
 from rhc.model import AugmentedModel
-from rhc.qp import check_horizon, condense, rudder_bounds
+from rhc.qp import check_horizon, condense, output_prediction, rudder_bounds, slack_rows
 
 # Bounds larger than these are almost certainly degrees passed as radians.
 MAX_ANGLE = math.pi / 2
@@ -70,6 +70,21 @@ DEFAULT_OSQP_SETTINGS = {
     "adaptive_rho_interval": 25,
     "verbose": False,
 }
+HEADING_CONSTRAINTS = ("soft", "hard")
+# Exact-penalty weight of the heading slack (cost per rad of excess). It must exceed the sum of the hard
+# constraint's multipliers: over 3 case-B realisations of 300 s (N = 10, default weights, 5 deg) that sum
+# reached 170, so the margin is about 6x.
+HEADING_PENALTY = 1e3
+# Quadratic weight on the slack (cost per rad^2): it does not change the exact penalty (the slope at s = 0 is
+# still HEADING_PENALTY) and it conditions the QP for OSQP. Over 600 case-B steps OSQP (warm-started, default
+# settings) hit its iteration limit on 4 steps with 1e-3, on none with 1e4 (174 iterations on average).
+HEADING_SLACK_WEIGHT = 1e4
+# Unit of the slack variable (rad): of the order of the rudder's effect on the predicted heading (G's entries,
+# 1e-3..2e-2 rad per rad at N = 10). With the slack in rad OSQP hit its iteration limit on 21 % of those steps.
+HEADING_SLACK_SCALE = 1e-2
+# OSQP's iteration limit with a heading bound: some cold-started soft QPs of tests/test_heading.py need more
+# than 4000 iterations (all converge within this one, at about 2 us each); warm-started, a few hundred.
+HEADING_MAX_ITER = 20000
 
 
 class RHCController:
@@ -106,11 +121,28 @@ class RHCController:
         or any installed qpsolvers solver (one fresh solve per step: for comparisons, not for speed). The
         backend object is the public attribute ``backend`` (``solve(q, lower, upper, warm)``), which a
         fault-injection test may replace.
+    heading_limit : float, optional
+        Bound ``psi_max`` (rad, > 0) on the predicted heading deviation ``|psi_{k+j} - psi_ref|``,
+        ``j = 1..N`` (``rhc.qp``); none by default.
+    heading_constraint : {"soft", "hard"}
+        ``"soft"`` (default): slacks with the exact penalty ``HEADING_PENALTY``, so the QP is always feasible
+        and the bound holds whenever it can; ``"hard"``: a plain output constraint, and an infeasible QP
+        falls back (``solver_not_solved``) like any other failed solve.
+
+    Attributes
+    ----------
+    psi_ref : float
+        Heading reference (rad) of the cost's heading term and of the heading constraint; set by
+        ``step(y, psi_ref=...)``, 0 after ``reset``. Deviations are wrapped into ``[-pi, pi)``.
+    last_heading_slack : float
+        Largest slack of the last solve (rad): by how much the plan predicts the heading bound to be
+        exceeded (0 when it holds or there is no bound).
     """
 
     def __init__(self, model: AugmentedModel, process_noise, measurement_noise,
                  weights: RHCWeights | None = None, horizon: int = 10, u_max: float = 25 * DEG,
-                 rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "osqp") -> None:
+                 rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "osqp",
+                 heading_limit: float | None = None, heading_constraint: str = "soft") -> None:
         if not isinstance(model, AugmentedModel):
             raise TypeError(f"model must be an AugmentedModel, got {type(model).__name__}")
         self.N = check_horizon(horizon)
@@ -118,6 +150,10 @@ class RHCController:
         rate = _check_bound("rate", rate, MAX_RATE, "rad/s", "20 deg/s = 0.349 rad/s")
         if not (solver in ("osqp", "daqp") or (isinstance(solver, str) and solver.startswith("qpsolvers:"))):
             raise ValueError(f"solver must be 'osqp', 'daqp' or 'qpsolvers:<name>', got {solver!r}")
+        if heading_limit is not None:
+            heading_limit = _check_bound("heading_limit", heading_limit, MAX_ANGLE, "rad", "5 deg = 0.0873 rad")
+        if heading_constraint not in HEADING_CONSTRAINTS:
+            raise ValueError(f"heading_constraint must be one of {HEADING_CONSTRAINTS}, got {heading_constraint!r}")
         if weights is not None and not isinstance(weights, RHCWeights):
             raise TypeError(f"weights must be an RHCWeights, got {type(weights).__name__}")
         n = model.n
@@ -135,10 +171,42 @@ class RHCController:
         self.Qbar, self.Rbar, self.Tbar = stage_weights(model.A, model.B, model.C, w.Q, w.S, np.array([[w.R]]))
         self.P = terminal_weight(model.A, model.B, self.Qbar, self.Rbar, self.Tbar)
         self.H, self.F = condense(model.A, model.B, self.Qbar, self.Rbar, self.Tbar, self.P, self.N)
-        self.A_con, self._l, self._u = rudder_bounds(self.N, self.u_max, self.du_max, 0.0)
+        self.heading_limit, self.heading_constraint = heading_limit, heading_constraint
+        self._i_psi = model.index("psi")
+        self._build_qp()
         self.osqp_settings = dict(DEFAULT_OSQP_SETTINGS)
+        if heading_limit is not None:
+            self.osqp_settings["max_iter"] = HEADING_MAX_ITER
         self.osqp_settings.update(_check_osqp_settings(osqp_settings))
         self.reset()
+
+    def _build_qp(self) -> None:
+        """The QP's Hessian, rows and bound templates (``rhc.qp``: ``[U; s]``, box rows first)."""
+        N = self.N
+        A, lower, upper = rudder_bounds(N, self.u_max, self.du_max, 0.0)
+        self._H_qp, self._FO, self._q = self.H, self.F, None
+        if self.heading_limit is not None:
+            O, G = output_prediction(self.model.A, self.model.B, self.model.C[3], N)
+            if self.heading_constraint == "hard":
+                A = np.vstack([A, G])
+                lower = np.concatenate([lower, np.full(len(G), -self.heading_limit)])
+                upper = np.concatenate([upper, np.full(len(G), self.heading_limit)])
+                self._FO = np.vstack([self.F, O])
+            else:
+                A_s, l_s, u_s = slack_rows(G, self.heading_limit, HEADING_SLACK_SCALE)
+                z = np.zeros((N, 1))
+                A = np.block([[A[:N], z], [z.T, np.ones((1, 1))], [A[N:], z], [A_s]])
+                lower = np.concatenate([lower[:N], [0.0], lower[N:], l_s])
+                upper = np.concatenate([upper[:N], [np.inf], upper[N:], u_s])
+                sigma = HEADING_SLACK_SCALE
+                self._H_qp = np.block([[self.H, z], [z.T, np.full((1, 1), HEADING_SLACK_WEIGHT * sigma**2)]])
+                self._FO = np.vstack([self.F, O, O])
+                self._q = np.concatenate([np.zeros(N), [HEADING_PENALTY * sigma]])
+        self._nvar = self._H_qp.shape[0]
+        self._rate_row = self._nvar
+        self._heading_rows = slice(self._nvar + N, A.shape[0])
+        self.A_con, self._l, self._u = A, lower, upper
+        self._zl, self._zu = lower[self._heading_rows].copy(), upper[self._heading_rows].copy()
 
     def reset(self, x0=None) -> None:
         """Restart: filter at ``x0`` (default zero), previous command 0, empty plan, counters cleared.
@@ -146,12 +214,16 @@ class RHCController:
         The OSQP problem is set up afresh so that its adapted step size and duals do not carry over, and a
         reset controller repeats a run exactly.
         """
-        self._l[self.N], self._u[self.N] = -self.du_max, self.du_max
-        self.backend = make_backend(self.solver, self.H, self.A_con, self._l, self._u, self.osqp_settings)
+        self._l[self._rate_row], self._u[self._rate_row] = -self.du_max, self.du_max
+        self._l[self._heading_rows], self._u[self._heading_rows] = self._zl, self._zu
+        self.backend = make_backend(self.solver, self._H_qp, self.A_con, self._l, self._u, self.osqp_settings)
         self.kalman.reset(x0)
         self.u_prev = 0.0
+        self.psi_ref = 0.0
+        self.last_heading_slack = 0.0
         self._plan = np.zeros(self.N)
-        self._warm = np.zeros(self.N)
+        self._slack = np.zeros(self._nvar - self.N)
+        self._warm = np.zeros(self._nvar)
         self.fallback_count = 0
         self._faults = dict.fromkeys(FAULT_KINDS, 0)
         self.steps = 0
@@ -215,6 +287,8 @@ class RHCController:
     def solve(self, x0, u_prev: float) -> np.ndarray:
         """Solve the QP (16) for state ``x0`` and previous command ``u_prev``; return a feasible plan.
 
+        The heading of ``x0`` is taken relative to ``psi_ref`` (as in ``step``).
+
         Updates ``last_status``, ``last_iterations``, ``last_solve_time`` and the fallback counters.
 
         Raises
@@ -223,7 +297,7 @@ class RHCController:
             If ``x0`` is not a finite state of the model or ``u_prev`` is not finite and within ``+-u_max``
             (OSQP would silently reject bounds with ``l > u`` or NaN).
         """
-        x0 = _vector("x0", x0, self.model.n)
+        x0 = _vector("x0", x0, self.model.n).copy()
         if not np.all(np.isfinite(x0)):
             raise ValueError(f"x0 must be {self.model.n} finite numbers")
         u_prev = _real("u_prev", u_prev)
@@ -233,10 +307,22 @@ class RHCController:
 
     def _solve(self, x0: np.ndarray, u_prev: float) -> np.ndarray:
         # step() calls this directly: its x0 is the filter's (always finite) estimate, its u_prev is clipped.
-        self._l[self.N], self._u[self.N] = u_prev - self.du_max, u_prev + self.du_max
-        q = self.F @ x0
+        N, i = self.N, self._i_psi
+        x0[i] = (x0[i] - self.psi_ref + math.pi) % (2 * math.pi) - math.pi
+        r = self._rate_row
+        self._l[r], self._u[r] = u_prev - self.du_max, u_prev + self.du_max
+        q = self._FO @ x0
+        if self.heading_limit is not None:
+            z, rows = q[N:], self._heading_rows
+            np.subtract(self._zl, z, out=self._l[rows])
+            np.subtract(self._zu, z, out=self._u[rows])
+            if self._q is not None:
+                self._q[:N] = q[:N]
+                q = self._q
+            else:
+                q = q[:N]
         warm = self._warm
-        warm[:-1], warm[-1] = self._plan[1:], self._plan[-1]
+        warm[:N - 1], warm[N - 1], warm[N:] = self._plan[1:], self._plan[-1], self._slack
         kind = None
         t0 = time.perf_counter()
         try:
@@ -251,12 +337,14 @@ class RHCController:
             # Python floats: their sum is NaN or inf if any entry is, and on these ten-odd numbers lists beat
             # numpy's calls.
             try:
-                plan = np.array(x, dtype=float)
+                full = np.array(x, dtype=float)
             except (TypeError, ValueError):
-                plan = None
-            moves = plan.tolist() if plan is not None and plan.shape == (self.N,) else None
-            if moves is None or not math.isfinite(sum(moves)):
+                full = None
+            values = full.tolist() if full is not None and full.shape == (self._nvar,) else None
+            if values is None or not math.isfinite(sum(values)):
                 solved, kind = False, "solver_nonfinite"
+            else:
+                plan, moves = full[:N], values[:N]
         elif kind is None:
             kind = "solver_not_solved"
         if solved:
@@ -269,7 +357,12 @@ class RHCController:
                 np.minimum(np.maximum(plan, -u_max, out=plan), u_max, out=plan)
             plan[0] = self._project(moves[0], u_prev)
             self.last_used_fallback = False
+            if N < self._nvar:
+                self._slack = np.maximum(full[N:], 0.0)
+                self.last_heading_slack = max(0.0, values[N]) * HEADING_SLACK_SCALE
         else:
+            self._slack[:] = 0.0
+            self.last_heading_slack = 0.0
             plan = self._fallback(u_prev)
             self.fallback_count += 1
             self._faults[kind] += 1
@@ -293,7 +386,7 @@ class RHCController:
         out["filter_reinitialised"] = rej["reinitialised"]
         return out
 
-    def step(self, y, u_prev: float | None = None) -> float:
+    def step(self, y, u_prev: float | None = None, psi_ref: float | None = None) -> float:
         """One control period: measurement in, rudder command (rad) out.
 
         Parameters
@@ -305,12 +398,16 @@ class RHCController:
             The rudder command actually applied last period, if it differs from this controller's own
             (e.g. after a manual override). Values outside ``+-u_max`` (including ``+-inf``) are clipped to
             it; NaN is ignored. Both are counted in ``fault_counts``.
+        psi_ref : float, optional
+            New heading reference (rad, same convention as the measured ``psi``); kept as ``psi_ref`` for
+            the following steps. The cost's heading term and the heading constraint act on the deviation
+            from it, wrapped into ``[-pi, pi)``.
 
         Raises
         ------
         TypeError, ValueError
-            If ``y`` is not 4 real numbers (or None) or ``u_prev`` is not a real number: a programming
-            error, not a sensor fault.
+            If ``y`` is not 4 real numbers (or None), ``u_prev`` is not a real number or ``psi_ref`` is not
+            a finite one: a programming error, not a sensor fault.
 
         Returns
         -------
@@ -321,6 +418,11 @@ class RHCController:
             y = _vector("y", y, 4)
         if u_prev is not None:
             self._override(_real("u_prev", u_prev))
+        if psi_ref is not None:
+            psi_ref = _real("psi_ref", psi_ref)
+            if not math.isfinite(psi_ref):
+                raise ValueError(f"psi_ref must be a finite heading in rad, got {psi_ref}")
+            self.psi_ref = psi_ref
         try:
             self.kalman.update(y)
         except (FloatingPointError, np.linalg.LinAlgError, ValueError):

@@ -16,6 +16,23 @@ constant, with (slides eq. (16))
 ``W = [M_mag; M_rate; M_mag; M_rate']``, where ``E`` is the first-difference matrix,
 ``M_rate = [u_prev + du_max, du_max, ...]`` and ``M_rate' = [-u_prev + du_max, du_max, ...]``. (The
 slides print ``M_rate`` twice; the lower block must carry ``-u_prev``.)
+
+Heading-deviation output constraint (slides page 48, quartering seas). The predicted heading deviations
+``z = [psi_{k+1} .. psi_{k+N}] - psi_ref = O x_0 + G U`` (``output_prediction``, with ``x_0``'s heading taken
+relative to ``psi_ref``) are kept within ``+-z_max``:
+
+- hard: ``-z_max - O x_0 <= G U <= z_max - O x_0``, which can be infeasible (the rate bound limits how fast the
+  rudder can turn the ship back);
+- soft (``slack_rows``): with one slack ``s >= 0``, ``G U - s 1 <= z_max - O x_0`` and
+  ``G U + s 1 >= -z_max - O x_0``, and the cost gains ``rho s + 1/2 eps s^2`` (``s`` enters the solver as
+  ``s = sigma t``, a change of unit only). This QP is always feasible, and
+  the penalty is *exact*: for ``rho`` above the sum of the hard constraint's multipliers (the dual norm of
+  the L-infinity norm), its solution is the hard one (``s = 0``) whenever the hard QP is feasible (Fletcher,
+  *Practical Methods of Optimization*, sec. 12.3). The small ``eps`` keeps the Hessian positive definite
+  (for DAQP) and does not change that: the penalty's slope at ``s = 0`` is still ``rho``.
+
+The variable is ``[U; t]`` and the rows are ordered ``[I (box on U, then on s); E (rate); heading rows]``, so
+that the first ``len([U; t])`` rows are simple bounds (the form DAQP takes).
 """
 
 from __future__ import annotations
@@ -111,6 +128,30 @@ def rudder_bounds(N: int, u_max: float, du_max: float, u_prev: float) -> tuple[n
     lower = -upper
     upper[N] += u_prev
     lower[N] += u_prev
+    return A, lower, upper
+
+
+def output_prediction(A, B, c, N: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(O, G)`` with ``[c x_1 .. c x_N] = O x_0 + G U``: the predicted output row ``c`` over the horizon."""
+    Gamma, Omega, _, _ = prediction_matrices(A, B, N)
+    c = np.asarray(c, dtype=float).reshape(1, -1)
+    select = np.kron(np.eye(N), c)
+    return select @ Omega, select @ Gamma
+
+
+def slack_rows(G: np.ndarray, z_max: float, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows ``(A_s, lower, upper)`` over ``[U; t]`` of the soft output constraint ``|G U + z_0| <= z_max + s``.
+
+    One slack ``s = scale * t`` serves every row (an L-infinity penalty): its exact-penalty threshold is the
+    sum of the hard constraint's multipliers. ``scale`` sets the slack variable's unit: with ``scale`` of the
+    order of ``G``'s entries OSQP converges in a few hundred iterations instead of thousands. The bounds are
+    those of ``z_0 = O x_0 = 0``; a solver subtracts ``z_0`` from both finite ends each step.
+    """
+    M = G.shape[0]
+    one = np.full((M, 1), float(scale))
+    A = np.block([[G, -one], [G, one]])
+    lower = np.concatenate([np.full(M, -np.inf), np.full(M, -z_max)])
+    upper = np.concatenate([np.full(M, z_max), np.full(M, np.inf)])
     return A, lower, upper
 
 

@@ -51,6 +51,7 @@ TABLE_COLUMNS = (
     ("mii_reduction_pct", "MII red [%]", "{:>8.1f}"),
     ("mii_rice_per_min", "MII Rice", "{:>8.2f}"),
     ("yaw_rms_deg", "yaw RMS [deg]", "{:>8.2f}"),
+    ("max_abs_heading_deviation_deg", "max |psi| [deg]", "{:>8.2f}"),
     ("rudder_rms_deg", "rudder RMS [deg]", "{:>8.2f}"),
     ("max_abs_rudder_deg", "max rudder [deg]", "{:>8.2f}"),
     ("max_abs_rudder_rate_deg_s", "max rate [deg/s]", "{:>8.2f}"),
@@ -119,6 +120,13 @@ def _positive(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
+
+
+def _heading_limit(text: str) -> float:
+    value = _positive(text)
+    if value > 90:
+        raise argparse.ArgumentTypeError(f"must be at most 90 deg, got {text}")
     return value
 
 
@@ -257,6 +265,8 @@ def _base_config(args) -> ExperimentConfig:
                   disturbance=args.disturbance[0])
     if args.wave_input:
         cfg = replace(cfg, wave_input=args.wave_input)
+    if getattr(args, "heading_limit", None) is not None:
+        cfg = replace(cfg, heading_limit=args.heading_limit * DEG, heading_constraint=args.heading_constraint)
     return cfg
 
 
@@ -267,7 +277,9 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "identification_s": base.identification_time, "wave_input": base.wave_input,
             "disturbance_models": list(args.disturbance), "rudder_area_m2": args.rudder_area or base.rudder.area,
             "u_max_deg": base.u_max / DEG, "rate_deg_s": base.rate / DEG, "Ts_s": base.Ts,
-            "bound": bool(getattr(args, "bound", False)), **extra}
+            "bound": bool(getattr(args, "bound", False)),
+            "heading_limit_deg": None if base.heading_limit is None else float(f"{base.heading_limit / DEG:.10g}"),
+            "heading_constraint": None if base.heading_limit is None else base.heading_constraint, **extra}
 
 
 def nest_summary(flat: dict) -> dict:
@@ -374,9 +386,10 @@ def cmd_run(args, argv) -> int:
     flat = summarise(study["runs"], ("controller",))
     summary = {name[0]: entry for name, entry in flat.items()}
     names = [n for n in controllers if n in summary]
+    limit = f", {base.heading_constraint} heading limit {base.heading_limit / DEG:g} deg" if base.heading_limit else ""
     print(f"Scenario {_describe(sc)}: {args.realisations} realisation(s) of {args.duration:g} s after "
           f"{base.identification_time:g} s of open-loop identification; RHC horizon N = {args.horizon}, "
-          f"{base.disturbance} disturbance model; rudder {args.rudder_area or base.rudder.area:g} m^2; "
+          f"{base.disturbance} disturbance model{limit}; rudder {args.rudder_area or base.rudder.area:g} m^2; "
           f"{wall:.1f} s wall")
     print(format_table(summary, names))
     try:
@@ -640,6 +653,10 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     run.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=10, help="RHC horizon N (samples)")
     run.add_argument("--bound", action="store_true",
                      help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
+    run.add_argument("--heading-limit", type=_heading_limit, default=None,
+                     help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg (none by default)")
+    run.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",
+                     help="soft: slack with an exact penalty (always feasible); hard: infeasible steps fall back")
     run.add_argument("--timeseries", default=None, help="folder for per-run CSV time series (created if missing)")
     run.add_argument("--hs", type=_positive, default=None, help="significant wave height in m (instead of the "
                      "scenario's)")

@@ -19,6 +19,7 @@ so a seed reproduces a run exactly, serially or in a process pool.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field, replace
 
@@ -95,9 +96,13 @@ class ExperimentConfig:
     solver: str = "osqp"
     disturbance: str = "load"
     load_order: int | str = "auto"
+    heading_limit: float | None = None
+    heading_constraint: str = "soft"
 
     def __post_init__(self) -> None:
         check_disturbance(self.disturbance)
+        if self.heading_limit is not None and not (0 < self.heading_limit <= math.pi / 2):
+            raise ValueError(f"heading_limit must be in (0, pi/2] rad, got {self.heading_limit}")
         check_window("duration", self.duration, self.Ts)
         check_window("identification_time", self.identification_time, self.Ts, minimum=IDENTIFICATION_MIN)
         if self.comparator_plant not in ("hull", "thesis"):
@@ -118,6 +123,7 @@ class RunMeasures:
     mii_rice_per_min: float
     roll_acc_rms: float
     yaw_rms: float
+    max_abs_heading_deviation: float
     rudder_rms: float
     max_abs_rudder: float
     max_abs_rudder_rate: float
@@ -175,15 +181,15 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     v, r = config.vessel, config.rudder
     if config.disturbance == "slides":
         model = AugmentedModel.for_ship(v, r, config.scenario.speed, estimator.A_w * scale, config.Ts)
+        Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
     else:
         Ad = estimator.A_d
         Ad[0] *= scale ** np.arange(1, Ad.shape[0] + 1)  # scales every AR pole by `scale`
         model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts)
-        return RHCController(model, estimator.augmented_process_noise(), sensors_cov, config.weights, config.horizon,
-                             config.u_max, config.rate, solver=config.solver)
-    Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
+        Q = estimator.augmented_process_noise()
     return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate,
-                         solver=config.solver)
+                         solver=config.solver, heading_limit=config.heading_limit,
+                         heading_constraint=config.heading_constraint)
 
 
 def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,
@@ -203,6 +209,7 @@ def measure(res: SimulationResult, open_res: SimulationResult, name: str, config
         mii_rice_per_min=sk.rice_mii_per_minute(lat, res.t),
         roll_acc_rms=sk.rms(res.roll_acceleration),
         yaw_rms=sk.rms(res.yaw),
+        max_abs_heading_deviation=float(np.max(np.abs(res.yaw))),
         rudder_rms=sk.rms(res.delta),
         max_abs_rudder=float(np.max(np.abs(res.delta))),
         max_abs_rudder_rate=float(np.max(np.abs(res.delta_rate))),

@@ -29,8 +29,8 @@ from rhc.studies.limits import clairvoyant_bound
 
 RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
                  "roll_rms_reduction_pct", "mii_per_min", "mii_open_per_min", "mii_reduction_pct", "yaw_rms_deg",
-                 "rudder_rms_deg", "max_abs_rudder_deg", "max_abs_rudder_rate_deg_s", "bound_violations",
-                 "fallbacks", "faults")
+                 "max_abs_heading_deviation_deg", "rudder_rms_deg", "max_abs_rudder_deg", "max_abs_rudder_rate_deg_s",
+                 "bound_violations", "fallbacks", "faults")
 EXTRA_FIELDS = ("roll_var_reduction_pct", "mii_rice_per_min", "fraction_at_angle_limit", "fraction_at_rate_limit",
                 "rro_5deg_pct", "roll_acc_rms_deg_s2", "bound_roll_rms_reduction_pct", "fraction_of_bound")
 SLIDES_CASE_A = {"roll_rms_reduction_pct": (55.0, 60.0), "mii_reduction_pct": (80.0, 90.0), "n10_over_n1_pct": 10.0}
@@ -64,6 +64,7 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "mii_open_per_min": m.mii_open_per_min,
         "mii_reduction_pct": m.mii_reduction_pct,
         "yaw_rms_deg": float(to_deg(m.yaw_rms)),
+        "max_abs_heading_deviation_deg": float(to_deg(m.max_abs_heading_deviation)),
         "rudder_rms_deg": float(to_deg(m.rudder_rms)),
         # 10 significant digits: a rate that holds exactly at the bound is not 20.00000000000003 deg/s.
         "max_abs_rudder_deg": float(f"{to_deg(m.max_abs_rudder):.10g}"),

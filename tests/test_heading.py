@@ -1,0 +1,171 @@
+"""The heading-deviation output constraint (rhc.qp, RHCController(heading_limit=...)) and psi_ref.
+
+References are independent of the controller's own QP: predicted headings come from simulating the model
+forward, and the hard-constrained QP is solved from scratch by quadprog through qpsolvers.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import qpsolvers
+
+from plant.units import DEG
+from rhc import RHCController, constraints
+from rhc.qp import output_prediction
+
+TIGHT = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polishing": True, "check_termination": 1}
+LIMIT = 5 * DEG
+N = 10
+
+
+def predicted_heading(model, x0, plan):
+    """``psi_{k+1} .. psi_{k+N}`` by simulating ``x+ = A x + B u`` (independent of ``output_prediction``)."""
+    x, out = np.array(x0, float), []
+    for u in plan:
+        x = model.A @ x + model.B[:, 0] * u
+        out.append(model.C[3] @ x)
+    return np.array(out)
+
+
+def hard_reference(ctrl, x0, u_prev):
+    """The hard-constrained QP (16) + ``|psi_{k+j}| <= LIMIT`` solved by quadprog, or None if infeasible."""
+    L, W = constraints(ctrl.N, ctrl.u_max, ctrl.du_max, u_prev)
+    O, G = output_prediction(ctrl.model.A, ctrl.model.B, ctrl.model.C[3], ctrl.N)
+    z0 = O @ x0
+    Lh = np.vstack([L, G, -G])
+    Wh = np.concatenate([W, LIMIT - z0, LIMIT + z0])
+    sol = qpsolvers.solve_problem(qpsolvers.Problem(ctrl.H, ctrl.F @ x0, Lh, Wh), solver="quadprog")
+    return sol.x if sol.found else None
+
+
+def drifting_state(model, rng, psi, r):
+    x0 = np.zeros(model.n)
+    x0[model.index("psi")], x0[model.index("r")] = psi, r
+    x0[model.index("phi") if "phi" in model.states else model.index("phi_c")] = rng.normal(0, 3 * DEG)
+    x0[model.index("p") if "p" in model.states else model.index("p_c")] = rng.normal(0, 2 * DEG)
+    return x0
+
+
+def test_output_prediction_equals_simulation(beam_model):
+    O, G = output_prediction(beam_model.A, beam_model.B, beam_model.C[3], N)
+    rng = np.random.default_rng(0)
+    x0, U = rng.normal(size=beam_model.n), rng.normal(size=N)
+    np.testing.assert_allclose(O @ x0 + G @ U, predicted_heading(beam_model, x0, U), rtol=1e-12, atol=1e-14)
+
+
+# DAQP solves the soft QP exactly; OSQP with its loop settings (eps 1e-6 on residuals) meets the plan to
+# about 3e-4 rad (0.02 deg) on its later moves, and the applied first move to 2.5e-4 rad.
+SOLVERS = [("daqp", 1e-7), ("osqp", 1e-3)]
+
+
+@pytest.mark.parametrize("solver, tol", SOLVERS)
+def test_soft_limit_is_inactive_when_it_does_not_bind(beam_model, noise, solver, tol):
+    plain = RHCController(beam_model, *noise, horizon=N, osqp_settings=TIGHT)
+    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver)
+    rng = np.random.default_rng(1)
+    checked = 0
+    for _ in range(20):
+        x0 = drifting_state(beam_model, rng, rng.uniform(-2, 2) * DEG, rng.uniform(-0.2, 0.2) * DEG)
+        u_prev = rng.uniform(-20, 20) * DEG
+        U = plain.solve(x0, u_prev)
+        if np.abs(predicted_heading(beam_model, x0, U)).max() > 0.8 * LIMIT:
+            continue
+        S = soft.solve(x0, u_prev)
+        np.testing.assert_allclose(S, U, atol=tol)
+        assert S[0] == pytest.approx(U[0], abs=tol / 4)
+        assert soft.last_status == "solved" and soft.last_heading_slack < tol
+        checked += 1
+    assert checked >= 15
+
+
+@pytest.mark.parametrize("solver, tol", SOLVERS)
+def test_soft_limit_holds_exactly_when_the_hard_problem_is_feasible(beam_model, noise, solver, tol):
+    plain = RHCController(beam_model, *noise, horizon=N, osqp_settings=TIGHT)
+    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver)
+    rng = np.random.default_rng(2)
+    binding = 0
+    for _ in range(40):
+        # Near the bound and turning outward: the unconstrained plan would cross it.
+        x0 = drifting_state(beam_model, rng, rng.uniform(4.0, 4.9) * DEG, rng.uniform(0.2, 0.6) * DEG)
+        u_prev = rng.uniform(-10, 10) * DEG
+        ref = hard_reference(soft, x0, u_prev)
+        if ref is None or np.abs(predicted_heading(beam_model, x0, plain.solve(x0, u_prev))).max() <= LIMIT:
+            continue
+        U = soft.solve(x0, u_prev)
+        assert soft.last_status == "solved" and not soft.last_used_fallback
+        np.testing.assert_allclose(U, ref, atol=tol)
+        assert U[0] == pytest.approx(ref[0], abs=tol / 4)
+        assert np.abs(predicted_heading(beam_model, x0, U)).max() <= LIMIT + tol
+        assert soft.last_heading_slack < tol
+        binding += 1
+    assert binding >= 5  # the instances really make the bound bind
+
+
+@pytest.mark.parametrize("solver", ["osqp", "daqp", "qpsolvers:quadprog"])
+def test_soft_limit_never_makes_the_qp_infeasible(beam_model, noise, solver):
+    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver)
+    hard = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT,
+                         heading_constraint="hard", solver=solver)
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        # Far beyond the bound and turning away: no rudder sequence brings the heading back within 2.5 s.
+        x0 = drifting_state(beam_model, rng, rng.uniform(10, 40) * DEG, rng.uniform(0.5, 2.0) * DEG)
+        u_prev = rng.uniform(-25, 25) * DEG
+        assert hard_reference(soft, x0, u_prev) is None
+        U = soft.solve(x0, u_prev)
+        assert not soft.last_used_fallback, soft.last_status
+        assert np.abs(U).max() <= soft.u_max and abs(U[0] - u_prev) <= soft.du_max
+        excess = np.abs(predicted_heading(beam_model, x0, U)).max() - LIMIT
+        assert excess > 0 and soft.last_heading_slack == pytest.approx(excess, abs=2e-4)
+        Uh = hard.solve(x0, u_prev)
+        assert hard.last_used_fallback and hard.fault_counts["solver_not_solved"] >= 1
+        assert np.abs(Uh).max() <= hard.u_max and abs(Uh[0] - u_prev) <= hard.du_max
+
+
+def test_psi_ref_is_a_shift_of_the_heading_and_wraps(beam_model, noise):
+    a = 30 * DEG
+    ctrls = [RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver="daqp") for _ in range(3)]
+    x0 = np.zeros(beam_model.n)
+    x0[beam_model.index("psi")] = a
+    for ctrl, start in zip(ctrls, (x0, np.zeros(beam_model.n), x0), strict=True):
+        ctrl.reset(start)  # each filter starts on its measured heading (else the gate rejects it)
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        y = np.array([rng.normal(0, 2), rng.normal(0, 0.2), rng.normal(0, 3), a + rng.normal(0, 3)]) * DEG
+        u1 = ctrls[0].step(y, psi_ref=a)
+        u2 = ctrls[1].step(y - np.array([0, 0, 0, a]), psi_ref=0.0)
+        u3 = ctrls[2].step(y, psi_ref=a - 2 * math.pi)  # the same course, one turn less
+        assert u1 == pytest.approx(u2, abs=1e-9) and u1 == pytest.approx(u3, abs=1e-9)
+    assert ctrls[0].psi_ref == a
+    ctrls[0].reset()
+    assert ctrls[0].psi_ref == 0.0
+
+
+def test_follows_a_course_change(beam_model, noise):
+    """After psi_ref jumps 10 deg to starboard the rudder turns the ship toward it (command of the right sign)."""
+    ctrl = RHCController(beam_model, *noise, horizon=N)
+    y = np.zeros(4)
+    assert ctrl.step(y) == pytest.approx(0.0, abs=1e-6)
+    u_right = ctrl.step(y, psi_ref=10 * DEG)
+    O, G = output_prediction(beam_model.A, beam_model.B, beam_model.C[3], N)
+    assert u_right != 0.0 and np.sign(u_right) == np.sign(G[-1, 0])  # the sign that increases psi
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"heading_limit": -1.0}, "heading_limit"),
+    ({"heading_limit": 5.0}, "heading_limit = 5.0 rad looks like degrees"),
+    ({"heading_limit": float("nan")}, "heading_limit"),
+    ({"heading_limit": LIMIT, "heading_constraint": "medium"}, "heading_constraint"),
+])
+def test_bad_heading_arguments(beam_model, noise, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        RHCController(beam_model, *noise, **kwargs)
+
+
+def test_bad_psi_ref(beam_model, noise):
+    ctrl = RHCController(beam_model, *noise)
+    with pytest.raises(ValueError, match="psi_ref"):
+        ctrl.step(np.zeros(4), psi_ref=float("nan"))
+    with pytest.raises(TypeError, match="psi_ref"):
+        ctrl.step(np.zeros(4), psi_ref="5")
