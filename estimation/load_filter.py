@@ -24,7 +24,8 @@ from the measurements ``y = [p, r, phi, psi] + n`` and the applied commands ``u`
    .. math::  \\theta_{k+1} = \\theta_k + \\theta^w_k,\\qquad
               \\hat d_k = [\\hat d_{k-1}, \\dots, \\hat d_{k-q}]\\, \\theta_k + v_k ,
 
-   a linear time-varying system estimated by a second Kalman filter (filterpy, ``H_k`` the regressor).
+   a linear time-varying system estimated by a second Kalman filter (``H_k`` the regressor; filterpy's
+   predict/update equations written out for this scalar case, ``_fit_parameters``).
    The variance of the driving noise ``e_k`` is the mean square one-step residual of the final ``theta``.
 
 The simulator's true loads are never read: the only inputs are ``y`` and ``u``.
@@ -213,19 +214,33 @@ class LoadFilterEstimator:
         return self
 
     def _fit_parameters(self, q: int) -> tuple[np.ndarray, np.ndarray, list]:
-        kf = KalmanFilter(dim_x=q, dim_z=1)
-        kf.x = np.zeros((q, 1))
-        kf.P = np.eye(q)
-        kf.F = np.eye(q)
-        kf.Q = np.eye(q) * self.random_walk
-        kf.R = np.array([[self.parameter_noise]])
+        """Stage 2 for order ``q``: the Kalman filter of slides eq. (5) with ``F = I`` and the scalar measurement
+        ``d_k = h_k theta + v_k``, ``h_k = [d_{k-1} .. d_{k-q}]``, written out:
+
+        .. math::  P^- = P + Q,\\quad K = P^- h^T / (h P^- h^T + R),\\quad
+                   \\theta \\leftarrow \\theta + K (d_k - h \\theta),\\quad
+                   P = (I - K h) P^- (I - K h)^T + K R K^T,
+
+        which is filterpy's ``KalmanFilter.predict``/``update`` (Joseph form) step for step
+        (``tests/test_load_filter.py`` checks it against filterpy) at a fifth of its cost: with ``order="auto"``
+        four orders run over the whole record, and filterpy's general path was a quarter of a realisation.
+        """
         d = self.loads
+        I = np.eye(q)
+        Q = I * self.random_walk
+        R = self.parameter_noise
+        theta, P = np.zeros(q), np.eye(q)
         history = []
         for k in range(q, d.size):
-            kf.predict()
-            kf.update(np.array([[d[k]]]), H=d[k - q:k][::-1].reshape(1, q))
-            history.append(kf.x[:, 0].copy())
-        return kf.x[:, 0].copy(), kf.P.copy(), history
+            h = d[k - q:k][::-1]
+            P = P + Q
+            Ph = P @ h
+            K = Ph / (h @ Ph + R)
+            theta = theta + K * (d[k] - h @ theta)
+            IKh = I - np.outer(K, h)
+            P = IKh @ P @ IKh.T + R * np.outer(K, K)
+            history.append(theta)
+        return theta.copy(), P, history
 
     def _fitted(self) -> None:
         if self.loads is None:

@@ -8,11 +8,13 @@ machinery, a constant propeller thrust, and the wave loads of one realisation:
 - ``wave_input="motion"``: motion superposition as on the slides, the hull sees only the rudder and the
   wave-induced roll angle and rate of ``plant.wave_response.roll_disturbance`` are added at the output.
 
-The hull is integrated with the classical fixed-step Runge-Kutta scheme (RK4, default step 0.05 s; the
-convergence test halves it). The rudder angle inside a step is the machinery's *exact* trajectory at the
-RK4 stages (``RudderMachinery.advance``), and the wave loads are evaluated beforehand on the half-step grid
-by ``harmonic_sum``. A controller is sampled every ``Ts`` (0.25 s): it receives ``y = [p, r, phi, psi]``
-from the sensors and its command is held (zero-order hold) until the next sample.
+The hull is integrated with the classical fixed-step Runge-Kutta scheme (RK4, default step 0.125 s, two per
+control period; the convergence test halves it). Against a 0.025 s step the roll differs by at most 3e-5 of
+its peak in scenarios A, B and C, and the RK4 work is 2.5 times less than at 0.05 s. The rudder angle inside
+a step is the machinery's *exact* trajectory at the RK4 stages (``RudderMachinery.advance``), and the wave
+loads are evaluated beforehand on the half-step grid by ``harmonic_sum``. A controller is sampled every
+``Ts`` (0.25 s): it receives ``y = [p, r, phi, psi]`` from the sensors and its command is held (zero-order
+hold) until the next sample.
 
 The right-hand side is evaluated in plain Python floats on this hot path (one RK4 stage is a few
 microseconds); ``tests/test_simulation.py`` checks it against ``NavalVessel.derivatives``.
@@ -208,7 +210,7 @@ class ShipSimulator:
     speed: float = 7.717
     loads: WaveLoads | None = None
     wave_input: str = "force"
-    dt: float = 0.05
+    dt: float = 0.125
     machinery: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -219,6 +221,9 @@ class ShipSimulator:
         self.thrust = PropellerThrust.for_speed(self.vessel, self.speed).thrust
         self._f = hull_rhs(self.vessel, self.rudder, self.thrust)
         RudderMachinery(**self.machinery)  # validate early
+        # The wave series of the last window: every controller of a realisation sails the same one, and the
+        # harmonic sum of 1000 components is a tenth of a run's time.
+        self._waves_cache: tuple | None = None
 
     def initial_state(self) -> np.ndarray:
         return np.array([self.speed, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -274,8 +279,11 @@ class ShipSimulator:
         if x.shape != (6,) or not np.all(np.isfinite(x)):
             raise ValueError("x0 must be 6 finite numbers [u, v, p, r, phi, psi]")
         n = n_ctrl * sub
-        Yw, Kw, Nw, motion = self._wave_series(t0 + 0.5 * self.dt * np.arange(2 * n + 1))
-        waves = (Yw.tolist(), Kw.tolist(), Nw.tolist())
+        key = (float(t0), n)
+        if self._waves_cache is None or self._waves_cache[0] != key:
+            Yw, Kw, Nw, motion = self._wave_series(t0 + 0.5 * self.dt * np.arange(2 * n + 1))
+            self._waves_cache = (key, (Yw.tolist(), Kw.tolist(), Nw.tolist()), motion)
+        _, waves, motion = self._waves_cache
         mp = None if motion is None else motion.T
         states, accel, deltas = np.empty((n + 1, 6)), np.empty((n + 1, 3)), np.empty(n + 1)
         t_ctrl = t0 + Ts * np.arange(n_ctrl)

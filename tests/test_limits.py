@@ -23,7 +23,7 @@ def test_linear_plan_equals_an_independent_dense_qp(short_realisation):
     plan = bound.solve(iterations=0).commands
     # Independent assembly: G column by column from the linear model's response to each held command.
     A, B, E = servo_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, 0.1, cfg.dt)
-    sub, n = 5, 40
+    sub, n = round(cfg.Ts / cfg.dt), round(cfg.duration / cfg.Ts)
     ng = n * sub
     t = cfg.identification_time + cfg.dt * np.arange(ng)
     loads = np.column_stack(real.sim.loads.forces(t))
@@ -43,7 +43,11 @@ def test_linear_plan_equals_an_independent_dense_qp(short_realisation):
     Gin = np.vstack([np.eye(n), -np.eye(n), D, -D])
     h = np.concatenate([np.full(n, cfg.u_max), np.full(n, cfg.u_max), h_rate_hi, h_rate_lo])
     ref = qpsolvers.solve_qp(P, q, Gin, h, solver="quadprog")
-    assert np.abs(plan - ref).max() < 1e-6
+    # The last commands barely move the roll on the grid (weakly determined): OSQP's eps 1e-7 leaves them
+    # 2e-5 rad off, the objective to 2e-7 of its value.
+    assert np.abs(plan - ref).max() < 1e-4
+    cost = lambda c: 0.5 * c @ P @ c + q @ c  # noqa: E731
+    assert cost(plan) == pytest.approx(cost(ref), rel=1e-6)
     assert np.sum(np.abs(np.diff(np.concatenate(([c_prev], ref)))) > cfg.rate * cfg.Ts - 1e-9) > 0  # rate binds
 
 

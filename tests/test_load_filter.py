@@ -58,6 +58,25 @@ def test_identification_recovers_a_known_load_process(seed):
     assert est.is_stable
 
 
+@pytest.mark.parametrize("order", [2, 6])
+def test_parameter_filter_is_filterpys_kalman_filter(order):
+    """Stage 2, written out, against filterpy's KalmanFilter predict/update on the same reconstructed loads."""
+    from filterpy.kalman import KalmanFilter
+
+    mats, y, u, _ = synthetic_record(3, n=600)
+    est = LoadFilterEstimator(*mats, R, order=order).fit(y, u)
+    kf = KalmanFilter(dim_x=order, dim_z=1)
+    kf.x, kf.P, kf.F = np.zeros((order, 1)), np.eye(order), np.eye(order)
+    kf.Q, kf.R = np.eye(order) * est.random_walk, np.array([[est.parameter_noise]])
+    d = est.loads
+    for k in range(order, d.size):
+        kf.predict()
+        kf.update(np.array([[d[k]]]), H=d[k - order:k][::-1].reshape(1, order))
+        np.testing.assert_allclose(est.history[k - order], kf.x[:, 0], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(est.theta, kf.x[:, 0], rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(est.covariance, kf.P, rtol=1e-8, atol=1e-15)
+
+
 def test_auto_order_is_parsimonious_on_an_ar2_load():
     model, y, u, _ = synthetic_record(0)
     est = LoadFilterEstimator(*model, R, (1e-10,) * 5).fit(y, u)

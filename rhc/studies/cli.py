@@ -376,11 +376,35 @@ def cmd_run(args, argv) -> int:
     base = _base_config(args)
     sc = _sailing(args)
     name = sc if isinstance(sc, str) else sc.name
+    label = rhc_label(base.disturbance, args.horizon)
+    cheap_limit: dict = {}
+
+    def draw_first(_scenario: str, index: int, results: dict, model) -> None:
+        # Realisation 0's figures (and the scenario's cheap-control limit) are done here while the workers
+        # sail the other realisations.
+        if index != 0:
+            return
+        try:
+            cheap_limit["bound"] = scenario_bound(sc, base, args.rudder_area)
+        except (ValueError, ArithmeticError) as exc:  # e.g. a sea with no roll excitation (head or following)
+            cheap_limit["error"] = exc
+        if "open" not in results:
+            return
+        runs = {n: results[label if n == "rhc" else n] for n in controllers if (label if n == "rhc" else n) in results}
+        for ctrl, res in runs.items():
+            if ctrl != "open":
+                figures.time_series(runs["open"], res, os.path.join(args.out, f"timeseries_{ctrl}.png"),
+                                    f"Scenario {name}, realisation 0: open loop vs {ctrl}", ctrl,
+                                    base.u_max, base.rate)
+        figures.roll_spectra(runs, os.path.join(args.out, "roll_spectra.png"), model,
+                             f"Scenario {name}, realisation 0: roll spectra")
+
     t0 = time.perf_counter()
     with _engine(args) as engine:
         study = run_study((sc,), controllers, (args.horizon,), args.realisations, args.seed,
                           args.workers, base, args.rudder_area, keep_results="all" if args.timeseries else "first",
-                          progress=_progress(args.realisations), bound=args.bound, engine=engine)
+                          progress=_progress(args.realisations), bound=args.bound, engine=engine,
+                          on_realisation=draw_first)
     wall = time.perf_counter() - t0
     _report_failures(study["failures"])
     flat = summarise(study["runs"], ("controller",))
@@ -392,26 +416,20 @@ def cmd_run(args, argv) -> int:
           f"{base.disturbance} disturbance model{limit}; rudder {args.rudder_area or base.rudder.area:g} m^2; "
           f"{wall:.1f} s wall")
     print(format_table(summary, names))
-    try:
-        bound = scenario_bound(sc, base, args.rudder_area)
-        print(f"Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= {bound:.1f} %")
-    except (ValueError, ArithmeticError) as exc:  # e.g. a sea with no roll excitation (head or following)
-        print(f"Cheap-control limit (thesis eq. 5.8): not defined here ({exc})")
+    if not cheap_limit:  # realisation 0 failed: the limit was not computed beside it
+        try:
+            cheap_limit["bound"] = scenario_bound(sc, base, args.rudder_area)
+        except (ValueError, ArithmeticError) as exc:
+            cheap_limit["error"] = exc
+    if "bound" in cheap_limit:
+        print("Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= "
+              f"{cheap_limit['bound']:.1f} %")
+    else:
+        print(f"Cheap-control limit (thesis eq. 5.8): not defined here ({cheap_limit['error']})")
     if name == "A":
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
         print(f"Slides, case A on their vessel: {lo:g}-{hi:g} % roll RMS and {mlo:g}-{mhi:g} % MII reduction")
-    results = study["results"].get((name, 0), {})
-    label = rhc_label(base.disturbance, args.horizon)
-    runs = {n: results[label if n == "rhc" else n] for n in names if (label if n == "rhc" else n) in results}
-    if "open" in runs:
-        for ctrl, res in runs.items():
-            if ctrl != "open":
-                figures.time_series(runs["open"], res, os.path.join(args.out, f"timeseries_{ctrl}.png"),
-                                    f"Scenario {name}, realisation 0: open loop vs {ctrl}", ctrl,
-                                    base.u_max, base.rate)
-        figures.roll_spectra(runs, os.path.join(args.out, "roll_spectra.png"), study["models"].get(name),
-                             f"Scenario {name}, realisation 0: roll spectra")
     figures.reductions_bar({n: summary[n] for n in names if n != "open"}, os.path.join(args.out, "reductions.png"),
                            f"Scenario {name}: mean reductions over {args.realisations} realisation(s)")
     print(f"Figures in {os.path.abspath(args.out)}")

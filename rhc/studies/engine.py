@@ -128,16 +128,20 @@ class Engine:
             self._cluster.close()
         self._client = self._cluster = None
 
-    def map(self, fn: Callable, tasks: Sequence, progress: Callable[[int, int], None] | None = None) -> list:
+    def map(self, fn: Callable, tasks: Sequence, progress: Callable[[int, int], None] | None = None,
+            on_result: Callable[[int, object], None] | None = None) -> list:
         """``[fn(t) for t in tasks]`` on the engine, in task order; a task that raised gives a ``TaskFailure``.
 
-        ``progress(done, total)`` is called as tasks finish (in completion order).
+        ``progress(done, total)`` and ``on_result(i, output)`` (output of task ``i``, or its ``TaskFailure``)
+        are called in this process as tasks finish, in completion order; the workers go on meanwhile.
         """
         tasks = list(tasks)
         out: list = [None] * len(tasks)
         if self.scheduler == "none":
             for i, task in enumerate(tasks):
                 out[i] = _call(fn, task, i)
+                if on_result:
+                    on_result(i, out[i])
                 if progress:
                     progress(i + 1, len(tasks))
             return out
@@ -155,6 +159,8 @@ class Engine:
                 out[i] = TaskFailure(i, f"{type(exc).__name__}: {exc}", tb)
             else:
                 out[i] = fut.result()
+            if on_result:
+                on_result(i, out[i])
             if progress:
                 progress(done, len(tasks))
         return out

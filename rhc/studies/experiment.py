@@ -1,9 +1,9 @@
 """The seeds' simulation procedure for one realisation (slides pages 15-23 and 39-44).
 
 1. Open-loop identification: the ship sails the realisation for ``identification_time`` (default 200 s)
-   with the stabiliser off and only the PD course autopilot on the rudder; every 0.25 s the measured roll
-   angle and rate feed the ``ShapingFilterEstimator`` (slides eq. (5)), and the whole record (measurements
-   and commands) the ``LoadFilterEstimator`` of the load-disturbance model (on first use).
+   with the stabiliser off and only the PD course autopilot on the rudder; the measured roll angle and rate
+   of every 0.25 s feed the ``ShapingFilterEstimator`` (slides eq. (5)), and the whole record (measurements
+   and commands) the ``LoadFilterEstimator`` of the load-disturbance model (each on first use).
 2. Controller design: the augmented model (slides eq. (15)) from the linearised hull and the identified
    disturbance filter (``config.disturbance``: ``"load"``, the default, or the slides' ``"slides"``); the
    augmented Kalman filter's disturbance noise from the identification residuals; the RHC of slides eq. (16),
@@ -84,7 +84,7 @@ class ExperimentConfig:
     identification_time: float = 200.0
     duration: float = 300.0
     Ts: float = 0.25
-    dt: float = 0.05
+    dt: float = 0.125
     u_max: float = 25 * DEG
     rate: float = 20 * DEG
     wave_input: str = "force"
@@ -242,14 +242,22 @@ class Realisation:
         sensors = Sensors(config.sensor_noise, np.random.default_rng(ident_noise_seed))
         self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification_time, 0.0, None, 0.0,
                                                         sensors, config.Ts)
-        self.shaping_estimator = ShapingFilterEstimator(Ts=config.Ts)
-        i_p, i_phi = MEASUREMENTS.index("p"), MEASUREMENTS.index("phi")
-        for y in self.ident.y:
-            self.shaping_estimator.update(p=y[i_p], phi=y[i_phi])
+        self._shaping_estimator: ShapingFilterEstimator | None = None
         self._load_estimators: dict[int, LoadFilterEstimator] = {}
         self._eval_state = np.random.default_rng(eval_noise_seed).bit_generator.state
         self.results: dict[str, SimulationResult] = {}
         self.wall_time: dict[str, float] = {}
+
+    @property
+    def shaping_estimator(self) -> ShapingFilterEstimator:
+        """The slides' shaping filter (eq. (5)) identified on the open-loop roll record (on first use)."""
+        if self._shaping_estimator is None:
+            est = ShapingFilterEstimator(Ts=self.config.Ts)
+            i_p, i_phi = MEASUREMENTS.index("p"), MEASUREMENTS.index("phi")
+            for y in self.ident.y:
+                est.update(p=y[i_p], phi=y[i_phi])
+            self._shaping_estimator = est
+        return self._shaping_estimator
 
     def load_estimator(self, order: int | None = None) -> LoadFilterEstimator:
         """The load filter identified on this realisation's open-loop record (fitted once per order)."""

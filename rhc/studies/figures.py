@@ -1,7 +1,9 @@
 """Figures of the studies (matplotlib, PNG files); angles shown in degrees.
 
 The Agg backend is chosen when this module is imported by ``rrs`` (``matplotlib.use`` only if no backend
-was picked yet by the caller), so that importing the controller library never touches matplotlib.
+was picked yet by the caller), so that importing the controller library never touches matplotlib. The
+figures of ``rrs run`` have fixed margins: ``tight_layout`` measured every tick label and cost 0.4 s of the
+0.75 s of a time-series figure.
 """
 
 from __future__ import annotations
@@ -17,6 +19,10 @@ from scipy import signal  # noqa: E402
 
 from plant.simulation import SimulationResult  # noqa: E402
 from plant.units import DEG, to_deg  # noqa: E402
+
+# Fast PNG compression: zlib's default level took a third of a time-series figure's 0.55 s; level 1 makes
+# files about a third larger.
+PNG = {"compress_level": 1}
 
 
 def time_series(open_res: SimulationResult, closed_res: SimulationResult, path, title: str = "",
@@ -50,8 +56,8 @@ def time_series(open_res: SimulationResult, closed_res: SimulationResult, path, 
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.965, bottom=0.045, hspace=0.12)
+    fig.savefig(path, dpi=100, pil_kwargs=PNG)
     plt.close(fig)
 
 
@@ -73,8 +79,8 @@ def roll_spectra(runs: dict, path, model: dict | None = None, title: str = "") -
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.subplots_adjust(left=0.1, right=0.98, top=0.93, bottom=0.12)
+    fig.savefig(path, dpi=110, pil_kwargs=PNG)
     plt.close(fig)
 
 
@@ -93,8 +99,8 @@ def reductions_bar(summary: dict, path, title: str = "") -> None:
     ax.grid(axis="y", alpha=0.3)
     ax.legend()
     ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.subplots_adjust(left=0.09, right=0.98, top=0.92, bottom=0.08)
+    fig.savefig(path, dpi=110, pil_kwargs=PNG)
     plt.close(fig)
 
 
@@ -123,7 +129,7 @@ def horizon_curves(summary: dict, scenarios, horizons, path, disturbances=("load
     n = f" over {realisations} realisations" if realisations else ""
     fig.suptitle(f"RHC versus horizon: mean, error bar 1 SD{n} (MII: n/a where the open loop has none)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, pil_kwargs=PNG)
     plt.close(fig)
 
 
@@ -145,7 +151,7 @@ def thesis_grid(grid: list[dict], path) -> None:
     axes[0].legend(fontsize=8)
     fig.suptitle("Thesis grid (periods 6/8/10 s): ours through eq. 2.13 against the printed tables")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, pil_kwargs=PNG)
     plt.close(fig)
 
 

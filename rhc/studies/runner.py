@@ -164,7 +164,7 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
 def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisations: int = 5, seed: int = 0,
               workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
               keep_results: str = "none", progress=None, disturbances=None, bound: bool = False,
-              scheduler: str = "local", engine: Engine | None = None) -> dict:
+              scheduler: str = "local", engine: Engine | None = None, on_realisation=None) -> dict:
     """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations.
 
     ``disturbances`` defaults to the base config's model; summary keys are tuples
@@ -177,6 +177,9 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
     ``keep_results`` ("none", "first" or "all") says whose time series are kept in ``results``, ``models``
     holds the identified disturbance model's roll spectrum of realisation 0 per scenario, and ``failures``
     one ``{"scenario", "realisation", "error"}`` per realisation whose task raised (its runs are missing).
+    ``on_realisation(scenario, index, results, model)`` is called in this process as each realisation comes
+    back (``results`` and ``model`` as they will appear in ``results`` and ``models``), so that a caller can
+    draw realisation 0 while the others still run.
     """
     if realisations < 1:
         raise ValueError(f"realisations must be >= 1, got {realisations}")
@@ -189,13 +192,17 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
     disturbances = tuple(disturbances or (base.disturbance,))
     tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), disturbances, base, rudder_area, keep_results,
               bound) for name in scenarios for i in range(realisations)]
+    def arrived(i: int, out) -> None:
+        if on_realisation is not None and not isinstance(out, TaskFailure):
+            on_realisation(_scenario_name(tasks[i][0]), tasks[i][2], out[1]["results"], out[1]["model"])
+
     if engine is not None:
-        outs = engine.map(_realisation_task, tasks, progress)
+        outs = engine.map(_realisation_task, tasks, progress, arrived)
     else:
         if workers == 1 and scheduler == "local":
             scheduler = "none"
         with Engine(scheduler, workers) as eng:
-            outs = eng.map(_realisation_task, tasks, progress)
+            outs = eng.map(_realisation_task, tasks, progress, arrived)
     failures = [{"scenario": _scenario_name(t[0]), "realisation": t[2], "error": o.error}
                 for t, o in zip(tasks, outs, strict=True) if isinstance(o, TaskFailure)]
     done = [(t, o) for t, o in zip(tasks, outs, strict=True) if not isinstance(o, TaskFailure)]
