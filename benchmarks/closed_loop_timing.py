@@ -36,7 +36,9 @@ def main(argv=None) -> int:
                      "rhc_s": real.wall_time["rhc"]})
     rhc = np.array([r["rhc_s"] for r in rows])
     op = float(np.median([r["open_s"] for r in rows]))
-    print("300 s closed loop, scenario A, RK4 at 0.05 s, controller every 0.25 s (1200 RHC steps, 6000 RK4 steps)")
+    cfg = ExperimentConfig()
+    print(f"{cfg.duration:g} s closed loop, scenario A, RK4 at {cfg.dt:g} s, controller every {cfg.Ts:g} s "
+          f"({round(cfg.duration / cfg.Ts)} RHC steps, {round(cfg.duration / cfg.dt)} RK4 steps)")
     print(f"RHC N = 10 run: median {np.median(rhc):.3f} s, max {rhc.max():.3f} s (goal < 1 s: "
           f"{'met' if rhc.max() < 1 else 'MISSED'}); open-loop reference {op:.3f} s (RHC / open "
           f"{np.median(rhc) / op:.2f}); identification incl. setup "

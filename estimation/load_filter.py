@@ -303,6 +303,15 @@ class LoadFilterEstimator:
         Q[5:, 5:] = _positive("load_noise_factor", load_noise_factor) * self.process_noise_covariance()
         return Q
 
+    def peak_frequency(self, Ts: float = 0.25) -> float:
+        """Frequency (rad/s) of the AR model's spectral peak, ``argmax |1 - sum_k a_k e^{-j w k Ts}|^-2`` over
+        0.02 rad/s .. the Nyquist frequency (a 1000-point grid)."""
+        Ts = _positive("Ts", Ts)
+        w = np.linspace(0.02, math.pi / Ts, 1000)
+        k = np.arange(1, self.order + 1)
+        denom = np.abs(1.0 - np.exp(-1j * np.outer(w, k) * Ts) @ self.theta) ** 2
+        return float(w[np.argmin(denom)])
+
     def continuous_frequencies(self, Ts: float = 0.25) -> np.ndarray:
         """Natural frequencies ``|log(lambda)| / Ts`` (rad/s) of the AR poles."""
         lam = np.linalg.eigvals(self.A_d).astype(complex)

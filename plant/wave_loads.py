@@ -153,3 +153,31 @@ class WaveLoads:
     def forces(self, t) -> np.ndarray:
         """``[Y, K, N]`` (N, N m, N m) at times ``t``; shape ``(3,) + t.shape``."""
         return self.realisation.response(t, self.gain)
+
+
+@dataclass(frozen=True)
+class SeaChange:
+    """The loads of one sea until ``t_change`` (s), then those of another: a sea that changes while sailing.
+
+    ``forces(t)`` is ``before.forces(t)`` for ``t < t_change`` and ``after.forces(t)`` from then on (a new
+    wind sea, or a course change that turns beam seas into bow seas). Only force superposition
+    (``wave_input="force"``) can carry it: there is no single realisation to superpose at the output.
+    """
+
+    before: WaveLoads
+    after: WaveLoads
+    t_change: float
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.t_change):
+            raise ValueError(f"t_change must be a finite time in s, got {self.t_change}")
+
+    @property
+    def realisation(self):
+        raise ValueError("a sea change is simulated with wave_input='force' only (motion superposition needs "
+                         "one realisation)")
+
+    def forces(self, t) -> np.ndarray:
+        """``[Y, K, N]`` at times ``t`` from the sea in force at each time; shape ``(3,) + t.shape``."""
+        t = np.asarray(t, dtype=float)
+        return np.where(t < self.t_change, self.before.forces(t), self.after.forces(t))

@@ -1,7 +1,8 @@
 """Receding-horizon rudder-roll control: models for control, cost, condensed QP, controller, comparators.
 
 The controller library: ``model`` (slides eq. (1)-(3), (9), (15)), ``cost`` ((10)-(13) and the DARE terminal
-weight), ``qp`` ((16) and the constraints), ``controller`` (the per-step procedure with OSQP), ``interface``
+weight), ``qp`` ((16) and the constraints), ``controller`` (the per-step procedure with OSQP), ``adaptive``
+(re-identification of the load filter with the loop closed), ``interface``
 (the controller protocol and telemetry), and the thesis comparators (``comparators``, ``autopilot``; built on
 python-control, loaded on first use). It depends on numpy, scipy, osqp and filterpy only and neither draws
 nor simulates; the study application (experiment, studies, limits, figures, ``rrs``) is ``rhc.studies``.
@@ -9,6 +10,7 @@ nor simulates; the study application (experiment, studies, limits, figures, ``rr
 
 import importlib
 
+from rhc.adaptive import ReidentifyingRHC
 from rhc.controller import DEFAULT_OSQP_SETTINGS, RHCController
 from rhc.cost import RHCWeights, lqr_gain, stage_weights, terminal_weight
 from rhc.interface import Controller, Telemetry
@@ -22,8 +24,8 @@ _LAZY = {"CourseAutopilot": "rhc.autopilot", "DiscreteController": "rhc.comparat
 
 __all__ = [
     "DEFAULT_OSQP_SETTINGS", "AugmentedModel", "Controller", "CourseAutopilot", "DiscreteController",
-    "RHCController", "RHCWeights", "Telemetry", "cheap_control", "condense", "constraints", "difference_matrix",
-    "discretize", "double_notch", "lqr_gain", "prediction_matrices", "sensitivity", "ship_model",
+    "RHCController", "RHCWeights", "ReidentifyingRHC", "Telemetry", "cheap_control", "condense", "constraints",
+    "difference_matrix", "discretize", "double_notch", "lqr_gain", "prediction_matrices", "sensitivity", "ship_model",
     "single_notch", "stage_weights", "terminal_weight",
 ]
 

@@ -21,6 +21,9 @@ QUICK = {
     "horizon_study.py": "horizon_study.json",
     "comparators.py": "comparators.json",
     "operability_scaling.py": "operability_scaling.json",
+    "rrs_wall.py": "rrs_wall.json",
+    "heading_limit.py": "heading_limit.json",
+    "sea_change.py": "sea_change.json",
 }
 
 

@@ -74,6 +74,12 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["operability", "--speeds", "10,x"], "--speeds"),
     (["operability", "--speeds", "0,10"], "speed"),
     (["operability", "--headings", "0,90", "--heading-weights", "1"], "--heading-weights"),
+    (["run", "--heading-limit", "0"], "--heading-limit"),
+    (["run", "--heading-limit", "120"], "--heading-limit"),
+    (["run", "--change-to", "C"], "--change-to"),
+    (["run", "--change-to", "X", "--change-at", "100"], "--change-to"),
+    (["run", "--change-to", "C", "--change-at", "400"], "--change-at"),
+    (["run", "--no-reidentify"], "--no-reidentify"),
 ])
 def test_bad_arguments_give_one_line_naming_the_option_and_exit_2(argv, option, capsys):
     try:
@@ -139,3 +145,22 @@ def test_rrs_operability_writes_cells_and_operability(tmp_path, capsys):
         ok = [c["operable"] for c in data["cells"] if c["controller"] == name]
         assert data["operability_pct"][name] == pytest.approx(100 * sum(ok) / len(ok))
     assert (tmp_path / "operability_polar.png").stat().st_size > 10_000
+
+
+def test_heading_limit_and_sea_change_on_the_command_line(tmp_path, capsys):
+    js = tmp_path / "c.json"
+    assert main(["run", "--scenario", "A", "--change-to", "C", "--change-at", "100", "--duration", "200",
+                 "--identification", "60", "--heading-limit", "5", "--controllers", "rhc", "--realisations", "1",
+                 "--workers", "1", "--json", str(js), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "soft heading limit 5 deg" in out and "max |psi| [deg]" in out
+    data = json.loads(js.read_text())
+    cfg = data["config"]
+    assert cfg["heading_limit_deg"] == 5 and cfg["change_to"] == "C" and cfg["change_at_s"] == 100
+    assert cfg["reidentify"] is True
+    for rec in data["runs"]:
+        assert rec["max_abs_heading_deviation_deg"] > 0
+        assert rec["roll_rms_reduction_after_change_pct"] is not None
+    rhc = [r for r in data["runs"] if r["controller"] == "rhc"][0]
+    assert isinstance(rhc["reidentifications"], int)
+    assert rhc["reidentification_time_s"] is None or 0 <= rhc["reidentification_time_s"] <= 100

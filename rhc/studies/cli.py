@@ -33,12 +33,12 @@ import time
 from dataclasses import replace
 from importlib import metadata
 
-from plant.scenarios import SCENARIOS
+from plant.scenarios import SCENARIOS, scenario
 from plant.units import DEG, KNOT
 from rhc.model import DISTURBANCE_MODELS
 from rhc.qp import MAX_HORIZON
 from rhc.studies.engine import Engine, check_scheduler
-from rhc.studies.experiment import CONTROLLERS, IDENTIFICATION_MIN, WINDOW_MAX, ExperimentConfig
+from rhc.studies.experiment import AFTER_CHANGE_WINDOW, CONTROLLERS, IDENTIFICATION_MIN, WINDOW_MAX, ExperimentConfig
 from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise, thesis_grid_table
 
 TABLE_COLUMNS = (
@@ -267,6 +267,16 @@ def _base_config(args) -> ExperimentConfig:
         cfg = replace(cfg, wave_input=args.wave_input)
     if getattr(args, "heading_limit", None) is not None:
         cfg = replace(cfg, heading_limit=args.heading_limit * DEG, heading_constraint=args.heading_constraint)
+    change_to, change_at = getattr(args, "change_to", None), getattr(args, "change_at", None)
+    if (change_to is None) != (change_at is None):
+        raise ValueError("--change-to and --change-at go together (the new sea, and when in the evaluation window)")
+    if change_to is not None:
+        if not change_at < args.duration:
+            raise ValueError(f"--change-at {change_at:g} must be inside the evaluation window (--duration "
+                             f"{args.duration:g} s)")
+        cfg = replace(cfg, change_to=scenario(change_to), change_at=change_at, reidentify=not args.no_reidentify)
+    elif getattr(args, "no_reidentify", False):
+        raise ValueError("--no-reidentify needs a sea change (--change-to, --change-at)")
     return cfg
 
 
@@ -279,7 +289,9 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "u_max_deg": base.u_max / DEG, "rate_deg_s": base.rate / DEG, "Ts_s": base.Ts,
             "bound": bool(getattr(args, "bound", False)),
             "heading_limit_deg": None if base.heading_limit is None else float(f"{base.heading_limit / DEG:.10g}"),
-            "heading_constraint": None if base.heading_limit is None else base.heading_constraint, **extra}
+            "heading_constraint": None if base.heading_limit is None else base.heading_constraint,
+            "change_to": None if base.change_to is None else base.change_to.name,
+            "change_at_s": base.change_at, "reidentify": base.reidentify, **extra}
 
 
 def nest_summary(flat: dict) -> dict:
@@ -426,6 +438,19 @@ def cmd_run(args, argv) -> int:
               f"{cheap_limit['bound']:.1f} %")
     else:
         print(f"Cheap-control limit (thesis eq. 5.8): not defined here ({cheap_limit['error']})")
+    if base.change_to is not None:
+        window = min(AFTER_CHANGE_WINDOW, base.duration - base.change_at)
+        parts = []
+        for n in names:
+            e = summary[n]
+            text = f"{n} {_fmt('{:.1f}', e.get('roll_rms_reduction_after_change_pct'))} %"
+            if n == "rhc" and base.reidentify:
+                t = e.get("reidentification_time_s")
+                text += (f" (re-identified {_fmt('{:.1f}', e.get('reidentifications'))}x on average, first switch "
+                         f"{_fmt('{:.0f}', t)} s after the change)")
+            parts.append(text)
+        print(f"After the change to {base.change_to.name} at {base.change_at:g} s, roll RMS reduction over the last "
+              f"{window:g} s: " + "; ".join(parts))
     if name == "A":
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
@@ -675,6 +700,13 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                      help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg (none by default)")
     run.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",
                      help="soft: slack with an exact penalty (always feasible); hard: infeasible steps fall back")
+    run.add_argument("--change-to", type=lambda s: _choices_list(scenario_names, upper=True)(s)[0], default=None,
+                     help="the sea changes to this scenario's (same speed) during the evaluation (simulator only)")
+    run.add_argument("--change-at", type=_window(0.25), default=None,
+                     help="when the sea changes, in s into the evaluation window")
+    run.add_argument("--no-reidentify", action="store_true",
+                     help="with a sea change: keep the disturbance model identified at the start (default: the RHC "
+                          "re-identifies it with the loop closed and switches when it no longer fits)")
     run.add_argument("--timeseries", default=None, help="folder for per-run CSV time series (created if missing)")
     run.add_argument("--hs", type=_positive, default=None, help="significant wave height in m (instead of the "
                      "scenario's)")

@@ -37,8 +37,9 @@ from plant.sensors import DEFAULT_NOISE_STD, FaultySensors, Sensors
 from plant.simulation import ShipSimulator, SimulationResult
 from plant.units import DEG, check_positive
 from plant.vessel import NavalVessel
-from plant.wave_loads import WaveLoads
+from plant.wave_loads import SeaChange, WaveLoads
 from plant.wave_response import encounter_roll_spectrum
+from rhc.adaptive import ReidentifyingRHC
 from rhc.autopilot import CourseAutopilot
 from rhc.comparators import DiscreteController, check_on_plant, thesis_design
 from rhc.controller import RHCController
@@ -56,6 +57,9 @@ WARM_UP = 60.0
 IDENTIFICATION_MIN = 30.0
 # Longest window: the realisation's 1000 jittered components do not repeat within 30 min (DESIGN.md sec. 3).
 WINDOW_MAX = 1800.0
+# The roll after a sea change is measured over the last this many seconds of the evaluation window (or from
+# the change, if the window is shorter).
+AFTER_CHANGE_WINDOW = 200.0
 
 
 def check_window(name: str, value, Ts: float, minimum: float = 0.0) -> float:
@@ -98,6 +102,9 @@ class ExperimentConfig:
     load_order: int | str = "auto"
     heading_limit: float | None = None
     heading_constraint: str = "soft"
+    change_to: Scenario | None = None
+    change_at: float | None = None
+    reidentify: bool = False
 
     def __post_init__(self) -> None:
         check_disturbance(self.disturbance)
@@ -108,6 +115,28 @@ class ExperimentConfig:
         if self.comparator_plant not in ("hull", "thesis"):
             raise ValueError(f"comparator_plant must be 'hull' or 'thesis', got {self.comparator_plant!r}")
         check_horizon(self.horizon)
+        if (self.change_to is None) != (self.change_at is None):
+            raise ValueError("change_to and change_at go together: the sea the ship meets and when (s into the "
+                             "evaluation window)")
+        if self.change_to is not None:
+            if not isinstance(self.change_to, Scenario):
+                raise TypeError(f"change_to must be a Scenario, got {type(self.change_to).__name__}")
+            if abs(self.change_to.speed - self.scenario.speed) > 1e-9:
+                raise ValueError(f"a sea change keeps the ship's speed: change_to sails at {self.change_to.speed} "
+                                 f"m/s, the scenario at {self.scenario.speed} m/s")
+            if not (0 < self.change_at < self.duration) or abs(self.change_at / self.Ts - round(self.change_at
+                                                                                                 / self.Ts)) > 1e-9:
+                raise ValueError(f"change_at must be a whole multiple of Ts inside the evaluation window (0, "
+                                 f"{self.duration:g}) s, got {self.change_at:g} s")
+            if self.wave_input != "force":
+                raise ValueError("a sea change is simulated with wave_input='force' only")
+        if self.reidentify and self.disturbance != "load":
+            raise ValueError("reidentify needs the load-disturbance model (disturbance='load')")
+
+    @property
+    def change_time(self) -> float | None:
+        """Absolute time of the sea change (s), or None."""
+        return None if self.change_at is None else self.identification_time + self.change_at
 
 
 @dataclass
@@ -133,10 +162,21 @@ class RunMeasures:
     fallbacks: int
     faults: int
     rro_5deg_pct: float
+    roll_rms_after_change: float | None = None
+    roll_rms_open_after_change: float | None = None
+    reidentifications: int | None = None
+    reidentification_time: float | None = None
 
     @property
     def roll_rms_reduction_pct(self) -> float:
         return sk.reduction(self.roll_rms, self.roll_rms_open)
+
+    @property
+    def roll_rms_reduction_after_change_pct(self) -> float | None:
+        """Roll RMS reduction over the last ``AFTER_CHANGE_WINDOW`` s of a sea-change run, else None."""
+        if self.roll_rms_after_change is None:
+            return None
+        return sk.reduction(self.roll_rms_after_change, self.roll_rms_open_after_change)
 
     @property
     def mii_reduction_pct(self) -> float:
@@ -219,7 +259,25 @@ def measure(res: SimulationResult, open_res: SimulationResult, name: str, config
         fallbacks=res.fallbacks,
         faults=int(sum(res.faults.values())),
         rro_5deg_pct=sk.rro(5 * DEG, roll**2, roll_open**2),
+        **_change_measures(res, open_res, config),
     )
+
+
+def _change_measures(res: SimulationResult, open_res: SimulationResult, config: ExperimentConfig) -> dict:
+    """The sea-change figures of a run: roll over the last window and the switches of a re-identifying RHC."""
+    out: dict = {}
+    if config.change_at is not None:
+        end = config.identification_time + config.duration
+        start = max(config.change_time, end - AFTER_CHANGE_WINDOW)
+        after, after_open = res.t >= start - 1e-9, open_res.t >= start - 1e-9
+        out["roll_rms_after_change"] = sk.rms(res.roll[after])
+        out["roll_rms_open_after_change"] = sk.rms(open_res.roll[after_open])
+    switches = res.meta.get("switch_times")
+    if switches is not None:
+        out["reidentifications"] = len(switches)
+        late = [t - config.change_at for t in switches if config.change_at is not None and t >= config.change_at]
+        out["reidentification_time"] = late[0] if late else None
+    return out
 
 
 class Realisation:
@@ -231,13 +289,22 @@ class Realisation:
 
     def __init__(self, config: ExperimentConfig, seed: int) -> None:
         self.config, self.seed = config, int(seed)
-        waves_seed, ident_noise_seed, eval_noise_seed = np.random.SeedSequence(self.seed).spawn(3)
+        waves_seed, ident_noise_seed, eval_noise_seed, after_seed = np.random.SeedSequence(self.seed).spawn(4)
         sc = config.scenario
         realisation = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(waves_seed),
                                              config.n_components)
+        loads = WaveLoads.from_realisation(realisation)
+        self.loads_after: WaveLoads | None = None
+        if config.change_to is not None:
+            after = config.change_to
+            self.loads_after = WaveLoads.from_realisation(WaveRealisation.sample(
+                after.sea, after.speed, np.random.default_rng(after_seed), config.n_components))
+            # Before the change (the identification included) the loads are the first sea's.
+            loads = SeaChange(loads, self.loads_after, config.change_time)
         machinery = {"max_angle": config.u_max, "max_rate": config.rate}
-        self.sim = ShipSimulator(config.vessel, config.rudder, sc.speed, WaveLoads.from_realisation(realisation),
-                                 config.wave_input, config.dt, machinery)
+        self.sim = ShipSimulator(config.vessel, config.rudder, sc.speed, loads, config.wave_input, config.dt,
+                                 machinery)
+        self._ident_noise_seed = ident_noise_seed
         self.autopilot = CourseAutopilot.design(config.vessel, config.rudder, sc.speed)
         sensors = Sensors(config.sensor_noise, np.random.default_rng(ident_noise_seed))
         self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification_time, 0.0, None, 0.0,
@@ -291,8 +358,35 @@ class Realisation:
                 n = int(round(min(WARM_UP, config.identification_time) / config.Ts))
                 ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
             ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
+            if config.reidentify:
+                return ReidentifyingRHC(ctrl, self.estimator(config.disturbance))
             return ctrl
         return make_comparator(name, config, self.autopilot)
+
+    def estimator_after_change(self) -> LoadFilterEstimator:
+        """The load filter identified in the open loop on the sea after the change (the reference controller
+        of a sea-change study: identified on that sea from the start). The ship sails the second sea alone for
+        ``identification_time`` with the autopilot, with this realisation's identification sensor noise."""
+        cfg = self.config
+        if self.loads_after is None:
+            raise ValueError("this realisation has no sea change (config.change_to is None)")
+        sim = replace(self.sim, loads=self.loads_after)
+        sensors = Sensors(cfg.sensor_noise, np.random.default_rng(self._ident_noise_seed))
+        ident, _, _ = sim.run(self.autopilot, cfg.identification_time, 0.0, None, 0.0, sensors, cfg.Ts)
+        Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts)
+        est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, order=cfg.load_order)
+        return est.fit(ident.y, ident.command)
+
+    def controller_identified_after_change(self) -> RHCController:
+        """The RHC designed on ``estimator_after_change`` and handed over like ``controller("rhc")`` (its filter
+        run over the end of this realisation's identification record)."""
+        cfg = self.config
+        ctrl = make_rhc(replace(cfg, disturbance="load"), self.estimator_after_change(),
+                        Sensors(cfg.sensor_noise).covariance)
+        n = int(round(min(WARM_UP, cfg.identification_time) / cfg.Ts))
+        ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
+        ctrl.u_prev = float(np.clip(self.ident.command[-1], -cfg.u_max, cfg.u_max))
+        return ctrl
 
     def evaluate(self, name: str, horizon: int | None = None, label: str | None = None,
                  disturbance: str | None = None) -> SimulationResult:
@@ -322,6 +416,8 @@ class Realisation:
                                  sensors, config.Ts, observer)
         self.wall_time[label] = time.perf_counter() - t0
         res.meta = {"scenario": config.scenario.name, "controller": label, "seed": self.seed, **(meta or {})}
+        if isinstance(ctrl, ReidentifyingRHC):
+            res.meta["switch_times"] = list(ctrl.switch_times)
         self.results[label] = res
         return res
 

@@ -136,8 +136,9 @@ def servo_model(vessel, rudder, speed: float, time_constant: float, dt: float):
     return Af, Bf, Ef
 
 
-def _simulate_linear(A, B, E, x0, c_grid, loads) -> np.ndarray:
-    """Roll on the grid (n_g + 1 points) of ``x_{j+1} = A x_j + B c_j + E w_j`` from ``x0``."""
+def _simulate_linear(A, B, E, x0, c_grid, loads, state: int = 3) -> np.ndarray:
+    """State ``state`` (default 3, the roll; 4 is the heading) on the grid (n_g + 1 points) of
+    ``x_{j+1} = A x_j + B c_j + E w_j`` from ``x0``."""
     n = c_grid.size
     X = np.empty((n + 1, A.shape[0]))
     X[0] = x0
@@ -146,7 +147,7 @@ def _simulate_linear(A, B, E, x0, c_grid, loads) -> np.ndarray:
     for j in range(n):
         x = A @ x + drive[j]
         X[j + 1] = x
-    return X[:, 3]
+    return X[:, state]
 
 
 class ClairvoyantBound:

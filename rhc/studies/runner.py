@@ -32,7 +32,8 @@ RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rm
                  "max_abs_heading_deviation_deg", "rudder_rms_deg", "max_abs_rudder_deg", "max_abs_rudder_rate_deg_s",
                  "bound_violations", "fallbacks", "faults")
 EXTRA_FIELDS = ("roll_var_reduction_pct", "mii_rice_per_min", "fraction_at_angle_limit", "fraction_at_rate_limit",
-                "rro_5deg_pct", "roll_acc_rms_deg_s2", "bound_roll_rms_reduction_pct", "fraction_of_bound")
+                "rro_5deg_pct", "roll_acc_rms_deg_s2", "bound_roll_rms_reduction_pct", "fraction_of_bound",
+                "roll_rms_reduction_after_change_pct", "reidentifications", "reidentification_time_s")
 SLIDES_CASE_A = {"roll_rms_reduction_pct": (55.0, 60.0), "mii_reduction_pct": (80.0, 90.0), "n10_over_n1_pct": 10.0}
 
 
@@ -78,6 +79,11 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "fraction_at_rate_limit": m.fraction_at_rate_limit,
         "rro_5deg_pct": m.rro_5deg_pct,
         "roll_acc_rms_deg_s2": float(to_deg(m.roll_acc_rms)),
+        # A sea-change run (None otherwise): roll over the last 200 s against the open loop in the same waves,
+        # and for a re-identifying RHC its switches and the time from the change to the first one after it.
+        "roll_rms_reduction_after_change_pct": m.roll_rms_reduction_after_change_pct,
+        "reidentifications": m.reidentifications,
+        "reidentification_time_s": m.reidentification_time,
     }
     return {k: _finite_or_none(v) for k, v in rec.items()}
 

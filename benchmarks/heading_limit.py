@@ -1,0 +1,130 @@
+"""The heading-deviation constraint in quartering seas (issue: quartering and changing seas): case B, 20
+realisations; goal: with a 5 deg soft limit the peak |psi - psi_ref| <= 5.5 deg in every realisation, at a
+cost of <= 3 points of roll RMS reduction.
+
+Per realisation, on the same waves, hand-over and sensor noise: the open loop (autopilot), the RHC without and
+with the limit (``--limit``, soft), and what was achievable: the smallest peak heading deviation any rudder
+sequence within 25 deg and 20 deg/s could keep, knowing the waves (a linear programme on the linearised hull
+with its servo, ``rhc.studies.limits.servo_model``, sampled every 0.25 s: ``min t`` subject to
+``|psi_free + G c| <= t`` and both rudder bounds).
+
+Usage: python benchmarks/heading_limit.py [--realisations 20] [--limit 5] [--quick] [--out DIR]
+"""
+
+import argparse
+import json
+import os
+import time
+from dataclasses import replace
+
+import numpy as np
+from scipy import sparse
+from scipy.optimize import linprog
+
+from plant.scenarios import scenario
+from plant.units import DEG
+from rhc.studies.engine import Engine, TaskFailure
+from rhc.studies.experiment import ExperimentConfig, Realisation
+from rhc.studies.limits import _simulate_linear, servo_model
+
+RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
+
+
+def least_peak_heading(real) -> float:
+    """The clairvoyant minimum of max |psi| over the evaluation window (rad), module docstring."""
+    cfg = real.config
+    T = real.sim.machinery.get("time_constant", 0.1)
+    A, B, E = servo_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, T, cfg.dt)
+    sub, n = round(cfg.Ts / cfg.dt), round(cfg.duration / cfg.Ts)
+    ng = n * sub
+    t = cfg.identification_time + cfg.dt * np.arange(ng)
+    loads = np.column_stack(real.sim.loads.forces(t))
+    x0 = np.concatenate([real.x_id[1:6], [real.d_id]])
+    free = _simulate_linear(A, B, E, x0, np.zeros(ng), loads, state=4)[::sub][1:]
+    pulse = np.zeros(ng)
+    pulse[:sub] = 1.0
+    g = _simulate_linear(A, B, E, np.zeros(6), pulse, np.zeros((ng, 3)), state=4)[::sub][1:]
+    G = np.zeros((n, n))
+    for i in range(n):
+        G[i:, i] = g[:n - i]
+    D = np.eye(n) - np.eye(n, k=-1)
+    one, zero = np.ones((n, 1)), np.zeros((n, 1))
+    A_ub = sparse.csr_matrix(np.block([[G, -one], [-G, -one], [D, zero], [-D, zero]]))
+    c_prev = float(np.clip(real.ident.command[-1], -cfg.u_max, cfg.u_max))
+    up, lo = np.full(n, cfg.rate * cfg.Ts), np.full(n, cfg.rate * cfg.Ts)
+    up[0] += c_prev
+    lo[0] -= c_prev
+    b_ub = np.concatenate([-free, free, up, lo])
+    cost = np.zeros(n + 1)
+    cost[-1] = 1.0
+    res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=[(-cfg.u_max, cfg.u_max)] * n + [(0, None)], method="highs")
+    if res.status != 0:
+        raise RuntimeError(f"heading LP not solved: {res.message}")
+    return float(res.x[-1])
+
+
+def task(args) -> dict:
+    cfg, seed, limit = args
+    real = Realisation(cfg, seed)
+    real.evaluate("open")
+    real.evaluate("rhc")
+    limited = Realisation(replace(cfg, heading_limit=limit), seed)
+    lim_ctrl = limited.controller("rhc")
+    real.run_controller(lim_ctrl, "rhc limited", {"controller": "rhc"})
+    out = {"seed": seed, "least_peak_deg": least_peak_heading(real) / DEG}
+    for label in ("open", "rhc", "rhc limited"):
+        m = real.measures(label)
+        out[label] = {"peak_deg": m.max_abs_heading_deviation / DEG, "yaw_rms_deg": m.yaw_rms / DEG,
+                      "roll_reduction_pct": m.roll_rms_reduction_pct, "fallbacks": m.fallbacks,
+                      "bound_violations": m.bound_violations}
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="heading_limit.py", description=__doc__.split("\n")[0])
+    p.add_argument("--realisations", type=int, default=20, help="realisations, seeds 0.. (default 20)")
+    p.add_argument("--limit", type=float, default=5.0, help="soft heading limit in deg (default 5)")
+    p.add_argument("--quick", action="store_true", help="one realisation of 60 s (what the test runs)")
+    p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: one per core)")
+    p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
+    args = p.parse_args(argv)
+    if args.realisations < 1 or not 0 < args.limit <= 90:
+        p.error("--realisations must be >= 1 and --limit in (0, 90] deg")
+    n, cfg = (1, ExperimentConfig(scenario=scenario("B"), duration=60.0)) if args.quick else \
+        (args.realisations, ExperimentConfig(scenario=scenario("B")))
+    t0 = time.perf_counter()
+    with Engine("none" if args.workers == 1 else "local", args.workers) as engine:
+        outs = engine.map(task, [(cfg, seed, args.limit * DEG) for seed in range(n)])
+    failures = [o.error for o in outs if isinstance(o, TaskFailure)]
+    rows = [o for o in outs if not isinstance(o, TaskFailure)]
+    labels = ("open", "rhc", "rhc limited")
+    print(f"Case B, {len(rows)} realisation(s) of {cfg.duration:g} s; soft heading limit {args.limit:g} deg; "
+          f"{time.perf_counter() - t0:.0f} s wall")
+    print(" seed | peak |psi| [deg]: open    rhc  limited  least possible | roll RMS red [%]: rhc  limited")
+    for r in rows:
+        print(f"{r['seed']:>5} | {r['open']['peak_deg']:22.2f} {r['rhc']['peak_deg']:6.2f} "
+              f"{r['rhc limited']['peak_deg']:8.2f} {r['least_peak_deg']:15.2f} | "
+              f"{r['rhc']['roll_reduction_pct']:21.1f} {r['rhc limited']['roll_reduction_pct']:8.1f}")
+    peak = {k: float(max(r[k]["peak_deg"] for r in rows)) for k in labels}
+    red = {k: float(np.mean([r[k]["roll_reduction_pct"] for r in rows])) for k in labels}
+    within = sum(r["rhc limited"]["peak_deg"] <= args.limit + 0.5 for r in rows)
+    cost = red["rhc"] - red["rhc limited"]
+    print(f"largest peak: open {peak['open']:.2f}, rhc {peak['rhc']:.2f}, limited {peak['rhc limited']:.2f} deg; "
+          f"least possible (clairvoyant) {max(r['least_peak_deg'] for r in rows):.2f} deg")
+    print(f"limited RHC within {args.limit + 0.5:g} deg in {within} of {len(rows)} (goal: all: "
+          f"{'met' if within == len(rows) else 'MISSED'}); roll reduction {red['rhc']:.1f} -> "
+          f"{red['rhc limited']:.1f} % ({cost:.1f} points; goal <= 3: {'met' if cost <= 3 else 'MISSED'})")
+    fallbacks = sum(r["rhc limited"]["fallbacks"] for r in rows)
+    violations = sum(r[k]["bound_violations"] for r in rows for k in ("rhc", "rhc limited"))
+    print(f"limited RHC fallbacks {fallbacks}, RHC bound violations {violations}, failures {len(failures)}")
+    os.makedirs(args.out, exist_ok=True)
+    path = os.path.join(args.out, "heading_limit.json")
+    with open(path, "w") as fh:
+        json.dump({"limit_deg": args.limit, "rows": rows, "largest_peak_deg": peak, "mean_roll_reduction_pct": red,
+                   "failures": failures}, fh, indent=1)
+    print(f"JSON in {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

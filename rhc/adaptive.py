@@ -1,0 +1,200 @@
+"""Quasi-adaptive receding-horizon control: the wave-load filter re-identified while the loop stays closed.
+
+The slides identify the disturbance model once, with the stabiliser off, and would open the loop again to
+re-estimate it when the sea changes ("quasi-adaptive"). Here the loop stays closed. The load model's
+identification (``estimation.load_filter``: the Rauch-Tung-Striebel reconstruction of the roll load through
+the hull, then the AR fit of slides eq. (5)) needs the applied commands, not an open loop, so it runs on
+closed-loop records as well.
+
+Every step ``k`` ``ReidentifyingRHC.step``:
+
+1. lets the current ``RHCController`` compute ``u_k`` from ``y_k`` and appends ``(y_k, u_k)`` to a record of
+   the last ``window`` seconds;
+2. every ``every`` seconds, once the record is full, re-identifies the load filter on it and compares the
+   new filter (``'``) with the one in use by two signs of a changed sea, a shifted spectral peak and a
+   different intensity:
+
+   .. math::  s = \\max\\left(\\frac{|\\ln(\\omega_p' / \\omega_p)|}{s_\\omega},\\;
+              \\frac{|\\ln(\\sigma_e'^2 / \\sigma_e^2)|}{\\ln v}\\right),
+
+   with ``omega_p`` the AR model's spectral peak (``LoadFilterEstimator.peak_frequency``) and ``sigma_e^2``
+   its driving-noise variance; ``s > 1`` is a mismatch;
+3. after ``confirm`` consecutive mismatches, switches to a new controller on the new model (same weights,
+   horizon, bounds, solver and heading limit): the QP's ``H``, ``F`` and terminal weight and the augmented
+   filter are rebuilt, the filter is run over the last ``WARM_UP`` seconds of the record (as at the first
+   hand-over) and the previous command is the last one applied. The switching step is an ordinary step of
+   the new controller, so its command meets both rudder bounds exactly and no fallback is involved.
+
+The defaults were set on measurements (logs of ``s``'s two terms at every check, thresholds chosen
+afterwards): with a 90 s record checked every 10 s, ``s_omega = 0.3``, ``v = 1.5`` and two confirmations,
+the largest ``s`` held over two consecutive checks in 8 x 1800 s of steady case-A seas (seeds 0-7) was 0.93,
+and a change from A to C (seeds 0-9) was detected 20-90 s after it, median 50 s. The margin is thin: over
+90 s a wave record has only about ten independent wave groups, and its load variance and spectral peak
+wander by tens of percent in a steady sea (``s_omega = 0.2`` switched 7 times in one 1800 s steady run; a
+150 s record detected the change only 40-150 s after it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import numpy as np
+
+from estimation.load_filter import LoadFilterEstimator
+from rhc.controller import RHCController
+from rhc.interface import Telemetry
+from rhc.model import AugmentedModel
+
+# Seconds of record the new controller's filter is run over before it takes over (as at the first hand-over).
+WARM_UP = 60.0
+
+
+class ReidentifyingRHC:
+    """An ``RHCController`` on the load model that re-identifies its load filter in closed loop (module docstring).
+
+    Parameters
+    ----------
+    controller : RHCController
+        The controller in use, on a load-disturbance model (``disturbance="load"``), already handed over.
+    estimator : LoadFilterEstimator
+        The fitted estimator its model came from (its AR coefficients and noise are the reference).
+    window : float
+        Length of the closed-loop record that is re-identified (s), default 90.
+    every : float
+        Seconds between checks, default 10.
+    peak_shift : float
+        ``s_omega``: the relative shift of the spectral peak that counts as a mismatch, default 0.3.
+    variance_ratio : float
+        ``v``: the factor on the driving-noise variance that counts as a mismatch, default 1.5.
+    confirm : int
+        Consecutive mismatches before a switch, default 2.
+
+    Attributes
+    ----------
+    controller : RHCController
+        The controller in use now.
+    switch_times : list of float
+        Times (s since construction or ``reset``) at which a new model took over.
+    last_mismatch : float
+        ``s`` of the last check (NaN before the first).
+    """
+
+    def __init__(self, controller: RHCController, estimator: LoadFilterEstimator, window: float = 90.0,
+                 every: float = 10.0, peak_shift: float = 0.3, variance_ratio: float = 1.5,
+                 confirm: int = 2) -> None:
+        if not isinstance(controller, RHCController):
+            raise TypeError(f"controller must be an RHCController, got {type(controller).__name__}")
+        if controller.model.disturbance != "load":
+            raise ValueError("controller must use the load-disturbance model (disturbance='load'): it is the one "
+                             "that can be re-identified with the loop closed")
+        if not isinstance(estimator, LoadFilterEstimator) or estimator.loads is None:
+            raise TypeError("estimator must be a fitted LoadFilterEstimator")
+        Ts = controller.Ts
+        for name, value, low in (("window", window, 30.0), ("every", every, Ts)):
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= low):
+                raise ValueError(f"{name} must be at least {low:g} s, got {value!r}")
+        if not (isinstance(peak_shift, int | float) and math.isfinite(peak_shift) and peak_shift > 0):
+            raise ValueError(f"peak_shift must be a number > 0, got {peak_shift!r}")
+        if not (isinstance(variance_ratio, int | float) and math.isfinite(variance_ratio) and variance_ratio > 1):
+            raise ValueError(f"variance_ratio must be a number > 1, got {variance_ratio!r}")
+        if isinstance(confirm, bool) or not isinstance(confirm, int) or confirm < 1:
+            raise ValueError(f"confirm must be a whole number >= 1, got {confirm!r}")
+        self.controller, self.estimator = controller, estimator
+        self.window_steps = int(round(window / Ts))
+        self.every_steps = max(1, int(round(every / Ts)))
+        self.peak_shift, self.variance_ratio, self.confirm = float(peak_shift), float(variance_ratio), confirm
+        self._reset_record()
+
+    def _reset_record(self) -> None:
+        self._y: deque = deque(maxlen=self.window_steps)
+        self._u: deque = deque(maxlen=self.window_steps)
+        self.steps = 0
+        self.switch_times: list[float] = []
+        self.last_mismatch = math.nan
+        self._over = 0
+        self._retired = Telemetry()
+
+    # The controller interface (rhc.interface.Controller) and the attributes a loop reads, of the one in use.
+    @property
+    def model(self) -> AugmentedModel:
+        return self.controller.model
+
+    @property
+    def kalman(self):
+        return self.controller.kalman
+
+    @property
+    def u_prev(self) -> float:
+        return self.controller.u_prev
+
+    @u_prev.setter
+    def u_prev(self, value: float) -> None:
+        self.controller.u_prev = value
+
+    @property
+    def telemetry(self) -> Telemetry:
+        """The controller in use's telemetry, with fallbacks and faults counted over every model since ``reset``."""
+        t, old = self.controller.telemetry, self._retired
+        faults = {k: v + old.fault_counts.get(k, 0) for k, v in t.fault_counts.items()}
+        return Telemetry(t.status, t.iterations, t.solve_time, t.used_fallback, t.fallback_count + old.fallback_count,
+                         faults)
+
+    def reset(self, x0=None) -> None:
+        """Restart the controller in use at ``x0`` and forget the record and the switches."""
+        self.controller.reset(x0)
+        self._reset_record()
+
+    def step(self, y, u_prev: float | None = None, psi_ref: float | None = None) -> float:
+        """``RHCController.step`` of the controller in use, then the record and, every ``every`` s, a check."""
+        u = self.controller.step(y, u_prev, psi_ref)
+        if u_prev is not None and self._u and math.isfinite(float(u_prev)):
+            # The previous period's command was overridden: the record keeps what the rudder was given.
+            u_max = self.controller.u_max
+            self._u[-1] = min(max(float(u_prev), -u_max), u_max)
+        row = np.full(4, np.nan) if y is None else np.asarray(y, dtype=float)
+        self._y.append(row)
+        self._u.append(u)
+        self.steps += 1
+        if len(self._y) == self.window_steps and self.steps % self.every_steps == 0:
+            self._check()
+        return u
+
+    def mismatch(self, y, u) -> tuple[float, LoadFilterEstimator]:
+        """``(s, new)``: the load filter ``new`` identified on a record ``(y, u)`` and its mismatch ``s`` with
+        the one in use (module docstring)."""
+        ref = self.estimator
+        new = LoadFilterEstimator(ref.Ac, ref.Bc, ref.Ec, ref.R, ref.q_ship).fit(y, u)
+        Ts = self.controller.Ts
+        shift = abs(math.log(new.peak_frequency(Ts) / ref.peak_frequency(Ts)))
+        var = abs(math.log(new.process_noise_covariance()[0, 0] / ref.process_noise_covariance()[0, 0]))
+        return max(shift / self.peak_shift, var / math.log(self.variance_ratio)), new
+
+    def _check(self) -> None:
+        y, u = np.array(self._y), np.array(self._u)
+        try:
+            s, new = self.mismatch(y, u)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):  # a record the fit cannot use (dropouts)
+            self._over = 0
+            return
+        self.last_mismatch = s
+        self._over = self._over + 1 if s > 1.0 and new.is_stable else 0
+        if self._over >= self.confirm:
+            self._switch(new, y, u)
+
+    def _switch(self, new: LoadFilterEstimator, y: np.ndarray, u: np.ndarray) -> None:
+        old = self.controller
+        model = AugmentedModel.build_load(new.Ac, new.Bc, new.Ec, new.stable_A_d(), old.Ts)
+        ctrl = RHCController(model, new.augmented_process_noise(), old.measurement_noise, old.weights, old.N,
+                             old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver, old.heading_limit,
+                             old.heading_constraint)
+        n = min(len(u), int(round(WARM_UP / old.Ts)))
+        ctrl.reset(ctrl.kalman.run(y[-n:], u[-n:]))
+        ctrl.u_prev = old.u_prev
+        ctrl.psi_ref = old.psi_ref
+        t = old.telemetry
+        faults = {k: v + self._retired.fault_counts.get(k, 0) for k, v in t.fault_counts.items()}
+        self._retired = Telemetry(fallback_count=t.fallback_count + self._retired.fallback_count, fault_counts=faults)
+        self.controller, self.estimator = ctrl, new
+        self.switch_times.append(self.steps * old.Ts)
+        self._over = 0

@@ -1,0 +1,104 @@
+"""Re-identification with the loop closed (rhc.adaptive) and the changing sea it answers (plant.wave_loads)."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from estimation import LoadFilterEstimator
+from plant.scenarios import scenario
+from plant.seaway import WaveRealisation
+from plant.wave_loads import SeaChange, WaveLoads
+from rhc.adaptive import ReidentifyingRHC
+from rhc.studies.experiment import ExperimentConfig, Realisation
+
+
+def test_sea_change_switches_loads_at_the_given_time():
+    a, c = scenario("A"), scenario("C")
+    before = WaveLoads.from_realisation(WaveRealisation.sample(a.sea, a.speed, 1, 200))
+    after = WaveLoads.from_realisation(WaveRealisation.sample(c.sea, c.speed, 2, 200))
+    t = np.linspace(0.0, 100.0, 401)
+    f = SeaChange(before, after, 50.0).forces(t)
+    scale = np.abs(f).max()
+    np.testing.assert_allclose(f[:, t < 50], before.forces(t[t < 50]), rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(f[:, t >= 50], after.forces(t[t >= 50]), rtol=0, atol=1e-12 * scale)
+    assert np.abs(before.forces(t[t >= 50]) - f[:, t >= 50]).max() > 0.1 * scale  # the seas do differ
+    with pytest.raises(ValueError, match="wave_input='force'"):
+        SeaChange(before, after, 50.0).realisation  # noqa: B018
+
+
+def test_peak_frequency_is_the_ar2_spectral_peak():
+    """For AR(2), 1 / |1 - a1 e^{-jwT} - a2 e^{-2jwT}|^2 peaks where cos(wT) = a1 (a2 - 1) / (4 a2)."""
+    real = Realisation(replace(ExperimentConfig(), identification_time=120.0, duration=30.0), 0)
+    est = real.load_estimator(2)
+    a1, a2 = est.theta
+    expected = math.acos(a1 * (a2 - 1) / (4 * a2)) / 0.25
+    assert est.peak_frequency() == pytest.approx(expected, abs=math.pi / 0.25 / 999)
+
+
+def test_no_false_switch_in_half_an_hour_of_steady_beam_seas():
+    real = Realisation(ExperimentConfig(duration=1800.0, reidentify=True), 7)
+    ctrl = real.controller("rhc")
+    res = real.run_controller(ctrl, "rhc", {"controller": "rhc"})
+    assert isinstance(ctrl, ReidentifyingRHC) and ctrl.steps == 7200
+    assert ctrl.switch_times == [] and math.isfinite(ctrl.last_mismatch)
+    assert real.measures("rhc").reidentifications == 0 and res.fallbacks == 0
+
+
+def test_switches_after_a_sea_change_within_both_bounds_and_without_fallback():
+    cfg = ExperimentConfig(duration=300.0, change_to=scenario("C"), change_at=150.0, reidentify=True)
+    real = Realisation(cfg, 0)
+    real.evaluate("open")
+    ctrl = real.controller("rhc")
+    first = ctrl.controller
+    res = real.run_controller(ctrl, "rhc", {"controller": "rhc"})
+    m = real.measures("rhc")
+    assert ctrl.controller is not first and m.reidentifications >= 1
+    assert 0 < m.reidentification_time <= 90.0
+    assert m.bound_violations == 0 and res.fallbacks == 0
+    # The switching step: the first command of the new controller, bumpless.
+    k = int(round(ctrl.switch_times[0] / cfg.Ts))
+    du = np.diff(res.command[k - 1:k + 1])
+    assert abs(du[0]) <= cfg.rate * cfg.Ts and abs(res.command[k]) <= cfg.u_max
+    assert res.status[k] != "fallback"
+    # The new model is the one identified on the record, and the sea it shows is C's (a rougher sea).
+    assert ctrl.estimator is not real.estimator()
+    assert ctrl.estimator.process_noise_covariance()[0, 0] > real.estimator().process_noise_covariance()[0, 0]
+
+
+def test_the_record_keeps_an_overridden_previous_command():
+    real = Realisation(replace(ExperimentConfig(), identification_time=120.0, duration=30.0), 1)
+    ctrl = ReidentifyingRHC(real.controller("rhc"), real.estimator())
+    y = real.ident.y
+    ctrl.step(y[0])
+    ctrl.step(y[1], u_prev=1.0)  # an override beyond 25 deg: the machinery held 25 deg
+    assert ctrl._u[0] == pytest.approx(ctrl.controller.u_max)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"window": 10.0}, "window"), ({"every": 0.0}, "every"), ({"peak_shift": 0.0}, "peak_shift"),
+    ({"variance_ratio": 1.0}, "variance_ratio"), ({"confirm": 0}, "confirm"),
+])
+def test_bad_arguments_name_the_argument(kwargs, match):
+    real = Realisation(replace(ExperimentConfig(), identification_time=120.0, duration=30.0), 1)
+    with pytest.raises(ValueError, match=match):
+        ReidentifyingRHC(real.controller("rhc"), real.estimator(), **kwargs)
+
+
+def test_needs_the_load_model_and_a_fitted_estimator():
+    cfg = replace(ExperimentConfig(), identification_time=120.0, duration=30.0)
+    real = Realisation(replace(cfg, disturbance="slides"), 1)
+    with pytest.raises(ValueError, match="load-disturbance model"):
+        ReidentifyingRHC(real.controller("rhc"), real.load_estimator())
+    load = Realisation(cfg, 1)
+    est = load.estimator()
+    unfitted = LoadFilterEstimator(est.Ac, est.Bc, est.Ec, est.R)
+    with pytest.raises(TypeError, match="fitted"):
+        ReidentifyingRHC(load.controller("rhc"), unfitted)
+    with pytest.raises(ValueError, match="reidentify needs the load"):
+        replace(cfg, disturbance="slides", reidentify=True)
+    with pytest.raises(ValueError, match="keeps the ship's speed"):
+        replace(cfg, change_to=replace(scenario("C"), speed=5.0), change_at=10.0)
+    with pytest.raises(ValueError, match="go together"):
+        replace(cfg, change_to=scenario("C"))
