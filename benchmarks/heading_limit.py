@@ -2,8 +2,9 @@
 realisations; goal: with a 5 deg soft limit the peak |psi - psi_ref| <= 5.5 deg in every realisation, at a
 cost of <= 3 points of roll RMS reduction.
 
-Per realisation, on the same waves, hand-over and sensor noise: the open loop (autopilot), the RHC without and
-with the limit (``--limit``, soft), and what was achievable: the smallest peak heading deviation any rudder
+Per realisation, on the same waves, hand-over and sensor noise: the open loop (autopilot), the RHC with the
+roll-only load model and with the roll and yaw loads (the default), each without and with the limit
+(``--limit``, soft), and what was achievable: the smallest peak heading deviation any rudder
 sequence within 25 deg and 20 deg/s could keep, knowing the waves (a linear programme on the linearised hull
 with its servo, ``rhc.studies.limits.servo_model``, sampled every 0.25 s: ``min t`` subject to
 ``|psi_free + G c| <= t`` and both rudder bounds).
@@ -63,16 +64,22 @@ def least_peak_heading(real) -> float:
     return float(res.x[-1])
 
 
+LABELS = ("open", "rhc", "rhc limited", "rhc yaw", "rhc yaw limited")
+
+
 def task(args) -> dict:
     cfg, seed, limit = args
     real = Realisation(cfg, seed)
     real.evaluate("open")
-    real.evaluate("rhc")
-    limited = Realisation(replace(cfg, heading_limit=limit), seed)
-    lim_ctrl = limited.controller("rhc")
-    real.run_controller(lim_ctrl, "rhc limited", {"controller": "rhc"})
+    for label, variant in (("rhc", {"yaw_load": False}),
+                           ("rhc limited", {"yaw_load": False, "heading_limit": limit}),
+                           ("rhc yaw", {"yaw_load": True}),
+                           ("rhc yaw limited", {"yaw_load": True, "heading_limit": limit})):
+        # The same realisation (waves, hand-over, noise), a controller of another design.
+        ctrl = Realisation(replace(cfg, **variant), seed).controller("rhc")
+        real.run_controller(ctrl, label, {"controller": "rhc"})
     out = {"seed": seed, "least_peak_deg": least_peak_heading(real) / DEG}
-    for label in ("open", "rhc", "rhc limited"):
+    for label in LABELS:
         m = real.measures(label)
         out[label] = {"peak_deg": m.max_abs_heading_deviation / DEG, "yaw_rms_deg": m.yaw_rms / DEG,
                       "roll_reduction_pct": m.roll_rms_reduction_pct, "fallbacks": m.fallbacks,
@@ -97,30 +104,38 @@ def main(argv=None) -> int:
         outs = engine.map(task, [(cfg, seed, args.limit * DEG) for seed in range(n)])
     failures = [o.error for o in outs if isinstance(o, TaskFailure)]
     rows = [o for o in outs if not isinstance(o, TaskFailure)]
-    labels = ("open", "rhc", "rhc limited")
+    labels = LABELS
     print(f"Case B, {len(rows)} realisation(s) of {cfg.duration:g} s; soft heading limit {args.limit:g} deg; "
-          f"{time.perf_counter() - t0:.0f} s wall")
-    print(" seed | peak |psi| [deg]: open    rhc  limited  least possible | roll RMS red [%]: rhc  limited")
+          f"{time.perf_counter() - t0:.0f} s wall; 'rhc': the roll-only load model, 'yaw': with the wave yaw "
+          "moment (the default)")
+    print(" seed | peak |psi| [deg]: open    rhc  limited    yaw  yaw lim  least possible | roll RMS red [%]: rhc "
+          " limited    yaw  yaw lim")
     for r in rows:
-        print(f"{r['seed']:>5} | {r['open']['peak_deg']:22.2f} {r['rhc']['peak_deg']:6.2f} "
-              f"{r['rhc limited']['peak_deg']:8.2f} {r['least_peak_deg']:15.2f} | "
-              f"{r['rhc']['roll_reduction_pct']:21.1f} {r['rhc limited']['roll_reduction_pct']:8.1f}")
+        print(f"{r['seed']:>5} | {r['open']['peak_deg']:22.2f} " + " ".join(f"{r[k]['peak_deg']:6.2f}"
+                                                                         for k in labels[1:])
+              + f" {r['least_peak_deg']:15.2f} | " + " ".join(f"{r[k]['roll_reduction_pct']:6.1f}" for k in labels[1:]))
     peak = {k: float(max(r[k]["peak_deg"] for r in rows)) for k in labels}
+    med = {k: float(np.median([r[k]["peak_deg"] for r in rows])) for k in labels}
     red = {k: float(np.mean([r[k]["roll_reduction_pct"] for r in rows])) for k in labels}
-    within = sum(r["rhc limited"]["peak_deg"] <= args.limit + 0.5 for r in rows)
-    cost = red["rhc"] - red["rhc limited"]
-    print(f"largest peak: open {peak['open']:.2f}, rhc {peak['rhc']:.2f}, limited {peak['rhc limited']:.2f} deg; "
-          f"least possible (clairvoyant) {max(r['least_peak_deg'] for r in rows):.2f} deg")
-    print(f"limited RHC within {args.limit + 0.5:g} deg in {within} of {len(rows)} (goal: all: "
-          f"{'met' if within == len(rows) else 'MISSED'}); roll reduction {red['rhc']:.1f} -> "
-          f"{red['rhc limited']:.1f} % ({cost:.1f} points; goal <= 3: {'met' if cost <= 3 else 'MISSED'})")
-    fallbacks = sum(r["rhc limited"]["fallbacks"] for r in rows)
-    violations = sum(r[k]["bound_violations"] for r in rows for k in ("rhc", "rhc limited"))
-    print(f"limited RHC fallbacks {fallbacks}, RHC bound violations {violations}, failures {len(failures)}")
+    for k in labels:
+        print(f"{k:>16}: peak |psi| median {med[k]:5.2f}, largest {peak[k]:5.2f} deg; roll RMS reduction "
+              f"{red[k]:5.1f} %")
+    print(f"least possible peak (clairvoyant): median {np.median([r['least_peak_deg'] for r in rows]):.2f}, "
+          f"largest {max(r['least_peak_deg'] for r in rows):.2f} deg")
+    for k, ref in (("rhc limited", "rhc"), ("rhc yaw limited", "rhc yaw")):
+        within = sum(r[k]["peak_deg"] <= args.limit + 0.5 for r in rows)
+        cost = red[ref] - red[k]
+        print(f"{k}: within {args.limit + 0.5:g} deg in {within} of {len(rows)} (goal: all: "
+              f"{'met' if within == len(rows) else 'MISSED'}); roll {red[ref]:.1f} -> {red[k]:.1f} % "
+              f"({cost:+.1f} points; goal <= 3: {'met' if cost <= 3 else 'MISSED'})")
+    fallbacks = sum(r[k]["fallbacks"] for r in rows for k in labels[1:])
+    violations = sum(r[k]["bound_violations"] for r in rows for k in labels[1:])
+    print(f"RHC fallbacks {fallbacks}, RHC bound violations {violations}, failures {len(failures)}")
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "heading_limit.json")
     with open(path, "w") as fh:
-        json.dump({"limit_deg": args.limit, "rows": rows, "largest_peak_deg": peak, "mean_roll_reduction_pct": red,
+        json.dump({"limit_deg": args.limit, "rows": rows, "largest_peak_deg": peak, "median_peak_deg": med,
+                   "mean_roll_reduction_pct": red,
                    "failures": failures}, fh, indent=1)
     print(f"JSON in {path}")
     return 0

@@ -37,6 +37,7 @@ import math
 
 import numpy as np
 from filterpy.kalman import KalmanFilter
+from scipy import linalg
 
 # Random-walk intensity of the load in the reconstruction, rad^2 of equivalent heel per 0.25 s, chosen by the
 # closed loop in case A (seeds 0-5, roll RMS reduction: 1e-5 38.4 %, 3e-5 38.8, 1e-4 39.0, 1e-3 38.1, 1e-2 37.7).
@@ -48,6 +49,12 @@ LOAD_RANDOM_WALK = 1e-4
 # 1e-7 -> 1e-5: roll RMS reduction A 39.5 -> 39.2, B 35.2 -> 38.3, C 38.5 -> 40.7 %. A sway variance of 1e-4
 # was too large for this model (A 38.1 %).
 SHIP_PROCESS_NOISE = (1e-5, 1e-6, 1e-5, 1e-7, 1e-7)
+# With the yaw moment a load of its own (``Ec`` 5x2) the yaw rate needs no more than the other channels.
+SHIP_PROCESS_NOISE_YAW = (1e-5, 1e-6, 1e-7, 1e-7, 1e-7)
+# Random-walk intensity of the yaw load in the reconstruction (same scale as the roll load's), chosen by the
+# closed loop (seeds 0-5, roll RMS reduction A / B: 1e-6 37.6 / 21.2 %, 1e-5 39.2 / 50.9, 1e-4 39.5 / 50.5,
+# 1e-3 39.7 / 47.4; without a yaw load 38.8 / 38.4 on seeds 0-9).
+YAW_RANDOM_WALK = 1e-4
 # The AR residual variance of the smoothed load reconstruction understates the one-step uncertainty of the
 # load the causal filter meets; the filter's load noise is this multiple of it (case A, seeds 0-5: factor 1
 # 38.5 %, 3 39.3 %, 10 39.5 %, 30-100 39.5 % roll RMS reduction).
@@ -101,13 +108,15 @@ class LoadFilterEstimator:
 
     Parameters
     ----------
-    Ac : (5, 5), Bc : (5, 1), Ec : (5, 1)
-        ZOH hull, rudder input and load input (``rhc.model.ship_load_model``).
+    Ac : (5, 5), Bc : (5, 1), Ec : (5, 1) or (5, 2)
+        ZOH hull, rudder input and load input (``rhc.model.ship_load_model``); with two columns the roll
+        and the yaw loads are reconstructed and fitted, each with its own AR filter and order.
     measurement_noise : (4, 4)
         Sensor-noise covariance of ``y = [p, r, phi, psi]`` (rad, rad/s squared).
-    ship_process_noise : sequence of 5 floats
-        Process-noise variances of ``[v, p, r, phi, psi]`` per sample (the sway force and yaw moment of the
-        waves and the linear model's error); default ``SHIP_PROCESS_NOISE``.
+    ship_process_noise : sequence of 5 floats, optional
+        Process-noise variances of ``[v, p, r, phi, psi]`` per sample (the sway force and, without a yaw
+        load, the yaw moment of the waves, and the linear model's error); default ``SHIP_PROCESS_NOISE``, or
+        ``SHIP_PROCESS_NOISE_YAW`` with a yaw load.
     order : int or "auto"
         AR order ``q`` (1..20), or ``"auto"`` (default): the order of ``ORDERS`` that forecasts the
         reconstructed load best over ``SELECTION_STEPS`` samples.
@@ -120,16 +129,21 @@ class LoadFilterEstimator:
         ``R`` of stage 2 (rad^2); only ``random_walk / parameter_noise`` shapes the estimate (its memory).
     """
 
-    def __init__(self, Ac, Bc, Ec, measurement_noise, ship_process_noise=SHIP_PROCESS_NOISE,
+    def __init__(self, Ac, Bc, Ec, measurement_noise, ship_process_noise=None,
                  order: int | str = "auto",
                  load_random_walk: float | None = None, random_walk: float = 1e-8,
                  parameter_noise: float = 1e-3) -> None:
         self.Ac = np.asarray(Ac, dtype=float)
         self.Bc = np.asarray(Bc, dtype=float).reshape(-1, 1)
-        self.Ec = np.asarray(Ec, dtype=float).reshape(-1, 1)
-        if self.Ac.shape != (5, 5) or self.Bc.shape != (5, 1) or self.Ec.shape != (5, 1):
-            raise ValueError(f"Ac, Bc, Ec must be 5x5, 5x1, 5x1, got {self.Ac.shape}, {self.Bc.shape}, "
-                             f"{self.Ec.shape}")
+        self.Ec = np.asarray(Ec, dtype=float)
+        if self.Ec.size in (5, 10):
+            self.Ec = self.Ec.reshape(5, -1)
+        if self.Ac.shape != (5, 5) or self.Bc.shape != (5, 1) or self.Ec.shape not in ((5, 1), (5, 2)):
+            raise ValueError(f"Ac, Bc, Ec must be 5x5, 5x1, 5x1 (or 5x2 with the yaw load), got {self.Ac.shape}, "
+                             f"{self.Bc.shape}, {self.Ec.shape}")
+        self.n_loads = self.Ec.shape[1]
+        if ship_process_noise is None:
+            ship_process_noise = SHIP_PROCESS_NOISE if self.n_loads == 1 else SHIP_PROCESS_NOISE_YAW
         R = np.asarray(measurement_noise, dtype=float)
         if R.shape != (4, 4) or not np.all(np.isfinite(R)) or np.linalg.eigvalsh(0.5 * (R + R.T)).min() <= 0:
             raise ValueError("measurement_noise must be a finite 4x4 positive definite covariance")
@@ -150,11 +164,15 @@ class LoadFilterEstimator:
             raise ValueError(f"random_walk must be >= 0, got {random_walk}")
         self.parameter_noise = _positive("parameter_noise", parameter_noise)
         self.loads: np.ndarray | None = None
+        self.record: tuple[np.ndarray, np.ndarray] | None = None
+        self.yaw_loads: np.ndarray | None = None
         self.hull_states: np.ndarray | None = None
         self.history: list[np.ndarray] = []
+        self.yaw_theta: np.ndarray | None = None
+        self.yaw_order: int | None = None
 
     def reconstruct(self, y, u) -> tuple[np.ndarray, np.ndarray]:
-        """Stage 1: smoothed hull states ``(n, 5)`` and loads ``(n,)`` from measurements and commands.
+        """Stage 1: smoothed hull states ``(n, 5)`` and loads ``(n,)`` (``(n, 2)`` with the yaw load).
 
         Parameters
         ----------
@@ -171,19 +189,21 @@ class LoadFilterEstimator:
             raise ValueError(f"need at least {10 * self.order + 10} samples, got {y.shape[0]}")
         if not np.all(np.isfinite(u)):
             raise ValueError("u must be finite")
-        F = np.zeros((6, 6))
+        m = self.n_loads
+        n = 5 + m
+        F = np.zeros((n, n))
         F[:5, :5], F[:5, 5:] = self.Ac, self.Ec
-        F[5, 5] = 1.0
-        B = np.vstack([self.Bc, [[0.0]]])
-        H = np.zeros((4, 6))
+        F[5:, 5:] = np.eye(m)
+        B = np.vstack([self.Bc, np.zeros((m, 1))])
+        H = np.zeros((4, n))
         for i, j in enumerate((1, 2, 3, 4)):
             H[i, j] = 1.0
-        kf = KalmanFilter(dim_x=6, dim_z=4, dim_u=1)
+        kf = KalmanFilter(dim_x=n, dim_z=4, dim_u=1)
         kf.F, kf.B, kf.H, kf.R = F, B, H, self.R
-        kf.Q = np.diag(np.concatenate([self.q_ship, [self.load_random_walk]]))
-        kf.x = np.zeros((6, 1))
+        kf.Q = np.diag(np.concatenate([self.q_ship, [self.load_random_walk, YAW_RANDOM_WALK][:m]]))
+        kf.x = np.zeros((n, 1))
         kf.x[1:5, 0] = np.nan_to_num(y[0])
-        kf.P = np.diag([1e-2, 1e-4, 1e-4, 1e-4, 1e-4, 1.0])
+        kf.P = np.diag([1e-2, 1e-4, 1e-4, 1e-4, 1e-4] + [1.0] * m)
         zs = [row.reshape(4, 1) if np.all(np.isfinite(row)) else None for row in y]
         us = [np.array([[ui]]) for ui in u]
         xf, Pf, xp, Pp = kf.batch_filter(zs, us=us, update_first=True)
@@ -191,7 +211,7 @@ class LoadFilterEstimator:
         for k in range(len(xs) - 2, -1, -1):
             G = np.linalg.solve(Pp[k].T, (Pf[k] @ F.T).T).T
             xs[k] += G @ (xs[k + 1] - xp[k][:, 0])
-        return xs[:, :5], xs[:, 5]
+        return xs[:, :5], (xs[:, 5] if m == 1 else xs[:, 5:])
 
     def fit(self, y, u) -> LoadFilterEstimator:
         """Both stages on an open-loop record; returns ``self`` with ``theta``, ``A_d`` and the residuals.
@@ -199,23 +219,33 @@ class LoadFilterEstimator:
         With ``order="auto"`` stage 2 runs for each order of ``ORDERS``; each is scored by the mean square
         error of its forecasts of the reconstructed load over the next ``SELECTION_STEPS`` samples, and the
         lowest order within ``ORDER_TOLERANCE`` of the best score is kept (``order_scores`` has them all).
+        A yaw load is fitted the same way (``yaw_theta``, ``yaw_order``).
         """
-        self.hull_states, self.loads = self.reconstruct(y, u)
-        if self.auto_order:
-            fits = {q: self._fit_parameters(q) for q in ORDERS}
-            scores = {q: float(np.mean(forecast_errors(self.loads, theta, SELECTION_STEPS) ** 2))
-                      for q, (theta, _, _) in fits.items()}
-            self.order_scores = scores
-            best = min(scores.values())
-            self.order = min(q for q, v in scores.items() if v <= ORDER_TOLERANCE * best)
+        self.hull_states, loads = self.reconstruct(y, u)
+        self.record = (np.array(y, dtype=float), np.array(u, dtype=float).ravel())
+        if self.n_loads == 2:
+            self.loads, self.yaw_loads = loads[:, 0].copy(), loads[:, 1].copy()
         else:
-            fits = {self.order: self._fit_parameters(self.order)}
-        self._theta, self._covariance, self.history = fits[self.order]
+            self.loads = loads
+        self.order, (self._theta, self._covariance, self.history), self.order_scores = self._fit_load(self.loads)
+        if self.yaw_loads is not None:
+            self.yaw_order, (self.yaw_theta, _, _), _ = self._fit_load(self.yaw_loads)
         return self
 
-    def _fit_parameters(self, q: int) -> tuple[np.ndarray, np.ndarray, list]:
-        """Stage 2 for order ``q``: the Kalman filter of slides eq. (5) with ``F = I`` and the scalar measurement
-        ``d_k = h_k theta + v_k``, ``h_k = [d_{k-1} .. d_{k-q}]``, written out:
+    def _fit_load(self, d: np.ndarray):
+        """``(order, (theta, covariance, history), scores)`` of stage 2 on the load record ``d``."""
+        if not self.auto_order:
+            return self.order, self._fit_parameters(self.order, d), {}
+        fits = {q: self._fit_parameters(q, d) for q in ORDERS}
+        scores = {q: float(np.mean(forecast_errors(d, theta, SELECTION_STEPS) ** 2))
+                  for q, (theta, _, _) in fits.items()}
+        best = min(scores.values())
+        order = min(q for q, v in scores.items() if v <= ORDER_TOLERANCE * best)
+        return order, fits[order], scores
+
+    def _fit_parameters(self, q: int, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, list]:
+        """Stage 2 for order ``q`` on the load record ``d``: the Kalman filter of slides eq. (5) with ``F = I``
+        and the scalar measurement ``d_k = h_k theta + v_k``, ``h_k = [d_{k-1} .. d_{k-q}]``, written out:
 
         .. math::  P^- = P + Q,\\quad K = P^- h^T / (h P^- h^T + R),\\quad
                    \\theta \\leftarrow \\theta + K (d_k - h \\theta),\\quad
@@ -225,7 +255,6 @@ class LoadFilterEstimator:
         (``tests/test_load_filter.py`` checks it against filterpy) at a fifth of its cost: with ``order="auto"``
         four orders run over the whole record, and filterpy's general path was a quarter of a realisation.
         """
-        d = self.loads
         I = np.eye(q)
         Q = I * self.random_walk
         R = self.parameter_noise
@@ -260,8 +289,26 @@ class LoadFilterEstimator:
 
     @property
     def A_d(self) -> np.ndarray:
-        """Companion matrix of the identified AR filter (check ``is_stable`` before using it)."""
-        return ar_companion(self.theta)
+        """Companion matrix of the identified AR filter, block-diagonal with the yaw load's companion after it
+        when there is one (check ``is_stable`` before using it)."""
+        if self.yaw_theta is None:
+            return ar_companion(self.theta)
+        return linalg.block_diag(ar_companion(self.theta), ar_companion(self.yaw_theta))
+
+    def roll_only(self) -> LoadFilterEstimator:
+        """This estimator with the roll load only (its default hull noise), fitted on the same record."""
+        self._fitted()
+        order = "auto" if self.auto_order else self.order
+        est = LoadFilterEstimator(self.Ac, self.Bc, self.Ec[:, :1], self.R, order=order,
+                                  load_random_walk=self.load_random_walk, random_walk=self.random_walk,
+                                  parameter_noise=self.parameter_noise)
+        return est.fit(*self.record)
+
+    @property
+    def orders(self) -> tuple[int, ...]:
+        """The AR order of each load, ``(q,)`` or ``(q, q_yaw)`` (the block sizes of ``A_d``)."""
+        self._fitted()
+        return (self.order,) if self.yaw_theta is None else (self.order, self.yaw_order)
 
     @property
     def spectral_radius(self) -> float:
@@ -278,29 +325,36 @@ class LoadFilterEstimator:
                              ">= 1); collect more open-loop data")
         return self.A_d
 
-    def residuals(self) -> np.ndarray:
-        """One-step residuals ``d_k - [d_{k-1} .. d_{k-q}] theta`` of the reconstructed loads."""
+    def residuals(self, yaw: bool = False) -> np.ndarray:
+        """One-step residuals ``d_k - [d_{k-1} .. d_{k-q}] theta`` of the reconstructed roll (or yaw) loads."""
         self._fitted()
-        q, d = self.order, self.loads
+        if yaw and self.yaw_theta is None:
+            raise ValueError("no yaw load was fitted (Ec has one column)")
+        q, d, theta = (self.yaw_order, self.yaw_loads, self.yaw_theta) if yaw else (self.order, self.loads,
+                                                                                    self._theta)
         X = np.column_stack([d[q - 1 - j:d.size - 1 - j] for j in range(q)])
-        return d[q:] - X @ self._theta
+        return d[q:] - X @ theta
 
     def process_noise_covariance(self) -> np.ndarray:
-        """Covariance (q x q) of the companion state's driving noise: ``var(e)`` in the first entry only."""
-        e = self.residuals()
-        Q = np.zeros((self.order, self.order))
-        Q[0, 0] = float(e @ e) / max(e.size - self.order, 1)
-        return Q
+        """Covariance of the companion states' driving noise: ``var(e)`` in the first entry of each load's block."""
+        blocks = []
+        for yaw, q in zip((False, True), self.orders, strict=False):
+            e = self.residuals(yaw)
+            Q = np.zeros((q, q))
+            Q[0, 0] = float(e @ e) / max(e.size - q, 1)
+            blocks.append(Q)
+        return linalg.block_diag(*blocks)
 
     def augmented_process_noise(self, load_noise_factor: float = LOAD_NOISE_FACTOR) -> np.ndarray:
         """Process-noise covariance of the controller's augmented filter (hull, then the AR load states).
 
         ``diag(ship_process_noise)`` and ``load_noise_factor`` times ``process_noise_covariance()``.
         """
-        n = 5 + self.order
+        Qd = self.process_noise_covariance()
+        n = 5 + Qd.shape[0]
         Q = np.zeros((n, n))
         Q[:5, :5] = np.diag(self.q_ship)
-        Q[5:, 5:] = _positive("load_noise_factor", load_noise_factor) * self.process_noise_covariance()
+        Q[5:, 5:] = _positive("load_noise_factor", load_noise_factor) * Qd
         return Q
 
     def peak_frequency(self, Ts: float = 0.25) -> float:

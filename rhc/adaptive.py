@@ -18,8 +18,11 @@ Every step ``k`` ``ReidentifyingRHC.step``:
               \\frac{|\\ln(\\sigma_e'^2 / \\sigma_e^2)|}{\\ln v}\\right),
 
    with ``omega_p`` the AR model's spectral peak (``LoadFilterEstimator.peak_frequency``) and ``sigma_e^2``
-   its driving-noise variance; ``s > 1`` is a mismatch;
-3. after ``confirm`` consecutive mismatches, switches to a new controller on the new model (same weights,
+   its driving-noise variance; ``s > 1`` is a mismatch. Both are measured on roll-only fits (the detector),
+   whatever loads the controller's model carries: with the yaw load in the same reconstruction the roll
+   load's statistics wander more in a steady sea (3 of 12 steady half hours switched falsely, against 1);
+3. after ``confirm`` consecutive mismatches, identifies the controller's model (with the yaw load if it has
+   one) on the record and switches to a new controller on it (same weights,
    horizon, bounds, solver and heading limit): the QP's ``H``, ``F`` and terminal weight and the augmented
    filter are rebuilt, the filter is run over the last ``WARM_UP`` seconds of the record (as at the first
    hand-over) and the previous command is the last one applied. The switching step is an ordinary step of
@@ -74,6 +77,8 @@ class ReidentifyingRHC:
     ----------
     controller : RHCController
         The controller in use now.
+    detector : LoadFilterEstimator
+        The roll-only fit the mismatch is measured against (the estimator itself if it is roll-only).
     switch_times : list of float
         Times (s since construction or ``reset``) at which a new model took over.
     last_mismatch : float
@@ -101,6 +106,7 @@ class ReidentifyingRHC:
         if isinstance(confirm, bool) or not isinstance(confirm, int) or confirm < 1:
             raise ValueError(f"confirm must be a whole number >= 1, got {confirm!r}")
         self.controller, self.estimator = controller, estimator
+        self.detector = estimator if estimator.n_loads == 1 else estimator.roll_only()
         self.window_steps = int(round(window / Ts))
         self.every_steps = max(1, int(round(every / Ts)))
         self.peak_shift, self.variance_ratio, self.confirm = float(peak_shift), float(variance_ratio), confirm
@@ -161,10 +167,10 @@ class ReidentifyingRHC:
         return u
 
     def mismatch(self, y, u) -> tuple[float, LoadFilterEstimator]:
-        """``(s, new)``: the load filter ``new`` identified on a record ``(y, u)`` and its mismatch ``s`` with
-        the one in use (module docstring)."""
-        ref = self.estimator
-        new = LoadFilterEstimator(ref.Ac, ref.Bc, ref.Ec, ref.R, ref.q_ship).fit(y, u)
+        """``(s, new)``: the roll-only load filter ``new`` identified on a record ``(y, u)`` and its mismatch
+        ``s`` with the detector's (module docstring)."""
+        ref = self.detector
+        new = LoadFilterEstimator(ref.Ac, ref.Bc, ref.Ec, ref.R).fit(y, u)
         Ts = self.controller.Ts
         shift = abs(math.log(new.peak_frequency(Ts) / ref.peak_frequency(Ts)))
         var = abs(math.log(new.process_noise_covariance()[0, 0] / ref.process_noise_covariance()[0, 0]))
@@ -180,11 +186,16 @@ class ReidentifyingRHC:
         self.last_mismatch = s
         self._over = self._over + 1 if s > 1.0 and new.is_stable else 0
         if self._over >= self.confirm:
-            self._switch(new, y, u)
+            ref = self.estimator
+            model = new if ref.n_loads == 1 else LoadFilterEstimator(ref.Ac, ref.Bc, ref.Ec, ref.R,
+                                                                     ref.q_ship).fit(y, u)
+            if model.is_stable:
+                self.detector = new
+                self._switch(model, y, u)
 
     def _switch(self, new: LoadFilterEstimator, y: np.ndarray, u: np.ndarray) -> None:
         old = self.controller
-        model = AugmentedModel.build_load(new.Ac, new.Bc, new.Ec, new.stable_A_d(), old.Ts)
+        model = AugmentedModel.build_load(new.Ac, new.Bc, new.Ec, new.stable_A_d(), old.Ts, new.orders)
         ctrl = RHCController(model, new.augmented_process_noise(), old.measurement_noise, old.weights, old.N,
                              old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver, old.heading_limit,
                              old.heading_constraint)

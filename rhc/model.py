@@ -30,7 +30,9 @@ companion form), ``d_{k+1} = a_1 d_k + ... + a_q d_{k-q+1} + e_k``:
     y_k = [p,\\; r,\\; \\phi,\\; \\psi] + n_k,
 
 with ``x = [v, p, r, phi, psi, d_k, ..., d_{k-q+1}]``. The hull's own dynamics, damping and rudder
-coupling then shape the predicted roll, and the measurements see the total motion directly.
+coupling then shape the predicted roll, and the measurements see the total motion directly. Optionally the
+wave *yaw* moment, on the same scale (``n = N_w / (rho g disp GM)``), is a second AR load of its own through
+the hull's yaw column (``ship_load_model(yaw=True)``), so that the predicted heading sees it coming.
 
 Either way the model is a plain ``(A, B, C, Ts)`` with named states and outputs, which is all the
 cost, the condensed QP and the Kalman filter use.
@@ -54,9 +56,17 @@ MEASUREMENTS = ("p", "r", "phi", "psi")
 DISTURBANCE_MODELS = ("load", "slides")
 
 
-def load_states(order: int) -> tuple[str, ...]:
-    """State names of the load model of autoregressive ``order``: the hull, then ``d_k .. d_{k-q+1}``."""
-    return SHIP_STATES + tuple(f"d_{j}" for j in range(order))
+LOADS = ("roll", "yaw")
+
+
+def load_states(order: int | tuple[int, ...]) -> tuple[str, ...]:
+    """State names of the load model: the hull, then ``d_k .. d_{k-q+1}`` of the roll load and, for a second
+    order, ``n_k .. n_{k-q'+1}`` of the yaw load."""
+    orders = (order,) if isinstance(order, int | np.integer) else tuple(order)
+    names = SHIP_STATES + tuple(f"d_{j}" for j in range(orders[0]))
+    if len(orders) > 1:
+        names += tuple(f"n_{j}" for j in range(orders[1]))
+    return names
 
 
 def check_disturbance(disturbance: str) -> str:
@@ -85,14 +95,15 @@ def ship_model(vessel: NavalVessel, rudder: Rudder, speed: float, Ts: float = 0.
     return discretize(*linear_matrices(vessel, rudder, speed), Ts)
 
 
-def ship_load_model(vessel: NavalVessel, rudder: Rudder, speed: float,
-                    Ts: float = 0.25) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def ship_load_model(vessel: NavalVessel, rudder: Rudder, speed: float, Ts: float = 0.25,
+                    yaw: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(A_c, B_c, E_c)``: the ZOH hull with the rudder and the held roll load ``d = K_w / (rho g disp GM)``.
 
-    ``E_c`` (5x1) maps one sample of ``d`` (rad of equivalent static heel) into the hull state.
+    ``E_c`` (5x1) maps one sample of ``d`` (rad of equivalent static heel) into the hull state; with ``yaw``
+    it is 5x2, its second column the yaw load ``n = N_w / (rho g disp GM)`` on the same scale.
     """
     A, B = linear_matrices(vessel, rudder, speed)
-    E = load_matrix(vessel)[:, 1:2] * vessel.restoring
+    E = load_matrix(vessel)[:, 1:3 if yaw else 2] * vessel.restoring
     Ad, BE = discretize(A, np.hstack([B, E]), Ts)
     return Ad, BE[:, :1], BE[:, 1:]
 
@@ -196,25 +207,41 @@ class AugmentedModel:
 
     @classmethod
     def build_load(cls, Ac: np.ndarray, Bc: np.ndarray, Ec: np.ndarray, Ad: np.ndarray,
-                   Ts: float = 0.25) -> AugmentedModel:
-        """Stack the ship model ``(Ac, Bc)``, its load input ``Ec`` (5x1) and the load filter ``Ad`` (q x q)."""
+                   Ts: float = 0.25, orders: tuple[int, ...] | None = None) -> AugmentedModel:
+        """Stack the ship model ``(Ac, Bc)``, its load inputs ``Ec`` and the load filters ``Ad``.
+
+        One load (``Ec`` 5x1): ``Ad`` is its q x q companion. Roll and yaw loads (``Ec`` 5x2, see
+        ``ship_load_model(yaw=True)``): ``Ad`` is block-diagonal with blocks of ``orders = (q, q')``, and load
+        ``j`` enters the hull through ``Ec[:, j]`` from the first state of its block.
+        """
         Ac = check_matrix("Ac", Ac, (5, 5))
         Bc = check_matrix("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (5, 1))
-        Ec = check_matrix("Ec", np.reshape(np.asarray(Ec, float), (-1, 1)), (5, 1))
+        Ec = np.asarray(Ec, float)
+        Ec = Ec.reshape(5, -1) if Ec.size % 5 == 0 else Ec
+        m = Ec.shape[1] if Ec.ndim == 2 else 0
+        if m not in (1, 2):
+            raise ValueError(f"Ec must be 5x1 (roll load) or 5x2 (roll and yaw loads), got shape {np.shape(Ec)}")
         Ad = np.atleast_2d(np.asarray(Ad, dtype=float))
         q = Ad.shape[0]
         _stable("Ad", check_matrix("Ad", Ad, (q, q)))
+        orders = (q,) if orders is None and m == 1 else tuple(int(o) for o in (orders or ()))
+        if len(orders) != m or sum(orders) != q or min(orders) < 1:
+            raise ValueError(f"orders must give one AR order per load column of Ec ({m}) summing to Ad's size "
+                             f"{q}, got {orders}")
         n = 5 + q
         A = np.zeros((n, n))
         A[:5, :5] = Ac
-        A[:5, 5:6] = Ec
+        start = 5
+        for j, qj in enumerate(orders):
+            A[:5, start] = Ec[:, j]
+            start += qj
         A[5:, 5:] = Ad
         B = np.zeros((n, 1))
         B[:5] = Bc
         C = np.zeros((4, n))
         for i, name in enumerate(MEASUREMENTS):
             C[i, SHIP_STATES.index(name)] = 1.0
-        return cls(A, B, C, float(Ts), load_states(q), "load")
+        return cls(A, B, C, float(Ts), load_states(orders), "load")
 
     @classmethod
     def for_ship(cls, vessel: NavalVessel, rudder: Rudder, speed: float, Aw: np.ndarray,
@@ -225,10 +252,11 @@ class AugmentedModel:
 
     @classmethod
     def for_ship_load(cls, vessel: NavalVessel, rudder: Rudder, speed: float, Ad: np.ndarray,
-                      Ts: float = 0.25) -> AugmentedModel:
-        """The load-disturbance model for our hull at ``speed`` with the identified load filter ``Ad``."""
-        Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, Ts)
-        return cls.build_load(Ac, Bc, Ec, Ad, Ts)
+                      Ts: float = 0.25, orders: tuple[int, ...] | None = None) -> AugmentedModel:
+        """The load-disturbance model for our hull at ``speed`` with the identified load filter ``Ad``; with
+        ``orders = (q, q')`` the roll and yaw loads (``build_load``)."""
+        Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, Ts, yaw=orders is not None and len(orders) == 2)
+        return cls.build_load(Ac, Bc, Ec, Ad, Ts, orders)
 
 
 def roll_spectrum(model: AugmentedModel, Qd, omega) -> np.ndarray:

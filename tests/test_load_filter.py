@@ -58,6 +58,57 @@ def test_identification_recovers_a_known_load_process(seed):
     assert est.is_stable
 
 
+# A slower process, as the yaw moment of quartering seas: poles 0.97 exp(+-0.15 j), 0.6 rad/s.
+A_YAW = np.array([1.918, -0.941])
+
+
+def synthetic_two_load_record(seed, n=1600):
+    """The linear hull driven by an AR(2) roll load and an independent AR(2) yaw load (``Ec`` 5x2)."""
+    Ac, Bc, Ec = ship_load_model(NavalVessel(), Rudder(), 7.717, yaw=True)
+    rng = np.random.default_rng(seed)
+    d, x = np.zeros((n, 2)), np.zeros(5)
+    y, u = np.empty((n, 4)), 0.02 * np.sin(0.05 * np.arange(n))
+    for k in range(n):
+        y[k] = x[1:] + rng.standard_normal(4) * np.sqrt(np.diag(R))
+        if k >= 2:
+            d[k, 0] = A_TRUE @ d[k - 2:k, 0][::-1] + SIGMA_E * rng.standard_normal()
+            d[k, 1] = A_YAW @ d[k - 2:k, 1][::-1] + 0.5 * SIGMA_E * rng.standard_normal()
+        x = Ac @ x + Bc[:, 0] * u[k] + Ec @ d[k]
+    return (Ac, Bc, Ec), y, u, d
+
+
+def test_identification_recovers_known_roll_and_yaw_loads():
+    mats, y, u, d = synthetic_two_load_record(5)
+    est = LoadFilterEstimator(*mats, R, (1e-10,) * 5, order=2).fit(y, u)
+    assert np.corrcoef(est.loads, d[:, 0])[0, 1] > 0.99
+    assert np.corrcoef(est.yaw_loads, d[:, 1])[0, 1] > 0.99  # 0.996 here
+    for theta, true in ((est.theta, A_TRUE), (est.yaw_theta, A_YAW)):
+        (r_est, w_est), (r_true, w_true) = poles(theta), poles(true)
+        assert abs(w_est - w_true) < 0.07 * w_true and abs(r_est - r_true) < 0.05
+    assert est.orders == (2, 2) and est.A_d.shape == (4, 4)
+    np.testing.assert_allclose(est.A_d[2:, 2:], ar_companion(est.yaw_theta))
+    assert np.all(est.A_d[:2, 2:] == 0) and np.all(est.A_d[2:, :2] == 0)
+    Q = est.augmented_process_noise()
+    assert Q.shape == (9, 9) and Q[5, 5] > 0 and Q[7, 7] > 0 and Q[6, 6] == Q[8, 8] == 0
+
+
+def test_two_load_model_puts_each_load_into_the_hull_through_its_column():
+    Ac, Bc, Ec = ship_load_model(NavalVessel(), Rudder(), 7.717, yaw=True)
+    Ad = np.zeros((6, 6))
+    Ad[:2, :2], Ad[2:, 2:] = ar_companion(A_TRUE), ar_companion([0.5, 0.2, -0.1, 0.05])
+    model = AugmentedModel.build_load(Ac, Bc, Ec, Ad, orders=(2, 4))
+    np.testing.assert_array_equal(model.A[:5, 5], Ec[:, 0])
+    np.testing.assert_array_equal(model.A[:5, 7], Ec[:, 1])
+    assert np.all(model.A[:5, [6, 8, 9, 10]] == 0)
+    assert model.states[5:] == ("d_0", "d_1", "n_0", "n_1", "n_2", "n_3")
+    same = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, Ad, orders=(2, 4))
+    np.testing.assert_array_equal(same.A, model.A)
+    with pytest.raises(ValueError, match="orders"):
+        AugmentedModel.build_load(Ac, Bc, Ec, Ad, orders=(3, 4))
+    with pytest.raises(ValueError, match="orders"):
+        AugmentedModel.build_load(Ac, Bc, Ec, Ad)
+
+
 @pytest.mark.parametrize("order", [2, 6])
 def test_parameter_filter_is_filterpys_kalman_filter(order):
     """Stage 2, written out, against filterpy's KalmanFilter predict/update on the same reconstructed loads."""

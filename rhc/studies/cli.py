@@ -265,6 +265,8 @@ def _base_config(args) -> ExperimentConfig:
                   disturbance=args.disturbance[0])
     if args.wave_input:
         cfg = replace(cfg, wave_input=args.wave_input)
+    if getattr(args, "no_yaw_load", False):
+        cfg = replace(cfg, yaw_load=False)
     if getattr(args, "heading_limit", None) is not None:
         cfg = replace(cfg, heading_limit=args.heading_limit * DEG, heading_constraint=args.heading_constraint)
     change_to, change_at = getattr(args, "change_to", None), getattr(args, "change_at", None)
@@ -290,6 +292,7 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "bound": bool(getattr(args, "bound", False)),
             "heading_limit_deg": None if base.heading_limit is None else float(f"{base.heading_limit / DEG:.10g}"),
             "heading_constraint": None if base.heading_limit is None else base.heading_constraint,
+            "yaw_load": base.yaw_load and base.disturbance == "load",
             "change_to": None if base.change_to is None else base.change_to.name,
             "change_at_s": base.change_at, "reidentify": base.reidentify, **extra}
 
@@ -696,6 +699,9 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     run.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=10, help="RHC horizon N (samples)")
     run.add_argument("--bound", action="store_true",
                      help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
+    run.add_argument("--no-yaw-load", action="store_true",
+                     help="the RHC's load model carries the wave roll moment only (default: the yaw moment too, a "
+                          "second AR load through the hull's yaw column)")
     run.add_argument("--heading-limit", type=_heading_limit, default=None,
                      help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg (none by default)")
     run.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",

@@ -77,7 +77,9 @@ class ExperimentConfig:
     """Everything that defines a run except the seed.
 
     ``comparator_plant`` selects the plant the thesis controllers are designed on: ``"hull"`` (our hull's
-    linearisation at the scenario speed, the default) or ``"thesis"`` (eq. 2.13).
+    linearisation at the scenario speed, the default) or ``"thesis"`` (eq. 2.13). ``yaw_load`` (default
+    True) gives the load-disturbance model the wave yaw moment as a second AR load beside the roll moment
+    (``rhc.model``); False is the roll-only load model of the forecasting issue.
     """
 
     scenario: Scenario = field(default_factory=lambda: scenario("A"))
@@ -105,6 +107,7 @@ class ExperimentConfig:
     change_to: Scenario | None = None
     change_at: float | None = None
     reidentify: bool = False
+    yaw_load: bool = True
 
     def __post_init__(self) -> None:
         check_disturbance(self.disturbance)
@@ -213,8 +216,9 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     """The RHC of slides eq. (16) on the augmented model with the identified disturbance filter.
 
     ``estimator`` is a fitted ``ShapingFilterEstimator`` (``config.disturbance == "slides"``) or
-    ``LoadFilterEstimator`` (``"load"``). An unstable estimate is scaled to spectral radius 0.995 (the
-    outcome records ``identification_stable = False``): the controller must get a stable model.
+    ``LoadFilterEstimator`` (``"load"``, with the yaw load if it fitted one). An unstable estimate is scaled
+    to spectral radius 0.995 (the outcome records ``identification_stable = False``): the controller must get
+    a stable model.
     """
     rho = estimator.spectral_radius
     scale = 0.995 / rho if rho >= 1.0 else 1.0
@@ -223,9 +227,14 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
         model = AugmentedModel.for_ship(v, r, config.scenario.speed, estimator.A_w * scale, config.Ts)
         Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
     else:
-        Ad = estimator.A_d
-        Ad[0] *= scale ** np.arange(1, Ad.shape[0] + 1)  # scales every AR pole by `scale`
-        model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts)
+        Ad, start = estimator.A_d, 0
+        for q in estimator.orders:  # scales every AR pole of each load's companion block by its own factor
+            block = Ad[start:start + q, start:start + q]
+            rho_q = float(np.max(np.abs(np.linalg.eigvals(block))))
+            if rho_q >= 1.0:
+                block[0] *= (0.995 / rho_q) ** np.arange(1, q + 1)
+            start += q
+        model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts, estimator.orders)
         Q = estimator.augmented_process_noise()
     return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate,
                          solver=config.solver, heading_limit=config.heading_limit,
@@ -331,7 +340,7 @@ class Realisation:
         cfg = self.config
         order = order or cfg.load_order
         if order not in self._load_estimators:
-            Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts)
+            Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts, cfg.yaw_load)
             est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, order=order)
             self._load_estimators[order] = est.fit(self.ident.y, self.ident.command)
         return self._load_estimators[order]
@@ -373,7 +382,7 @@ class Realisation:
         sim = replace(self.sim, loads=self.loads_after)
         sensors = Sensors(cfg.sensor_noise, np.random.default_rng(self._ident_noise_seed))
         ident, _, _ = sim.run(self.autopilot, cfg.identification_time, 0.0, None, 0.0, sensors, cfg.Ts)
-        Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts)
+        Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts, cfg.yaw_load)
         est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, order=cfg.load_order)
         return est.fit(ident.y, ident.command)
 

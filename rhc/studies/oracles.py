@@ -4,8 +4,9 @@ Each one is the shipped receding-horizon controller (slides eq. (16)) with one p
 
 - ``TrueStateRHC``: the load-disturbance model's QP fed the true state instead of the Kalman filter's
   estimate: the true hull state ``[v, p, r, phi, psi]`` and the true wave roll moment at the last ``q``
-  samples as the AR states (``d_j = K_w(t_{k-j}) / (rho g disp GM)``). The difference to the shipped
-  controller is the estimation loss.
+  samples as the AR states (``d_j = K_w(t_{k-j}) / (rho g disp GM)``), and with the yaw load the true yaw
+  moment likewise (``n_j = N_w(t_{k-j}) / (rho g disp GM)``). The difference to the shipped controller is
+  the estimation loss.
 - ``PreviewRHC``: the true hull state and the exact future wave loads over the horizon. The model is the
   ZOH hull driven by the three lateral loads ``[Y, K, N]`` (scaled like ``d``) held over each sample, with a
   shift register holding the next ``N`` samples of them,
@@ -73,18 +74,21 @@ class _Oracle(ABC):
 
 
 class TrueStateRHC(_Oracle):
-    """The shipped load-model QP on the true hull state and the true recent roll moments (module docstring)."""
+    """The shipped load-model QP on the true hull state and the true recent wave moments (module docstring)."""
 
     def __init__(self, real, horizon: int | None = None) -> None:
         super().__init__(real)
         self.ctrl = real.controller("rhc", horizon, "load")
-        self.q = self.ctrl.model.n - len(SHIP_STATES)
+        states = self.ctrl.model.states
+        self.q = sum(s.startswith("d_") for s in states)  # roll-load lags
+        self.q_yaw = sum(s.startswith("n_") for s in states)  # yaw-load lags (a model with the yaw moment)
         self.reset()
 
     def state(self) -> np.ndarray:
-        t = self.t - self.real.config.Ts * np.arange(self.q)
-        K = self.real.sim.loads.forces(t)[1] / self.scale
-        return np.concatenate([self.hull, K])
+        Ts = self.real.config.Ts
+        _, K, _ = self.real.sim.loads.forces(self.t - Ts * np.arange(self.q))
+        _, _, N = self.real.sim.loads.forces(self.t - Ts * np.arange(self.q_yaw))
+        return np.concatenate([self.hull, K / self.scale, N / self.scale])
 
 
 def preview_model(vessel, rudder, speed: float, horizon: int, Ts: float = 0.25) -> AugmentedModel:
