@@ -249,9 +249,10 @@ class LoadFilterEstimator:
 
         .. math::  P^- = P + Q,\\quad K = P^- h^T / (h P^- h^T + R),\\quad
                    \\theta \\leftarrow \\theta + K (d_k - h \\theta),\\quad
-                   P = (I - K h) P^- (I - K h)^T + K R K^T,
+                   P = (I - K h) P^- (I - K h)^T + K R K^T = P^- - K (P^- h^T)^T,
 
-        which is filterpy's ``KalmanFilter.predict``/``update`` (Joseph form) step for step
+        which is filterpy's ``KalmanFilter.predict``/``update`` step for step (its Joseph form equals the short
+        one for this optimal gain, to rounding)
         (``tests/test_load_filter.py`` checks it against filterpy) at a fifth of its cost: with ``order="auto"``
         four orders run over the whole record, and filterpy's general path was a quarter of a realisation.
         """
@@ -266,8 +267,8 @@ class LoadFilterEstimator:
             Ph = P @ h
             K = Ph / (h @ Ph + R)
             theta = theta + K * (d[k] - h @ theta)
-            IKh = I - np.outer(K, h)
-            P = IKh @ P @ IKh.T + R * np.outer(K, K)
+            # (I - K h) P (I - K h)' + K R K' with the optimal K is P - K (P h)': the same up to rounding.
+            P = P - np.outer(K, Ph)
             history.append(theta)
         return theta.copy(), P, history
 
