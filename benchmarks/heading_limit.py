@@ -7,7 +7,9 @@ roll-only load model and with the roll and yaw loads (the default), each without
 (``--limit``, soft), and what was achievable: the smallest peak heading deviation any rudder
 sequence within 25 deg and 20 deg/s could keep, knowing the waves (a linear programme on the linearised hull
 with its servo, ``rhc.studies.limits.servo_model``, sampled every 0.25 s: ``min t`` subject to
-``|psi_free + G c| <= t`` and both rudder bounds).
+``|psi_free + G c| <= t`` and both rudder bounds), and the clairvoyant roll optimum of that linear model (the
+linear QP of ``rhc.studies.limits.ClairvoyantBound``) with and without ``|psi| <= limit``: what the limit costs
+in roll even knowing the waves.
 
 Usage: python benchmarks/heading_limit.py [--realisations 20] [--limit 5] [--quick] [--out DIR]
 """
@@ -19,6 +21,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+import osqp
 from scipy import sparse
 from scipy.optimize import linprog
 
@@ -26,13 +29,13 @@ from plant.scenarios import scenario
 from plant.units import DEG
 from rhc.studies.engine import Engine, TaskFailure
 from rhc.studies.experiment import ExperimentConfig, Realisation
-from rhc.studies.limits import _simulate_linear, servo_model
+from rhc.studies.limits import ClairvoyantBound, _simulate_linear, servo_model
 
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 
 
-def least_peak_heading(real) -> float:
-    """The clairvoyant minimum of max |psi| over the evaluation window (rad), module docstring."""
+def heading_response(real) -> tuple[np.ndarray, np.ndarray]:
+    """``(psi_free, G)``: the linear hull's heading every ``Ts`` over the window, ``psi = psi_free + G c``."""
     cfg = real.config
     T = real.sim.machinery.get("time_constant", 0.1)
     A, B, E = servo_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, T, cfg.dt)
@@ -48,6 +51,14 @@ def least_peak_heading(real) -> float:
     G = np.zeros((n, n))
     for i in range(n):
         G[i:, i] = g[:n - i]
+    return free, G
+
+
+def least_peak_heading(real) -> float:
+    """The clairvoyant minimum of max |psi| over the evaluation window (rad), module docstring."""
+    cfg = real.config
+    free, G = heading_response(real)
+    n = free.size
     D = np.eye(n) - np.eye(n, k=-1)
     one, zero = np.ones((n, 1)), np.zeros((n, 1))
     A_ub = sparse.csr_matrix(np.block([[G, -one], [-G, -one], [D, zero], [-D, zero]]))
@@ -64,6 +75,28 @@ def least_peak_heading(real) -> float:
     return float(res.x[-1])
 
 
+def clairvoyant_roll(real, limit: float | None) -> float:
+    """Roll RMS reduction (%) of the linear clairvoyant optimum (``ClairvoyantBound``'s linear QP), with the
+    heading kept within ``+-limit`` (rad) on the 0.25 s grid if given; against the nonlinear open loop."""
+    cb = ClairvoyantBound(real)
+    n = cb.n
+    P = 2.0 * (cb.G.T @ cb.G + cb.rho * cb.ng / n * np.eye(n))
+    A = cb._A
+    lo, hi = cb._bounds(None, np.inf)
+    if limit is not None:
+        free, G = heading_response(real)
+        A = sparse.vstack([A, sparse.csc_matrix(G)], format="csc")
+        lo, hi = np.concatenate([lo, -limit - free]), np.concatenate([hi, limit - free])
+    solver = osqp.OSQP()
+    solver.setup(P=sparse.triu(sparse.csc_matrix(P), format="csc"), q=cb._q(cb.phi_free, np.zeros(n)), A=A, l=lo,
+                 u=hi, eps_abs=1e-7, eps_rel=1e-7, max_iter=200000, polishing=True, verbose=False)
+    res = solver.solve(raise_error=False)
+    if res.info.status_val not in (1, 2):
+        raise RuntimeError(f"clairvoyant roll QP not solved: {res.info.status}")
+    phi = cb.phi_free + cb.G @ np.asarray(res.x)
+    return 100.0 * (1.0 - np.sqrt(np.mean(phi**2)) / np.sqrt(np.mean(real.results["open"].roll ** 2)))
+
+
 LABELS = ("open", "rhc", "rhc limited", "rhc yaw", "rhc yaw limited")
 
 
@@ -78,7 +111,9 @@ def task(args) -> dict:
         # The same realisation (waves, hand-over, noise), a controller of another design.
         ctrl = Realisation(replace(cfg, **variant), seed).controller("rhc")
         real.run_controller(ctrl, label, {"controller": "rhc"})
-    out = {"seed": seed, "least_peak_deg": least_peak_heading(real) / DEG}
+    out = {"seed": seed, "least_peak_deg": least_peak_heading(real) / DEG,
+           "clairvoyant_roll_pct": clairvoyant_roll(real, None), "clairvoyant_roll_limited_pct":
+           clairvoyant_roll(real, limit)}
     for label in LABELS:
         m = real.measures(label)
         out[label] = {"peak_deg": m.max_abs_heading_deviation / DEG, "yaw_rms_deg": m.yaw_rms / DEG,
@@ -122,6 +157,10 @@ def main(argv=None) -> int:
               f"{red[k]:5.1f} %")
     print(f"least possible peak (clairvoyant): median {np.median([r['least_peak_deg'] for r in rows]):.2f}, "
           f"largest {max(r['least_peak_deg'] for r in rows):.2f} deg")
+    cv = np.array([[r["clairvoyant_roll_pct"], r["clairvoyant_roll_limited_pct"]] for r in rows])
+    print(f"clairvoyant roll optimum (linear): {cv[:, 0].mean():.1f} % free, {cv[:, 1].mean():.1f} % with |psi| <= "
+          f"{args.limit:g} deg: the limit costs {np.mean(cv[:, 0] - cv[:, 1]):.1f} points (range "
+          f"{np.min(cv[:, 0] - cv[:, 1]):.1f}-{np.max(cv[:, 0] - cv[:, 1]):.1f}) even knowing the waves")
     for k, ref in (("rhc limited", "rhc"), ("rhc yaw limited", "rhc yaw")):
         within = sum(r[k]["peak_deg"] <= args.limit + 0.5 for r in rows)
         cost = red[ref] - red[k]
