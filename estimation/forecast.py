@@ -31,6 +31,21 @@ def filtered_states(kalman: AugmentedKalmanFilter, y, u) -> np.ndarray:
     return X
 
 
+def roll_forecast_error(kalman: AugmentedKalmanFilter, A, B, C, y, u, steps: int) -> float:
+    """Mean square error of the ``1..steps``-sample roll forecasts along a record (rad^2).
+
+    The filter ``kalman`` (reset by the caller) runs over ``(y, u)``; from each ``x_{k|k}`` the model forecasts
+    ``phi_{k+j} = C_phi x_{k+j|k}`` with the applied commands, against the measured roll ``y[:, 2]``.
+    """
+    y = np.asarray(y, dtype=float)
+    X = filtered_states(kalman, y, u)
+    F = kstep_forecasts(A, B, X, u, steps)
+    m = F.shape[0]
+    c_phi = np.asarray(C, dtype=float)[2]
+    err = [np.mean((y[j + 1:j + 1 + m, 2] - F[:, j] @ c_phi) ** 2) for j in range(steps)]
+    return float(np.mean(err))
+
+
 def kstep_forecasts(A, B, X, u, steps: int, disturbance: slice | None = None) -> np.ndarray:
     """Forecasts ``x_{k+j|k}`` for ``j = 1..steps``, shape (n_samples - steps, steps, n).
 

@@ -292,7 +292,7 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "bound": bool(getattr(args, "bound", False)),
             "heading_limit_deg": None if base.heading_limit is None else float(f"{base.heading_limit / DEG:.10g}"),
             "heading_constraint": None if base.heading_limit is None else base.heading_constraint,
-            "yaw_load": base.yaw_load and base.disturbance == "load",
+            "yaw_load": base.yaw_load if base.disturbance == "load" else False,
             "change_to": None if base.change_to is None else base.change_to.name,
             "change_at_s": base.change_at, "reidentify": base.reidentify, **extra}
 

@@ -26,7 +26,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import linalg
 
-from estimation.load_filter import LoadFilterEstimator
+from estimation.augmented_kf import AugmentedKalmanFilter
+from estimation.forecast import roll_forecast_error
+from estimation.load_filter import SELECTION_STEPS, LoadFilterEstimator
 from estimation.shaping_filter import ShapingFilterEstimator
 from plant import seakeeping as sk
 from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
@@ -42,7 +44,7 @@ from plant.wave_response import encounter_roll_spectrum
 from rhc.adaptive import ReidentifyingRHC
 from rhc.autopilot import CourseAutopilot
 from rhc.comparators import DiscreteController, check_on_plant, thesis_design
-from rhc.controller import RHCController
+from rhc.controller import MEASUREMENT_LIMITS, RHCController
 from rhc.cost import RHCWeights
 from rhc.model import MEASUREMENTS, AugmentedModel, check_disturbance, ship_load_model
 from rhc.qp import check_horizon
@@ -55,6 +57,11 @@ SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
 WARM_UP = 60.0
 # Shortest open-loop identification: the shaping filters need a few wave periods of data (30 s = 120 samples).
 IDENTIFICATION_MIN = 30.0
+# yaw_load="auto" keeps the wave yaw moment in the load model unless its 1-12 sample roll forecasts of the
+# identification record are worse than the roll-only model's by more than this factor. Seeds 0-7 (mean
+# square error ratio yaw / roll-only; roll RMS reduction roll-only -> with yaw): A 1.01-1.14, 38.7 -> 39.4 %;
+# B 0.38-0.57, 37.2 -> 50.9 %; C 1.28-1.55, 41.2 -> 39.1 %.
+YAW_TOLERANCE = 1.2
 # Longest window: the realisation's 1000 jittered components do not repeat within 30 min (DESIGN.md sec. 3).
 WINDOW_MAX = 1800.0
 # The roll after a sea change is measured over the last this many seconds of the evaluation window (or from
@@ -78,8 +85,9 @@ class ExperimentConfig:
 
     ``comparator_plant`` selects the plant the thesis controllers are designed on: ``"hull"`` (our hull's
     linearisation at the scenario speed, the default) or ``"thesis"`` (eq. 2.13). ``yaw_load`` (default
-    True) gives the load-disturbance model the wave yaw moment as a second AR load beside the roll moment
-    (``rhc.model``); False is the roll-only load model of the forecasting issue.
+    "auto") gives the load-disturbance model the wave yaw moment as a second AR load beside the roll moment
+    (``rhc.model``) when it forecasts the identification record's roll well enough (``YAW_TOLERANCE``); True
+    always, False never (the roll-only load model of the forecasting issue).
     """
 
     scenario: Scenario = field(default_factory=lambda: scenario("A"))
@@ -107,7 +115,7 @@ class ExperimentConfig:
     change_to: Scenario | None = None
     change_at: float | None = None
     reidentify: bool = False
-    yaw_load: bool = True
+    yaw_load: bool | str = "auto"
 
     def __post_init__(self) -> None:
         check_disturbance(self.disturbance)
@@ -133,6 +141,8 @@ class ExperimentConfig:
                                  f"{self.duration:g}) s, got {self.change_at:g} s")
             if self.wave_input != "force":
                 raise ValueError("a sea change is simulated with wave_input='force' only")
+        if self.yaw_load not in (True, False, "auto"):
+            raise ValueError(f"yaw_load must be True, False or 'auto', got {self.yaw_load!r}")
         if self.reidentify and self.disturbance != "load":
             raise ValueError("reidentify needs the load-disturbance model (disturbance='load')")
 
@@ -212,6 +222,47 @@ def make_comparator(name: str, config: ExperimentConfig, autopilot: CourseAutopi
     return DiscreteController(C, config.Ts, prewarp=w, autopilot=autopilot)
 
 
+def augmented_model(config: ExperimentConfig, estimator) -> tuple[AugmentedModel, np.ndarray]:
+    """``(model, Q)``: the augmented model (slides eq. (15), or its load form) on the identified disturbance
+    filter and its filter's process noise; an unstable estimate is scaled to spectral radius 0.995."""
+    v, r = config.vessel, config.rudder
+    if isinstance(estimator, ShapingFilterEstimator):
+        rho = estimator.spectral_radius
+        scale = 0.995 / rho if rho >= 1.0 else 1.0
+        model = AugmentedModel.for_ship(v, r, config.scenario.speed, estimator.A_w * scale, config.Ts)
+        return model, linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
+    Ad, start = estimator.A_d, 0
+    for q in estimator.orders:  # scales every AR pole of each load's companion block by its own factor
+        block = Ad[start:start + q, start:start + q]
+        rho_q = float(np.max(np.abs(np.linalg.eigvals(block))))
+        if rho_q >= 1.0:
+            block[0] *= (0.995 / rho_q) ** np.arange(1, q + 1)
+        start += q
+    model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts, estimator.orders)
+    return model, estimator.augmented_process_noise()
+
+
+def fit_load_estimator(config: ExperimentConfig, record: SimulationResult, order, yaw: bool) -> LoadFilterEstimator:
+    """The load filter (with the wave yaw moment if ``yaw``) identified on an open-loop ``record``."""
+    Ac, Bc, Ec = ship_load_model(config.vessel, config.rudder, config.scenario.speed, config.Ts, yaw)
+    est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(config.sensor_noise).covariance, order=order)
+    return est.fit(record.y, record.command)
+
+
+def choose_load_model(config: ExperimentConfig, both: LoadFilterEstimator, roll: LoadFilterEstimator,
+                      record: SimulationResult) -> tuple[LoadFilterEstimator, dict]:
+    """``yaw_load="auto"``: ``both`` (roll and yaw loads) unless its roll forecasts of ``record``, 1-12 samples
+    ahead through its own filter, are worse than ``roll``'s by more than ``YAW_TOLERANCE``; with the mean
+    square errors of both (``{"roll+yaw": .., "roll": ..}``)."""
+    scores = {}
+    for name, est in (("roll+yaw", both), ("roll", roll)):
+        model, Q = augmented_model(replace(config, disturbance="load"), est)
+        kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, Sensors(config.sensor_noise).covariance,
+                                   limits=MEASUREMENT_LIMITS, initial_state=model.initial_state)
+        scores[name] = roll_forecast_error(kf, model.A, model.B, model.C, record.y, record.command, SELECTION_STEPS)
+    return (both if scores["roll+yaw"] <= YAW_TOLERANCE * scores["roll"] else roll), scores
+
+
 def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RHCController:
     """The RHC of slides eq. (16) on the augmented model with the identified disturbance filter.
 
@@ -220,22 +271,7 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     to spectral radius 0.995 (the outcome records ``identification_stable = False``): the controller must get
     a stable model.
     """
-    rho = estimator.spectral_radius
-    scale = 0.995 / rho if rho >= 1.0 else 1.0
-    v, r = config.vessel, config.rudder
-    if config.disturbance == "slides":
-        model = AugmentedModel.for_ship(v, r, config.scenario.speed, estimator.A_w * scale, config.Ts)
-        Q = linalg.block_diag(np.diag(config.ship_process_noise), estimator.process_noise_covariance())
-    else:
-        Ad, start = estimator.A_d, 0
-        for q in estimator.orders:  # scales every AR pole of each load's companion block by its own factor
-            block = Ad[start:start + q, start:start + q]
-            rho_q = float(np.max(np.abs(np.linalg.eigvals(block))))
-            if rho_q >= 1.0:
-                block[0] *= (0.995 / rho_q) ** np.arange(1, q + 1)
-            start += q
-        model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts, estimator.orders)
-        Q = estimator.augmented_process_noise()
+    model, Q = augmented_model(config, estimator)
     return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate,
                          solver=config.solver, heading_limit=config.heading_limit,
                          heading_constraint=config.heading_constraint)
@@ -319,7 +355,8 @@ class Realisation:
         self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification_time, 0.0, None, 0.0,
                                                         sensors, config.Ts)
         self._shaping_estimator: ShapingFilterEstimator | None = None
-        self._load_estimators: dict[int, LoadFilterEstimator] = {}
+        self._load_estimators: dict[tuple, LoadFilterEstimator] = {}
+        self.load_model_scores: dict[str, float] = {}
         self._eval_state = np.random.default_rng(eval_noise_seed).bit_generator.state
         self.results: dict[str, SimulationResult] = {}
         self.wall_time: dict[str, float] = {}
@@ -335,15 +372,25 @@ class Realisation:
             self._shaping_estimator = est
         return self._shaping_estimator
 
-    def load_estimator(self, order: int | None = None) -> LoadFilterEstimator:
-        """The load filter identified on this realisation's open-loop record (fitted once per order)."""
+    def load_estimator(self, order: int | None = None, yaw: bool | str | None = None) -> LoadFilterEstimator:
+        """The load filter identified on this realisation's open-loop record (fitted once per order and model).
+
+        ``yaw`` (default ``config.yaw_load``): with the wave yaw moment (True), without (False), or whichever
+        of the two ``"auto"`` picks: the yaw model unless its roll forecasts of the record, 1-12 samples ahead
+        through its own filter, are worse than the roll-only model's by more than ``YAW_TOLERANCE``
+        (``load_model_scores`` keeps both mean square errors).
+        """
         cfg = self.config
         order = order or cfg.load_order
-        if order not in self._load_estimators:
-            Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts, cfg.yaw_load)
-            est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, order=order)
-            self._load_estimators[order] = est.fit(self.ident.y, self.ident.command)
-        return self._load_estimators[order]
+        yaw = cfg.yaw_load if yaw is None else yaw
+        if yaw == "auto":
+            est, self.load_model_scores = choose_load_model(cfg, self.load_estimator(order, True),
+                                                            self.load_estimator(order, False), self.ident)
+            return est
+        key = (order, bool(yaw))
+        if key not in self._load_estimators:
+            self._load_estimators[key] = fit_load_estimator(cfg, self.ident, order, bool(yaw))
+        return self._load_estimators[key]
 
     def estimator(self, disturbance: str | None = None):
         """The identified disturbance filter of ``disturbance`` (default the config's)."""
@@ -382,9 +429,10 @@ class Realisation:
         sim = replace(self.sim, loads=self.loads_after)
         sensors = Sensors(cfg.sensor_noise, np.random.default_rng(self._ident_noise_seed))
         ident, _, _ = sim.run(self.autopilot, cfg.identification_time, 0.0, None, 0.0, sensors, cfg.Ts)
-        Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts, cfg.yaw_load)
-        est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, order=cfg.load_order)
-        return est.fit(ident.y, ident.command)
+        if cfg.yaw_load == "auto":
+            both, roll = (fit_load_estimator(cfg, ident, cfg.load_order, yaw) for yaw in (True, False))
+            return choose_load_model(cfg, both, roll, ident)[0]
+        return fit_load_estimator(cfg, ident, cfg.load_order, bool(cfg.yaw_load))
 
     def controller_identified_after_change(self) -> RHCController:
         """The RHC designed on ``estimator_after_change`` and handed over like ``controller("rhc")`` (its filter

@@ -43,11 +43,12 @@ def _finite_or_none(x):
 
 def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name: str,
            disturbance: str | None = None, seed: int | None = None,
-           identification_stable: bool | None = None) -> dict:
+           identification_stable: bool | None = None, load_model: str | None = None) -> dict:
     """One run as a flat dict in display units (the ``rrs --json`` record).
 
     ``identification_stable`` says whether the identified disturbance filter of an RHC run was stable (an
-    unstable one is scaled to spectral radius 0.995 before use).
+    unstable one is scaled to spectral radius 0.995 before use); ``load_model`` which loads the RHC's load
+    model carries (``"roll"`` or ``"roll+yaw"``).
     """
     rhc = m.controller == "rhc"
     rec = {
@@ -58,6 +59,7 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "realisation": realisation,
         "realisation_seed": seed,
         "identification_stable": identification_stable if rhc else None,
+        "load_model": load_model if rhc else None,
         "roll_rms_deg": float(to_deg(m.roll_rms)),
         "roll_rms_open_deg": float(to_deg(m.roll_rms_open)),
         "roll_rms_reduction_pct": m.roll_rms_reduction_pct,
@@ -148,8 +150,10 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
                 for N in horizons:
                     label = rhc_label(d, N)
                     real.evaluate("rhc", horizon=N, label=label, disturbance=d)
+                    est = real.estimator(d)
+                    kind = None if d == "slides" else ("roll+yaw" if est.n_loads == 2 else "roll")
                     recs.append(record(real.measures(label), N, index, scenario_name, d, seed,
-                                       bool(real.estimator(d).is_stable)))
+                                       bool(est.is_stable), kind))
         else:
             real.evaluate(name)
             recs.append(record(real.measures(name), None, index, scenario_name, seed=seed))
