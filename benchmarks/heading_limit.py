@@ -3,7 +3,7 @@ realisations; goal: with a 5 deg soft limit the peak |psi - psi_ref| <= 5.5 deg 
 cost of <= 3 points of roll RMS reduction.
 
 Per realisation, on the same waves, hand-over and sensor noise: the open loop (autopilot), the RHC with the
-roll-only load model and with the roll and yaw loads (the default), each without and with the limit
+roll-only load model and with the roll and yaw loads (the default's choice in case B), each without and with the limit
 (``--limit``, soft), and what was achievable: the smallest peak heading deviation any rudder
 sequence within 25 deg and 20 deg/s could keep, knowing the waves (a linear programme on the linearised hull
 with its servo, ``rhc.studies.limits.servo_model``, sampled every 0.25 s: ``min t`` subject to
@@ -142,7 +142,7 @@ def main(argv=None) -> int:
     labels = LABELS
     print(f"Case B, {len(rows)} realisation(s) of {cfg.duration:g} s; soft heading limit {args.limit:g} deg; "
           f"{time.perf_counter() - t0:.0f} s wall; 'rhc': the roll-only load model, 'yaw': with the wave yaw "
-          "moment (the default)")
+          "moment (which the default chooses in case B)")
     print(" seed | peak |psi| [deg]: open    rhc  limited    yaw  yaw lim  least possible | roll RMS red [%]: rhc "
           " limited    yaw  yaw lim")
     for r in rows:

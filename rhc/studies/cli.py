@@ -701,7 +701,7 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                      help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
     run.add_argument("--no-yaw-load", action="store_true",
                      help="the RHC's load model carries the wave roll moment only (default: the yaw moment too, a "
-                          "second AR load through the hull's yaw column)")
+                          "second AR load through the hull's yaw column, unless it forecasts the roll worse)")
     run.add_argument("--heading-limit", type=_heading_limit, default=None,
                      help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg (none by default)")
     run.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",
