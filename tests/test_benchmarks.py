@@ -24,6 +24,7 @@ QUICK = {
     "rrs_wall.py": "rrs_wall.json",
     "heading_limit.py": "heading_limit.json",
     "sea_change.py": "sea_change.json",
+    "load_models.py": "load_models.json",
 }
 
 
