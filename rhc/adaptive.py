@@ -22,7 +22,8 @@ Every step ``k`` ``ReidentifyingRHC.step``:
    whatever loads the controller's model carries: with the yaw load in the same reconstruction the roll
    load's statistics wander more in a steady sea (3 of 12 steady half hours switched falsely, against 1);
 3. after ``confirm`` consecutive mismatches, identifies the controller's model (with the yaw load if it has
-   one) on the record and switches to a new controller on it (same weights,
+   one) on the record and, ``APPLY_AFTER`` steps after the record ends (the check runs in a worker thread
+   meanwhile), switches to a new controller on it (same weights,
    horizon, bounds, solver and heading limit): the QP's ``H``, ``F`` and terminal weight and the augmented
    filter are rebuilt, the filter is run over the last ``WARM_UP`` seconds of the record (as at the first
    hand-over) and the previous command is the last one applied. The switching step is an ordinary step of
@@ -41,6 +42,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from concurrent.futures import Future, ThreadPoolExecutor, wait
 
 import numpy as np
 
@@ -51,6 +53,11 @@ from rhc.model import AugmentedModel
 
 # Seconds of record the new controller's filter is run over before it takes over (as at the first hand-over).
 WARM_UP = 60.0
+# Control steps from a check's record to the step that applies its outcome (1 s at Ts = 0.25 s). The check
+# runs in a worker thread meanwhile, so no control step waits for it (in-line, a check step took 53 ms and the
+# switching step 144 ms, against 0.18 ms for a plain step); the fixed delay keeps runs reproducible whatever
+# the thread's timing (the step that applies waits if the check is not done by then).
+APPLY_AFTER = 4
 
 
 class ReidentifyingRHC:
@@ -110,6 +117,7 @@ class ReidentifyingRHC:
         self.window_steps = int(round(window / Ts))
         self.every_steps = max(1, int(round(every / Ts)))
         self.peak_shift, self.variance_ratio, self.confirm = float(peak_shift), float(variance_ratio), confirm
+        self._executor: ThreadPoolExecutor | None = None
         self._reset_record()
 
     def _reset_record(self) -> None:
@@ -120,6 +128,7 @@ class ReidentifyingRHC:
         self.last_mismatch = math.nan
         self._over = 0
         self._retired = Telemetry()
+        self._pending: tuple[int, Future] | None = None
 
     # The controller interface (rhc.interface.Controller) and the attributes a loop reads, of the one in use.
     @property
@@ -147,7 +156,9 @@ class ReidentifyingRHC:
                          faults)
 
     def reset(self, x0=None) -> None:
-        """Restart the controller in use at ``x0`` and forget the record and the switches."""
+        """Restart the controller in use at ``x0`` and forget the record, a pending check and the switches."""
+        if self._pending is not None:
+            wait([self._pending[1]])
         self.controller.reset(x0)
         self._reset_record()
 
@@ -162,8 +173,15 @@ class ReidentifyingRHC:
         self._y.append(row)
         self._u.append(u)
         self.steps += 1
-        if len(self._y) == self.window_steps and self.steps % self.every_steps == 0:
-            self._check()
+        if self._pending is not None and self.steps >= self._pending[0]:
+            due, future = self._pending
+            self._pending = None
+            self._apply(future, self.steps - due + APPLY_AFTER)
+        if len(self._y) == self.window_steps and self.steps % self.every_steps == 0 and self._pending is None:
+            if self._executor is None:
+                self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="reidentify")
+            y, u_rec = np.array(self._y), np.array(self._u)
+            self._pending = (self.steps + APPLY_AFTER, self._executor.submit(self._evaluate, y, u_rec, self._over))
         return u
 
     def mismatch(self, y, u) -> tuple[float, LoadFilterEstimator]:
@@ -176,31 +194,50 @@ class ReidentifyingRHC:
         var = abs(math.log(new.process_noise_covariance()[0, 0] / ref.process_noise_covariance()[0, 0]))
         return max(shift / self.peak_shift, var / math.log(self.variance_ratio)), new
 
-    def _check(self) -> None:
-        y, u = np.array(self._y), np.array(self._u)
+    def _evaluate(self, y: np.ndarray, u: np.ndarray, over: int):
+        """The check of a record, in the worker thread: ``(s, new, model, ctrl)``, the last two (the model to
+        switch to and its controller, its filter run over the record's last ``WARM_UP`` s) only when this check
+        completes ``confirm`` mismatches; None if the record cannot be fitted (e.g. mostly dropouts)."""
         try:
             s, new = self.mismatch(y, u)
-        except (ValueError, ArithmeticError, np.linalg.LinAlgError):  # a record the fit cannot use (dropouts)
-            self._over = 0
-            return
-        self.last_mismatch = s
-        self._over = self._over + 1 if s > 1.0 and new.is_stable else 0
-        if self._over >= self.confirm:
-            ref = self.estimator
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError):
+            return None
+        model = ctrl = None
+        if s > 1.0 and new.is_stable and over + 1 >= self.confirm:
+            ref, old = self.estimator, self.controller
             model = new if ref.n_loads == 1 else LoadFilterEstimator(ref.Ac, ref.Bc, ref.Ec, ref.R,
                                                                      ref.q_ship).fit(y, u)
             if model.is_stable:
-                self.detector = new
-                self._switch(model, y, u)
+                aug = AugmentedModel.build_load(model.Ac, model.Bc, model.Ec, model.stable_A_d(), old.Ts,
+                                                model.orders)
+                ctrl = RHCController(aug, model.augmented_process_noise(), old.measurement_noise, old.weights,
+                                     old.N, old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver,
+                                     old.heading_limit, old.heading_constraint)
+                n = min(len(u), int(round(WARM_UP / old.Ts)))
+                ctrl.kalman.run(y[-n:], u[-n:])  # the warm-up; the steps after the record follow at the switch
+        return s, new, model, ctrl
 
-    def _switch(self, new: LoadFilterEstimator, y: np.ndarray, u: np.ndarray) -> None:
+    def _apply(self, future: Future, since: int) -> None:
+        try:
+            outcome = future.result()
+        except Exception:  # noqa: BLE001 - a check that fails must not stop the loop: it counts as no check
+            outcome = None
+        if outcome is None:
+            self._over = 0
+            return
+        s, new, model, ctrl = outcome
+        self.last_mismatch = s
+        self._over = self._over + 1 if s > 1.0 and new.is_stable else 0
+        if ctrl is not None and self._over >= self.confirm:
+            self.detector = new
+            self._switch(model, ctrl, since)
+
+    def _switch(self, new: LoadFilterEstimator, ctrl: RHCController, since: int) -> None:
+        """Hand over to ``ctrl`` (built on ``new``, its filter warmed up on the checked record): its filter
+        catches up the ``since`` steps that came after that record."""
         old = self.controller
-        model = AugmentedModel.build_load(new.Ac, new.Bc, new.Ec, new.stable_A_d(), old.Ts, new.orders)
-        ctrl = RHCController(model, new.augmented_process_noise(), old.measurement_noise, old.weights, old.N,
-                             old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver, old.heading_limit,
-                             old.heading_constraint)
-        n = min(len(u), int(round(WARM_UP / old.Ts)))
-        ctrl.reset(ctrl.kalman.run(y[-n:], u[-n:]))
+        y, u = np.array(self._y)[-since:], np.array(self._u)[-since:]
+        ctrl.reset(ctrl.kalman.run(y, u))
         ctrl.u_prev = old.u_prev
         ctrl.psi_ref = old.psi_ref
         t = old.telemetry
