@@ -308,7 +308,10 @@ class RHCController:
     def _solve(self, x0: np.ndarray, u_prev: float) -> np.ndarray:
         # step() calls this directly: its x0 is the filter's (always finite) estimate, its u_prev is clipped.
         N, i = self.N, self._i_psi
-        x0[i] = (x0[i] - self.psi_ref + math.pi) % (2 * math.pi) - math.pi
+        d = float(x0[i]) - self.psi_ref
+        if not -math.pi <= d < math.pi:  # the heading deviation, wrapped into [-pi, pi)
+            d = (d + math.pi) % (2 * math.pi) - math.pi
+        x0[i] = d
         r = self._rate_row
         self._l[r], self._u[r] = u_prev - self.du_max, u_prev + self.du_max
         q = self._FO @ x0
@@ -322,7 +325,9 @@ class RHCController:
             else:
                 q = q[:N]
         warm = self._warm
-        warm[:N - 1], warm[N - 1], warm[N:] = self._plan[1:], self._plan[-1], self._slack
+        warm[:N - 1], warm[N - 1] = self._plan[1:], self._plan[-1]
+        if N < self._nvar:
+            warm[N:] = self._slack
         kind = None
         t0 = time.perf_counter()
         try:
