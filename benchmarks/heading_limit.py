@@ -15,6 +15,7 @@ Usage: python benchmarks/heading_limit.py [--realisations 20] [--limit 5] [--qui
 """
 
 import argparse
+import copy
 import json
 import os
 import time
@@ -28,8 +29,9 @@ from scipy.optimize import linprog
 from plant.scenarios import scenario
 from plant.units import DEG
 from rhc.studies.engine import Engine, TaskFailure
-from rhc.studies.experiment import ExperimentConfig, Realisation
+from rhc.studies.experiment import HEADING_HORIZON, ExperimentConfig, Realisation
 from rhc.studies.limits import ClairvoyantBound, _simulate_linear, servo_model
+from rhc.studies.oracles import PreviewRHC
 
 RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 
@@ -97,20 +99,24 @@ def clairvoyant_roll(real, limit: float | None) -> float:
     return 100.0 * (1.0 - np.sqrt(np.mean(phi**2)) / np.sqrt(np.mean(real.results["open"].roll ** 2)))
 
 
-LABELS = ("open", "rhc", "rhc limited", "rhc yaw", "rhc yaw limited")
+LABELS = ("open", "rhc", "rhc N30", "rhc limited", "preview N30", "preview N30 limited")
 
 
 def task(args) -> dict:
     cfg, seed, limit = args
     real = Realisation(cfg, seed)
     real.evaluate("open")
-    for label, variant in (("rhc", {"yaw_load": False}),
-                           ("rhc limited", {"yaw_load": False, "heading_limit": limit}),
-                           ("rhc yaw", {"yaw_load": True}),
-                           ("rhc yaw limited", {"yaw_load": True, "heading_limit": limit})):
+    limited = replace(cfg, heading_limit=limit)
+    for label, variant in (("rhc", cfg), ("rhc N30", replace(cfg, horizon=HEADING_HORIZON)),
+                           ("rhc limited", limited)):
         # The same realisation (waves, hand-over, noise), a controller of another design.
-        ctrl = Realisation(replace(cfg, **variant), seed).controller("rhc")
+        ctrl = Realisation(variant, seed).controller("rhc")
         real.run_controller(ctrl, label, {"controller": "rhc"})
+    for label, variant in (("preview N30", cfg), ("preview N30 limited", limited)):
+        view = copy.copy(real)  # this realisation's waves and hand-over, under the variant's configuration
+        view.config = variant
+        oracle = PreviewRHC(view, HEADING_HORIZON)
+        real.run_controller(oracle, label, {"controller": "rhc"}, observer=oracle.observe)
     out = {"seed": seed, "least_peak_deg": least_peak_heading(real) / DEG,
            "clairvoyant_roll_pct": clairvoyant_roll(real, None), "clairvoyant_roll_limited_pct":
            clairvoyant_roll(real, limit)}
@@ -141,32 +147,38 @@ def main(argv=None) -> int:
     rows = [o for o in outs if not isinstance(o, TaskFailure)]
     labels = LABELS
     print(f"Case B, {len(rows)} realisation(s) of {cfg.duration:g} s; soft heading limit {args.limit:g} deg; "
-          f"{time.perf_counter() - t0:.0f} s wall; 'rhc': the roll-only load model, 'yaw': with the wave yaw "
-          "moment (which the default chooses in case B)")
-    print(" seed | peak |psi| [deg]: open    rhc  limited    yaw  yaw lim  least possible | roll RMS red [%]: rhc "
-          " limited    yaw  yaw lim")
+          f"{time.perf_counter() - t0:.0f} s wall. 'rhc': the shipped default (N = 10 without a limit, N = "
+          f"{HEADING_HORIZON} with one; load model of the default's choice); 'preview': the true state and the exact "
+          f"wave loads over N = {HEADING_HORIZON} (rhc.studies.oracles.PreviewRHC)")
+    short = ("open", "rhc", "N30", "limited", "preview", "prev lim")
+    print(" seed | peak |psi| [deg]: " + " ".join(f"{k:>8}" for k in short) + "  least | roll RMS red [%]: "
+          + " ".join(f"{k:>8}" for k in short[1:]))
     for r in rows:
-        print(f"{r['seed']:>5} | {r['open']['peak_deg']:22.2f} " + " ".join(f"{r[k]['peak_deg']:6.2f}"
-                                                                         for k in labels[1:])
-              + f" {r['least_peak_deg']:15.2f} | " + " ".join(f"{r[k]['roll_reduction_pct']:6.1f}" for k in labels[1:]))
+        print(f"{r['seed']:>5} | {'':17}" + " ".join(f"{r[k]['peak_deg']:8.2f}" for k in labels)
+              + f" {r['least_peak_deg']:6.2f} | {'':17}" + " ".join(f"{r[k]['roll_reduction_pct']:8.1f}"
+                                                           for k in labels[1:]))
     peak = {k: float(max(r[k]["peak_deg"] for r in rows)) for k in labels}
     med = {k: float(np.median([r[k]["peak_deg"] for r in rows])) for k in labels}
     red = {k: float(np.mean([r[k]["roll_reduction_pct"] for r in rows])) for k in labels}
     for k in labels:
-        print(f"{k:>16}: peak |psi| median {med[k]:5.2f}, largest {peak[k]:5.2f} deg; roll RMS reduction "
+        print(f"{k:>20}: peak |psi| median {med[k]:5.2f}, largest {peak[k]:5.2f} deg; roll RMS reduction "
               f"{red[k]:5.1f} %")
     print(f"least possible peak (clairvoyant): median {np.median([r['least_peak_deg'] for r in rows]):.2f}, "
           f"largest {max(r['least_peak_deg'] for r in rows):.2f} deg")
     cv = np.array([[r["clairvoyant_roll_pct"], r["clairvoyant_roll_limited_pct"]] for r in rows])
-    print(f"clairvoyant roll optimum (linear): {cv[:, 0].mean():.1f} % free, {cv[:, 1].mean():.1f} % with |psi| <= "
-          f"{args.limit:g} deg: the limit costs {np.mean(cv[:, 0] - cv[:, 1]):.1f} points (range "
-          f"{np.min(cv[:, 0] - cv[:, 1]):.1f}-{np.max(cv[:, 0] - cv[:, 1]):.1f}) even knowing the waves")
-    for k, ref in (("rhc limited", "rhc"), ("rhc yaw limited", "rhc yaw")):
-        within = sum(r[k]["peak_deg"] <= args.limit + 0.5 for r in rows)
-        cost = red[ref] - red[k]
-        print(f"{k}: within {args.limit + 0.5:g} deg in {within} of {len(rows)} (goal: all: "
-              f"{'met' if within == len(rows) else 'MISSED'}); roll {red[ref]:.1f} -> {red[k]:.1f} % "
-              f"({cost:+.1f} points; goal <= 3: {'met' if cost <= 3 else 'MISSED'})")
+    print(f"what the limit costs in roll RMS reduction, mean over the realisations (points):\n"
+          f"  shipped RHC, N = 10 free -> N = {HEADING_HORIZON} limited: {red['rhc'] - red['rhc limited']:.1f} "
+          f"({red['rhc']:.1f} -> {red['rhc limited']:.1f} %); of which the horizon: "
+          f"{red['rhc'] - red['rhc N30']:.1f}\n"
+          f"  exact preview over N = {HEADING_HORIZON}: {red['preview N30'] - red['preview N30 limited']:.1f} "
+          f"({red['preview N30']:.1f} -> {red['preview N30 limited']:.1f} %)\n"
+          f"  clairvoyant (linear, whole window): {np.mean(cv[:, 0] - cv[:, 1]):.1f} ({cv[:, 0].mean():.1f} -> "
+          f"{cv[:, 1].mean():.1f} %; range {np.min(cv[:, 0] - cv[:, 1]):.1f}-{np.max(cv[:, 0] - cv[:, 1]):.1f})")
+    within = sum(r["rhc limited"]["peak_deg"] <= args.limit + 0.5 for r in rows)
+    cost = red["rhc"] - red["rhc limited"]
+    print(f"rhc limited: within {args.limit + 0.5:g} deg in {within} of {len(rows)} (goal: all: "
+          f"{'met' if within == len(rows) else 'MISSED'}); roll cost {cost:+.1f} points (goal <= 3: "
+          f"{'met' if cost <= 3 else 'MISSED'})")
     fallbacks = sum(r[k]["fallbacks"] for r in rows for k in labels[1:])
     violations = sum(r[k]["bound_violations"] for r in rows for k in labels[1:])
     print(f"RHC fallbacks {fallbacks}, RHC bound violations {violations}, failures {len(failures)}")

@@ -48,7 +48,7 @@ def main(argv=None) -> int:
         for sc in scenarios:
             out[sc] = {}
             for label, yaw in VARIANTS:
-                study = run_study((sc,), ("open", "rhc"), (base.horizon,), n, 0, base=replace(base, yaw_load=yaw),
+                study = run_study((sc,), ("open", "rhc"), (base.rhc_horizon,), n, 0, base=replace(base, yaw_load=yaw),
                                   engine=engine)
                 runs = [r for r in study["runs"] if r["controller"] == "rhc"]
                 out[sc][label] = {
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
                     "fallbacks": sum(r["fallbacks"] for r in runs),
                     "bound_violations": sum(r["bound_violations"] for r in runs),
                     "per_realisation_pct": [r["roll_rms_reduction_pct"] for r in runs]}
-    print(f"RHC N = {base.horizon}, {n} realisation(s) per case of {base.duration:g} s; roll RMS reduction "
+    print(f"RHC N = {base.rhc_horizon}, {n} realisation(s) per case of {base.duration:g} s; roll RMS reduction "
           f"(MII reduction); {time.perf_counter() - t0:.0f} s wall")
     fmt = lambda v: "n/a" if v is None else f"{v:.1f}"  # noqa: E731
     for sc, rows in out.items():

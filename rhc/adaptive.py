@@ -29,13 +29,19 @@ Every step ``k`` ``ReidentifyingRHC.step``:
    hand-over) and the previous command is the last one applied. The switching step is an ordinary step of
    the new controller, so its command meets both rudder bounds exactly and no fallback is involved.
 
-The defaults were set on measurements (logs of ``s``'s two terms at every check, thresholds chosen
-afterwards): with a 90 s record checked every 10 s, ``s_omega = 0.3``, ``v = 1.5`` and two confirmations,
-the largest ``s`` held over two consecutive checks in 8 x 1800 s of steady case-A seas (seeds 0-7) was 0.93,
-and a change from A to C (seeds 0-9) was detected 20-90 s after it, median 50 s. The margin is thin: over
-90 s a wave record has only about ten independent wave groups, and its load variance and spectral peak
-wander by tens of percent in a steady sea (``s_omega = 0.2`` switched 7 times in one 1800 s steady run; a
-150 s record detected the change only 40-150 s after it).
+The defaults were set on measurements (logs of ``s`` at every check, thresholds chosen afterwards;
+``benchmarks/sea_change.py``): with a 90 s record checked every 5 s, ``s_omega = 0.3``, ``v = 1.5`` and two
+confirmations, a change from A to C (seeds 0-9) was detected 11-86 s after it, median 46 s (checked every
+10 s: 21-91 s, median 51 s). The margin is thin: in 12 x 1800 s of steady case-A seas (seeds 0-11) ``s``
+held above 1 over two consecutive checks in two (seeds 9 and 10, the same two with checks every 10 s; largest
+held ``s`` 1.14). Over 90 s a wave record has only about ten independent wave groups, and its load variance
+and spectral peak wander by tens of percent in a steady sea, while A's and C's encounter peaks differ by a
+factor of 1.36 (``|ln| = 0.31``). Other statistics of the same records separated the two seas less well:
+the likelihood-ratio rate of the old AR model against the new one, ``ln(s2_ref / s2_new) + s2_old / s2_ref - 1``,
+the AR spectrum's centroid, the loads' RMS and zero-upcrossing frequencies, and their variance (in a steady
+sea the load reconstructed from a closed-loop record differs in variance from the open-loop one by a factor
+of up to 2.7). ``s_omega = 0.2`` switched 7 times in one
+1800 s steady run; a 150 s record detected the change only 40-150 s after it.
 """
 
 from __future__ import annotations
@@ -72,7 +78,7 @@ class ReidentifyingRHC:
     window : float
         Length of the closed-loop record that is re-identified (s), default 90.
     every : float
-        Seconds between checks, default 10.
+        Seconds between checks, default 5.
     peak_shift : float
         ``s_omega``: the relative shift of the spectral peak that counts as a mismatch, default 0.3.
     variance_ratio : float
@@ -93,7 +99,7 @@ class ReidentifyingRHC:
     """
 
     def __init__(self, controller: RHCController, estimator: LoadFilterEstimator, window: float = 90.0,
-                 every: float = 10.0, peak_shift: float = 0.3, variance_ratio: float = 1.5,
+                 every: float = 5.0, peak_shift: float = 0.3, variance_ratio: float = 1.5,
                  confirm: int = 2) -> None:
         if not isinstance(controller, RHCController):
             raise TypeError(f"controller must be an RHCController, got {type(controller).__name__}")
@@ -212,7 +218,7 @@ class ReidentifyingRHC:
                                                 model.orders)
                 ctrl = RHCController(aug, model.augmented_process_noise(), old.measurement_noise, old.weights,
                                      old.N, old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver,
-                                     old.heading_limit, old.heading_constraint)
+                                     old.heading_limit, old.heading_constraint, old.heading_margin)
                 n = min(len(u), int(round(WARM_UP / old.Ts)))
                 ctrl.kalman.run(y[-n:], u[-n:])  # the warm-up; the steps after the record follow at the switch
         return s, new, model, ctrl

@@ -35,6 +35,7 @@ import math
 import time
 
 import numpy as np
+from scipy import linalg
 
 from estimation.augmented_kf import AugmentedKalmanFilter
 from plant.units import DEG
@@ -85,6 +86,14 @@ HEADING_SLACK_SCALE = 1e-2
 # OSQP's iteration limit with a heading bound: some cold-started soft QPs of tests/test_heading.py need more
 # than 4000 iterations (all converge within this one, at about 2 us each); warm-started, a few hundred.
 HEADING_MAX_ITER = 20000
+# Tightening of the heading bound by the heading forecast's uncertainty: the bound on psi_{k+j} is
+# psi_max - kappa sigma_j (``heading_bounds``). The shipped controller's heading is its filter's forecast, which
+# misses the large yaw moments of wave groups; with the exact loads over the horizon a 5 deg limit held to
+# 5.00 deg. Case B, N = 30, 5 deg, seeds 7, 17, 18, 0, 2, 4 (largest peak, mean roll RMS reduction):
+# kappa = 0 6.87 deg, 22.0 %; 0.5 5.25 deg, 21.1 %; 1 4.78 deg, 13.2 %; a uniform 4.5 deg bound 6.19 deg, 16.4 %.
+HEADING_MARGIN = 0.5
+# The tightened bound never goes below this fraction of psi_max (long horizons, where sigma_j grows large).
+HEADING_FLOOR = 0.3
 
 
 class RHCController:
@@ -128,6 +137,10 @@ class RHCController:
         ``"soft"`` (default): slacks with the exact penalty ``HEADING_PENALTY``, so the QP is always feasible
         and the bound holds whenever it can; ``"hard"``: a plain output constraint, and an infeasible QP
         falls back (``solver_not_solved``) like any other failed solve.
+    heading_margin : float
+        ``kappa`` (>= 0, default ``HEADING_MARGIN``): the bound on ``psi_{k+j}`` is tightened by ``kappa``
+        standard deviations of the model's ``j``-step heading forecast (``heading_bounds``), so that the true
+        heading, not only its forecast, stays within ``psi_max``; 0 imposes ``psi_max`` itself.
 
     Attributes
     ----------
@@ -137,12 +150,16 @@ class RHCController:
     last_heading_slack : float
         Largest slack of the last solve (rad): by how much the plan predicts the heading bound to be
         exceeded (0 when it holds or there is no bound).
+    heading_bounds : (N,) array or None
+        The bound on the predicted deviations ``|psi_{k+j} - psi_ref|``, ``j = 1..N`` (rad), after the
+        tightening; None without a heading limit.
     """
 
     def __init__(self, model: AugmentedModel, process_noise, measurement_noise,
                  weights: RHCWeights | None = None, horizon: int = 10, u_max: float = 25 * DEG,
                  rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "osqp",
-                 heading_limit: float | None = None, heading_constraint: str = "soft") -> None:
+                 heading_limit: float | None = None, heading_constraint: str = "soft",
+                 heading_margin: float = HEADING_MARGIN) -> None:
         if not isinstance(model, AugmentedModel):
             raise TypeError(f"model must be an AugmentedModel, got {type(model).__name__}")
         self.N = check_horizon(horizon)
@@ -154,6 +171,9 @@ class RHCController:
             heading_limit = _check_bound("heading_limit", heading_limit, MAX_ANGLE, "rad", "5 deg = 0.0873 rad")
         if heading_constraint not in HEADING_CONSTRAINTS:
             raise ValueError(f"heading_constraint must be one of {HEADING_CONSTRAINTS}, got {heading_constraint!r}")
+        heading_margin = _real("heading_margin", heading_margin)
+        if not (math.isfinite(heading_margin) and heading_margin >= 0):
+            raise ValueError(f"heading_margin must be a finite number >= 0 (standard deviations), got {heading_margin}")
         if weights is not None and not isinstance(weights, RHCWeights):
             raise TypeError(f"weights must be an RHCWeights, got {type(weights).__name__}")
         n = model.n
@@ -172,13 +192,29 @@ class RHCController:
         self.P = terminal_weight(model.A, model.B, self.Qbar, self.Rbar, self.Tbar)
         self.H, self.F = condense(model.A, model.B, self.Qbar, self.Rbar, self.Tbar, self.P, self.N)
         self.heading_limit, self.heading_constraint = heading_limit, heading_constraint
+        self.heading_margin = heading_margin
         self._i_psi = model.index("psi")
+        self.heading_bounds = None if heading_limit is None else self._heading_bounds()
         self._build_qp()
         self.osqp_settings = dict(DEFAULT_OSQP_SETTINGS)
         if heading_limit is not None:
             self.osqp_settings["max_iter"] = HEADING_MAX_ITER
         self.osqp_settings.update(_check_osqp_settings(osqp_settings))
         self.reset()
+
+    def _heading_bounds(self) -> np.ndarray:
+        """``z_j = max(psi_max - kappa sigma_j, HEADING_FLOOR psi_max)``, ``j = 1..N``: ``sigma_j`` the standard
+        deviation of the ``j``-step heading forecast, ``c (A^j P A^j' + sum_{i<j} A^i W A^i') c'``, from the
+        filter's steady-state covariance ``P`` after an update (the DARE of eq. (17)-(18); ``W`` the process
+        noise)."""
+        A, C, W, V = self.model.A, self.model.C, self.process_noise, self.measurement_noise
+        prior = linalg.solve_discrete_are(A.T, C.T, W, V)
+        S = prior - prior @ C.T @ np.linalg.solve(C @ prior @ C.T + V, C @ prior)
+        c, z = C[3], np.empty(self.N)
+        for j in range(self.N):
+            S = A @ S @ A.T + W
+            z[j] = self.heading_limit - self.heading_margin * math.sqrt(max(float(c @ S @ c), 0.0))
+        return np.maximum(z, HEADING_FLOOR * self.heading_limit)
 
     def _build_qp(self) -> None:
         """The QP's Hessian, rows and bound templates (``rhc.qp``: ``[U; s]``, box rows first)."""
@@ -189,11 +225,11 @@ class RHCController:
             O, G = output_prediction(self.model.A, self.model.B, self.model.C[3], N)
             if self.heading_constraint == "hard":
                 A = np.vstack([A, G])
-                lower = np.concatenate([lower, np.full(len(G), -self.heading_limit)])
-                upper = np.concatenate([upper, np.full(len(G), self.heading_limit)])
+                lower = np.concatenate([lower, -self.heading_bounds])
+                upper = np.concatenate([upper, self.heading_bounds])
                 self._FO = np.vstack([self.F, O])
             else:
-                A_s, l_s, u_s = slack_rows(G, self.heading_limit, HEADING_SLACK_SCALE)
+                A_s, l_s, u_s = slack_rows(G, self.heading_bounds, HEADING_SLACK_SCALE)
                 z = np.zeros((N, 1))
                 A = np.block([[A[:N], z], [z.T, np.ones((1, 1))], [A[N:], z], [A_s]])
                 lower = np.concatenate([lower[:N], [0.0], lower[N:], l_s])

@@ -19,7 +19,8 @@ slides print ``M_rate`` twice; the lower block must carry ``-u_prev``.)
 
 Heading-deviation output constraint (slides page 48, quartering seas). The predicted heading deviations
 ``z = [psi_{k+1} .. psi_{k+N}] - psi_ref = O x_0 + G U`` (``output_prediction``, with ``x_0``'s heading taken
-relative to ``psi_ref``) are kept within ``+-z_max``:
+relative to ``psi_ref``) are kept within ``+-z_max`` (a bound per step ``j``, ``z_max,j``: the controller
+tightens ``psi_max`` by the forecast's uncertainty, ``RHCController.heading_bounds``):
 
 - hard: ``-z_max - O x_0 <= G U <= z_max - O x_0``, which can be infeasible (the rate bound limits how fast the
   rudder can turn the ship back);
@@ -139,8 +140,9 @@ def output_prediction(A, B, c, N: int) -> tuple[np.ndarray, np.ndarray]:
     return select @ Omega, select @ Gamma
 
 
-def slack_rows(G: np.ndarray, z_max: float, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rows ``(A_s, lower, upper)`` over ``[U; t]`` of the soft output constraint ``|G U + z_0| <= z_max + s``.
+def slack_rows(G: np.ndarray, z_max, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows ``(A_s, lower, upper)`` over ``[U; t]`` of the soft output constraint ``|G U + z_0| <= z_max + s``
+    (``z_max`` a number or one bound per row of ``G``).
 
     One slack ``s = scale * t`` serves every row (an L-infinity penalty): its exact-penalty threshold is the
     sum of the hard constraint's multipliers. ``scale`` sets the slack variable's unit: with ``scale`` of the
@@ -148,10 +150,11 @@ def slack_rows(G: np.ndarray, z_max: float, scale: float = 1.0) -> tuple[np.ndar
     those of ``z_0 = O x_0 = 0``; a solver subtracts ``z_0`` from both finite ends each step.
     """
     M = G.shape[0]
+    z_max = np.broadcast_to(np.asarray(z_max, dtype=float), (M,))
     one = np.full((M, 1), float(scale))
     A = np.block([[G, -one], [G, one]])
-    lower = np.concatenate([np.full(M, -np.inf), np.full(M, -z_max)])
-    upper = np.concatenate([np.full(M, z_max), np.full(M, np.inf)])
+    lower = np.concatenate([np.full(M, -np.inf), -z_max])
+    upper = np.concatenate([z_max, np.full(M, np.inf)])
     return A, lower, upper
 
 

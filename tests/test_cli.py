@@ -158,6 +158,8 @@ def test_heading_limit_and_sea_change_on_the_command_line(tmp_path, capsys):
     cfg = data["config"]
     assert cfg["heading_limit_deg"] == 5 and cfg["change_to"] == "C" and cfg["change_at_s"] == 100
     assert cfg["reidentify"] is True
+    # With a heading limit the default horizon is HEADING_HORIZON, unless --horizon says otherwise.
+    assert "RHC horizon N = 30" in out and {r["horizon"] for r in data["runs"] if r["controller"] == "rhc"} == {30}
     for rec in data["runs"]:
         assert rec["max_abs_heading_deviation_deg"] > 0
         assert rec["roll_rms_reduction_after_change_pct"] is not None

@@ -9,9 +9,11 @@ import math
 import numpy as np
 import pytest
 import qpsolvers
+from filterpy.kalman import KalmanFilter
 
 from plant.units import DEG
 from rhc import RHCController, constraints
+from rhc.controller import HEADING_FLOOR
 from rhc.qp import output_prediction
 
 TIGHT = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polishing": True, "check_termination": 1}
@@ -29,12 +31,14 @@ def predicted_heading(model, x0, plan):
 
 
 def hard_reference(ctrl, x0, u_prev):
-    """The hard-constrained QP (16) + ``|psi_{k+j}| <= LIMIT`` solved by quadprog, or None if infeasible."""
+    """The hard-constrained QP (16) + ``|psi_{k+j}| <= z_j`` (the controller's tightened bounds) solved by
+    quadprog, or None if infeasible."""
     L, W = constraints(ctrl.N, ctrl.u_max, ctrl.du_max, u_prev)
     O, G = output_prediction(ctrl.model.A, ctrl.model.B, ctrl.model.C[3], ctrl.N)
     z0 = O @ x0
     Lh = np.vstack([L, G, -G])
-    Wh = np.concatenate([W, LIMIT - z0, LIMIT + z0])
+    z = ctrl.heading_bounds
+    Wh = np.concatenate([W, z - z0, z + z0])
     sol = qpsolvers.solve_problem(qpsolvers.Problem(ctrl.H, ctrl.F @ x0, Lh, Wh), solver="quadprog")
     return sol.x if sol.found else None
 
@@ -90,13 +94,14 @@ def test_soft_limit_holds_exactly_when_the_hard_problem_is_feasible(beam_model, 
         x0 = drifting_state(beam_model, rng, rng.uniform(4.0, 4.9) * DEG, rng.uniform(0.2, 0.6) * DEG)
         u_prev = rng.uniform(-10, 10) * DEG
         ref = hard_reference(soft, x0, u_prev)
-        if ref is None or np.abs(predicted_heading(beam_model, x0, plain.solve(x0, u_prev))).max() <= LIMIT:
+        free = np.abs(predicted_heading(beam_model, x0, plain.solve(x0, u_prev)))
+        if ref is None or (free <= soft.heading_bounds).all():
             continue
         U = soft.solve(x0, u_prev)
         assert soft.last_status == "solved" and not soft.last_used_fallback
         np.testing.assert_allclose(U, ref, atol=tol)
         assert U[0] == pytest.approx(ref[0], abs=tol / 4)
-        assert np.abs(predicted_heading(beam_model, x0, U)).max() <= LIMIT + tol
+        assert np.all(np.abs(predicted_heading(beam_model, x0, U)) <= soft.heading_bounds + tol)
         assert soft.last_heading_slack < tol
         binding += 1
     assert binding >= 5  # the instances really make the bound bind
@@ -116,11 +121,34 @@ def test_soft_limit_never_makes_the_qp_infeasible(beam_model, noise, solver):
         U = soft.solve(x0, u_prev)
         assert not soft.last_used_fallback, soft.last_status
         assert np.abs(U).max() <= soft.u_max and abs(U[0] - u_prev) <= soft.du_max
-        excess = np.abs(predicted_heading(beam_model, x0, U)).max() - LIMIT
+        excess = np.max(np.abs(predicted_heading(beam_model, x0, U)) - soft.heading_bounds)
         assert excess > 0 and soft.last_heading_slack == pytest.approx(excess, abs=2e-4)
         Uh = hard.solve(x0, u_prev)
         assert hard.last_used_fallback and hard.fault_counts["solver_not_solved"] >= 1
         assert np.abs(Uh).max() <= hard.u_max and abs(Uh[0] - u_prev) <= hard.du_max
+
+
+def test_bound_is_tightened_by_the_heading_forecasts_standard_deviation(beam_model, noise):
+    """``z_j = psi_max - kappa sigma_j``, with ``sigma_j`` from filterpy's Kalman filter run to its steady state
+    and the model's ``j``-step forecast covariance (not the controller's DARE)."""
+    ctrl = RHCController(beam_model, *noise, horizon=30, heading_limit=LIMIT, heading_margin=0.5)
+    kf = KalmanFilter(dim_x=beam_model.n, dim_z=4)
+    kf.F, kf.H, kf.Q, kf.R = beam_model.A, beam_model.C, noise[0], noise[1]
+    kf.P = np.eye(beam_model.n)
+    for _ in range(3000):
+        kf.predict()
+        kf.update(np.zeros(4))
+    S, sigma = kf.P, []
+    for _ in range(30):
+        S = beam_model.A @ S @ beam_model.A.T + noise[0]
+        sigma.append(math.sqrt(beam_model.C[3] @ S @ beam_model.C[3]))
+    np.testing.assert_allclose(ctrl.heading_bounds, LIMIT - 0.5 * np.array(sigma), rtol=1e-6)
+    assert np.all(np.diff(ctrl.heading_bounds) < 0)  # later forecasts are less certain
+    untightened = RHCController(beam_model, *noise, horizon=30, heading_limit=LIMIT, heading_margin=0.0)
+    np.testing.assert_array_equal(untightened.heading_bounds, LIMIT)
+    floor = RHCController(beam_model, *noise, horizon=30, heading_limit=LIMIT, heading_margin=1e3)
+    np.testing.assert_allclose(floor.heading_bounds, HEADING_FLOOR * LIMIT)
+    assert RHCController(beam_model, *noise, horizon=30).heading_bounds is None
 
 
 def test_psi_ref_is_a_shift_of_the_heading_and_wraps(beam_model, noise):
@@ -157,6 +185,8 @@ def test_follows_a_course_change(beam_model, noise):
     ({"heading_limit": 5.0}, "heading_limit = 5.0 rad looks like degrees"),
     ({"heading_limit": float("nan")}, "heading_limit"),
     ({"heading_limit": LIMIT, "heading_constraint": "medium"}, "heading_constraint"),
+    ({"heading_limit": LIMIT, "heading_margin": -0.5}, "heading_margin"),
+    ({"heading_limit": LIMIT, "heading_margin": float("inf")}, "heading_margin"),
 ])
 def test_bad_heading_arguments(beam_model, noise, kwargs, match):
     with pytest.raises(ValueError, match=match):

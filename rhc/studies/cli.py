@@ -279,6 +279,8 @@ def _base_config(args) -> ExperimentConfig:
         cfg = replace(cfg, change_to=scenario(change_to), change_at=change_at, reidentify=not args.no_reidentify)
     elif getattr(args, "no_reidentify", False):
         raise ValueError("--no-reidentify needs a sea change (--change-to, --change-at)")
+    if getattr(args, "horizon", 0) is None:
+        args.horizon = cfg.rhc_horizon  # --horizon's default: 10, or 30 with a heading limit
     return cfg
 
 
@@ -696,7 +698,8 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                      help="A, B, C or M (see below)")
     run.add_argument("--controllers", type=_choices_list(CONTROLLERS), default=list(CONTROLLERS),
                      help="comma list of " + ", ".join(CONTROLLERS))
-    run.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=10, help="RHC horizon N (samples)")
+    run.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=None,
+                     help="RHC horizon N (samples); default 10, or 30 with --heading-limit")
     run.add_argument("--bound", action="store_true",
                      help="also compute each realisation's clairvoyant bound (rhc.studies.limits; 10-30 s each)")
     run.add_argument("--no-yaw-load", action="store_true",
@@ -734,7 +737,8 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                         formatter_class=_Formatter, epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.", **own)
     cp.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=["A", "B", "C"],
                     help="comma list of A, B, C, M")
-    cp.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=10, help="RHC horizon N (samples)")
+    cp.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=None,
+                     help="RHC horizon N (samples); default 10")
     common(cp, 20)
     disturbance(cp, False)
     op = sub.add_parser("operability", help="operability polar over speeds, headings and sea states",

@@ -67,6 +67,12 @@ WINDOW_MAX = 1800.0
 # The roll after a sea change is measured over the last this many seconds of the evaluation window (or from
 # the change, if the window is shorter).
 AFTER_CHANGE_WINDOW = 200.0
+# The RHC's default horizon (the slides' N = 10, 2.5 s), and the default with a heading limit: the heading
+# answers the rudder within the encounter period of quartering seas (about 15 s in case B), and the bound needs
+# the prediction to see an excursion coming. Over 20 case-B realisations (``benchmarks/heading_limit.py``)
+# a 5 deg limit held to 5.5 deg in 4 with N = 10 and in 17 with N = 30 (N = 20: larger peaks, 40: no better).
+DEFAULT_HORIZON = 10
+HEADING_HORIZON = 30
 
 
 def check_window(name: str, value, Ts: float, minimum: float = 0.0) -> float:
@@ -87,13 +93,14 @@ class ExperimentConfig:
     linearisation at the scenario speed, the default) or ``"thesis"`` (eq. 2.13). ``yaw_load`` (default
     "auto") gives the load-disturbance model the wave yaw moment as a second AR load beside the roll moment
     (``rhc.model``) when it forecasts the identification record's roll well enough (``YAW_TOLERANCE``); True
-    always, False never (the roll-only load model of the forecasting issue).
+    always, False never (the roll-only load model of the forecasting issue). ``horizon`` None (the default)
+    is ``DEFAULT_HORIZON``, or ``HEADING_HORIZON`` with a ``heading_limit`` (``rhc_horizon``).
     """
 
     scenario: Scenario = field(default_factory=lambda: scenario("A"))
     vessel: NavalVessel = field(default_factory=NavalVessel)
     rudder: Rudder = field(default_factory=Rudder)
-    horizon: int = 10
+    horizon: int | None = None
     weights: RHCWeights = field(default_factory=RHCWeights)
     identification_time: float = 200.0
     duration: float = 300.0
@@ -117,6 +124,14 @@ class ExperimentConfig:
     reidentify: bool = False
     yaw_load: bool | str = "auto"
 
+    @property
+    def rhc_horizon(self) -> int:
+        """The RHC's horizon ``N``: ``horizon`` if given, else ``DEFAULT_HORIZON`` (the slides' 10), or
+        ``HEADING_HORIZON`` with a heading limit."""
+        if self.horizon is not None:
+            return int(self.horizon)
+        return DEFAULT_HORIZON if self.heading_limit is None else HEADING_HORIZON
+
     def __post_init__(self) -> None:
         check_disturbance(self.disturbance)
         if self.heading_limit is not None and not (0 < self.heading_limit <= math.pi / 2):
@@ -125,7 +140,8 @@ class ExperimentConfig:
         check_window("identification_time", self.identification_time, self.Ts, minimum=IDENTIFICATION_MIN)
         if self.comparator_plant not in ("hull", "thesis"):
             raise ValueError(f"comparator_plant must be 'hull' or 'thesis', got {self.comparator_plant!r}")
-        check_horizon(self.horizon)
+        if self.horizon is not None:
+            check_horizon(self.horizon)
         if (self.change_to is None) != (self.change_at is None):
             raise ValueError("change_to and change_at go together: the sea the ship meets and when (s into the "
                              "evaluation window)")
@@ -272,7 +288,7 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     a stable model.
     """
     model, Q = augmented_model(config, estimator)
-    return RHCController(model, Q, sensors_cov, config.weights, config.horizon, config.u_max, config.rate,
+    return RHCController(model, Q, sensors_cov, config.weights, config.rhc_horizon, config.u_max, config.rate,
                          solver=config.solver, heading_limit=config.heading_limit,
                          heading_constraint=config.heading_constraint)
 
@@ -451,7 +467,7 @@ class Realisation:
         if name not in CONTROLLERS:
             raise ValueError(f"unknown controller {name!r}; choose from {CONTROLLERS}")
         config = self.config
-        meta = {"controller": name, "horizon": int(horizon or config.horizon),
+        meta = {"controller": name, "horizon": int(horizon or config.rhc_horizon),
                 "disturbance": disturbance or config.disturbance}
         return self.run_controller(self.controller(name, horizon, disturbance), label or name, meta)
 

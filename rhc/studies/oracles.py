@@ -20,6 +20,8 @@ Each one is the shipped receding-horizon controller (slides eq. (16)) with one p
   DARE terminal weight then prices the free response). The difference to ``TrueStateRHC`` is the forecast
   loss, and between horizons the horizon's share.
 
+Both keep the configuration's heading limit, if any (``ExperimentConfig.heading_limit``).
+
 Both give a command through the same ``RHCController`` QP and its exact bound projection, so they never leave
 the rudder bounds either. They take the true state from ``ShipSimulator.run(observer=...)``.
 """
@@ -113,15 +115,16 @@ def preview_model(vessel, rudder, speed: float, horizon: int, Ts: float = 0.25) 
 class PreviewRHC(_Oracle):
     """The QP on the true hull state with the exact future loads over the horizon (module docstring)."""
 
-    def __init__(self, real, horizon: int = 10) -> None:
+    def __init__(self, real, horizon: int | None = None) -> None:
         super().__init__(real)
         cfg = real.config
-        self.N = int(horizon)
+        self.N = cfg.rhc_horizon if horizon is None else int(horizon)
         model = preview_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, self.N, cfg.Ts)
         # The filter of RHCController is not used (the state is given); its noise only has to be valid.
         Q = np.eye(model.n) * 1e-8
         R = np.eye(4) * 1e-8
-        self.ctrl = RHCController(model, Q, R, cfg.weights, self.N, cfg.u_max, cfg.rate, solver=cfg.solver)
+        self.ctrl = RHCController(model, Q, R, cfg.weights, self.N, cfg.u_max, cfg.rate, solver=cfg.solver,
+                                  heading_limit=cfg.heading_limit, heading_constraint=cfg.heading_constraint)
         # Loads held over each sample: the mean over the integration steps of that sample (midpoints).
         t0 = cfg.identification_time
         n = int(round(cfg.duration / cfg.Ts)) + self.N
