@@ -102,15 +102,29 @@ def clairvoyant_roll(real, limit: float | None) -> float:
 LABELS = ("open", "rhc", "rhc N30", "rhc limited", "preview N30", "preview N30 limited")
 
 
+def recording(ctrl, log: list):
+    """``ctrl`` with its ``step`` wrapped to append ``(iterations, solve time)`` of every step to ``log``."""
+    step = ctrl.step
+
+    def wrapped(y, u_prev=None, psi_ref=None):
+        u = step(y, u_prev, psi_ref)
+        log.append((ctrl.last_iterations, ctrl.last_solve_time))
+        return u
+
+    ctrl.step = wrapped
+    return ctrl
+
+
 def task(args) -> dict:
     cfg, seed, limit = args
     real = Realisation(cfg, seed)
     real.evaluate("open")
     limited = replace(cfg, heading_limit=limit)
+    solves = {}
     for label, variant in (("rhc", cfg), ("rhc N30", replace(cfg, horizon=HEADING_HORIZON)),
                            ("rhc limited", limited)):
         # The same realisation (waves, hand-over, noise), a controller of another design.
-        ctrl = Realisation(variant, seed).controller("rhc")
+        ctrl = recording(Realisation(variant, seed).controller("rhc"), solves.setdefault(label, []))
         real.run_controller(ctrl, label, {"controller": "rhc"})
     for label, variant in (("preview N30", cfg), ("preview N30 limited", limited)):
         view = copy.copy(real)  # this realisation's waves and hand-over, under the variant's configuration
@@ -125,6 +139,10 @@ def task(args) -> dict:
         out[label] = {"peak_deg": m.max_abs_heading_deviation / DEG, "yaw_rms_deg": m.yaw_rms / DEG,
                       "roll_reduction_pct": m.roll_rms_reduction_pct, "fallbacks": m.fallbacks,
                       "bound_violations": m.bound_violations}
+        if label in solves:
+            its, times = np.array(solves[label]).T
+            out[label].update(iterations_median=float(np.median(its)), iterations_max=int(its.max()),
+                              solve_s_median=float(np.median(times)), solve_s_max=float(times.max()))
     return out
 
 
@@ -179,6 +197,12 @@ def main(argv=None) -> int:
     print(f"rhc limited: within {args.limit + 0.5:g} deg in {within} of {len(rows)} (goal: all: "
           f"{'met' if within == len(rows) else 'MISSED'}); roll cost {cost:+.1f} points (goal <= 3: "
           f"{'met' if cost <= 3 else 'MISSED'})")
+    for k in ("rhc", "rhc N30", "rhc limited"):
+        ratio = np.median([r[k]["solve_s_median"] / r["rhc"]["solve_s_median"] for r in rows])
+        its = np.median([r[k]["iterations_median"] for r in rows])
+        print(f"{k:>12} ({cfg.solver}): iterations per step median {its:.0f}, "
+              f"largest {max(r[k]['iterations_max'] for r in rows)}; median solve {ratio:.1f} x the N = 10 RHC's "
+              f"(same run), largest {max(r[k]['solve_s_max'] for r in rows) * 1e3:.1f} ms")
     fallbacks = sum(r[k]["fallbacks"] for r in rows for k in labels[1:])
     violations = sum(r[k]["bound_violations"] for r in rows for k in labels[1:])
     print(f"RHC fallbacks {fallbacks}, RHC bound violations {violations}, failures {len(failures)}")

@@ -706,7 +706,8 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                      help="the RHC's load model carries the wave roll moment only (default: the yaw moment too, a "
                           "second AR load through the hull's yaw column, unless it forecasts the roll worse)")
     run.add_argument("--heading-limit", type=_heading_limit, default=None,
-                     help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg (none by default)")
+                     help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg, tightened by half a "
+                          "standard deviation of the heading forecast; the horizon is then 30 (none by default)")
     run.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",
                      help="soft: slack with an exact penalty (always feasible); hard: infeasible steps fall back")
     run.add_argument("--change-to", type=lambda s: _choices_list(scenario_names, upper=True)(s)[0], default=None,

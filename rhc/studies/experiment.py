@@ -70,7 +70,9 @@ AFTER_CHANGE_WINDOW = 200.0
 # The RHC's default horizon (the slides' N = 10, 2.5 s), and the default with a heading limit: the heading
 # answers the rudder within the encounter period of quartering seas (about 15 s in case B), and the bound needs
 # the prediction to see an excursion coming. Over 20 case-B realisations (``benchmarks/heading_limit.py``)
-# a 5 deg limit held to 5.5 deg in 4 with N = 10 and in 17 with N = 30 (N = 20: larger peaks, 40: no better).
+# a 5 deg limit held to 5.5 deg in 4 with N = 10, and with N = 30 in 17 (in all 20 with the bound tightened by
+# the forecast's uncertainty, ``RHCController.heading_margin``); on 4 of them N = 20 reached 5.61 deg and N = 40
+# was no better than 30. Without a limit N = 30 gives 50.6 % roll RMS reduction against 49.6 % at N = 10.
 DEFAULT_HORIZON = 10
 HEADING_HORIZON = 30
 
