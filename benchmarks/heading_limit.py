@@ -2,16 +2,20 @@
 realisations; goal: with a 5 deg soft limit the peak |psi - psi_ref| <= 5.5 deg in every realisation, at a
 cost of <= 3 points of roll RMS reduction.
 
-Per realisation, on the same waves, hand-over and sensor noise: the open loop (autopilot), the RHC with the
-roll-only load model and with the roll and yaw loads (the default's choice in case B), each without and with the limit
-(``--limit``, soft), and what was achievable: the smallest peak heading deviation any rudder
-sequence within 25 deg and 20 deg/s could keep, knowing the waves (a linear programme on the linearised hull
-with its servo, ``rhc.studies.limits.servo_model``, sampled every 0.25 s: ``min t`` subject to
-``|psi_free + G c| <= t`` and both rudder bounds), and the clairvoyant roll optimum of that linear model (the
-linear QP of ``rhc.studies.limits.ClairvoyantBound``) with and without ``|psi| <= limit``: what the limit costs
-in roll even knowing the waves.
+Per realisation, on the same waves, hand-over and sensor noise: the open loop (autopilot); the shipped RHC
+(load model of the default's choice, with the wave yaw moment in case B) at N = 10 and at N = 30 without the
+limit, and with the soft limit (``--limit``) at its default horizon with a limit (``HEADING_HORIZON`` = 30);
+the RHC with the true state and the exact wave loads over ``--preview`` samples
+(``rhc.studies.oracles.PreviewRHC``) without and with the limit, which separates what the limit costs from
+what the forecast costs. And what was achievable: the smallest peak heading deviation any rudder sequence
+within 25 deg and 20 deg/s could keep, knowing the waves (a linear programme on the linearised hull with its
+servo, ``rhc.studies.limits.servo_model``, sampled every 0.25 s: ``min t`` subject to ``|psi_free + G c| <= t``
+and both rudder bounds), and the clairvoyant roll optimum of that linear model (the linear QP of
+``rhc.studies.limits.ClairvoyantBound``) with and without ``|psi| <= limit``: what the limit costs in roll
+even knowing the waves. It also reports the OSQP iterations and solve times per step of the three shipped
+RHCs, the solve times as ratios to the N = 10 RHC's in the same run.
 
-Usage: python benchmarks/heading_limit.py [--realisations 20] [--limit 5] [--quick] [--out DIR]
+Usage: python benchmarks/heading_limit.py [--realisations 20] [--limit 5] [--preview 30] [--quick] [--out DIR]
 """
 
 import argparse
@@ -99,7 +103,7 @@ def clairvoyant_roll(real, limit: float | None) -> float:
     return 100.0 * (1.0 - np.sqrt(np.mean(phi**2)) / np.sqrt(np.mean(real.results["open"].roll ** 2)))
 
 
-LABELS = ("open", "rhc", "rhc N30", "rhc limited", "preview N30", "preview N30 limited")
+LABELS = ("open", "rhc", "rhc N30", "rhc limited", "preview", "preview limited")
 
 
 def recording(ctrl, log: list):
@@ -116,7 +120,7 @@ def recording(ctrl, log: list):
 
 
 def task(args) -> dict:
-    cfg, seed, limit = args
+    cfg, seed, limit, preview = args
     real = Realisation(cfg, seed)
     real.evaluate("open")
     limited = replace(cfg, heading_limit=limit)
@@ -126,10 +130,10 @@ def task(args) -> dict:
         # The same realisation (waves, hand-over, noise), a controller of another design.
         ctrl = recording(Realisation(variant, seed).controller("rhc"), solves.setdefault(label, []))
         real.run_controller(ctrl, label, {"controller": "rhc"})
-    for label, variant in (("preview N30", cfg), ("preview N30 limited", limited)):
+    for label, variant in (("preview", cfg), ("preview limited", limited)):
         view = copy.copy(real)  # this realisation's waves and hand-over, under the variant's configuration
         view.config = variant
-        oracle = PreviewRHC(view, HEADING_HORIZON)
+        oracle = PreviewRHC(view, preview)
         real.run_controller(oracle, label, {"controller": "rhc"}, observer=oracle.observe)
     out = {"seed": seed, "least_peak_deg": least_peak_heading(real) / DEG,
            "clairvoyant_roll_pct": clairvoyant_roll(real, None), "clairvoyant_roll_limited_pct":
@@ -150,24 +154,26 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="heading_limit.py", description=__doc__.split("\n")[0])
     p.add_argument("--realisations", type=int, default=20, help="realisations, seeds 0.. (default 20)")
     p.add_argument("--limit", type=float, default=5.0, help="soft heading limit in deg (default 5)")
+    p.add_argument("--preview", type=int, default=HEADING_HORIZON,
+                   help=f"horizon of the exact-preview RHC in samples (default {HEADING_HORIZON})")
     p.add_argument("--quick", action="store_true", help="one realisation of 60 s (what the test runs)")
     p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: one per core)")
     p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
     args = p.parse_args(argv)
-    if args.realisations < 1 or not 0 < args.limit <= 90:
-        p.error("--realisations must be >= 1 and --limit in (0, 90] deg")
+    if args.realisations < 1 or not 0 < args.limit <= 90 or not 1 <= args.preview <= 200:
+        p.error("--realisations must be >= 1, --limit in (0, 90] deg and --preview in 1..200 samples")
     n, cfg = (1, ExperimentConfig(scenario=scenario("B"), duration=60.0)) if args.quick else \
         (args.realisations, ExperimentConfig(scenario=scenario("B")))
     t0 = time.perf_counter()
     with Engine("none" if args.workers == 1 else "local", args.workers) as engine:
-        outs = engine.map(task, [(cfg, seed, args.limit * DEG) for seed in range(n)])
+        outs = engine.map(task, [(cfg, seed, args.limit * DEG, args.preview) for seed in range(n)])
     failures = [o.error for o in outs if isinstance(o, TaskFailure)]
     rows = [o for o in outs if not isinstance(o, TaskFailure)]
     labels = LABELS
     print(f"Case B, {len(rows)} realisation(s) of {cfg.duration:g} s; soft heading limit {args.limit:g} deg; "
           f"{time.perf_counter() - t0:.0f} s wall. 'rhc': the shipped default (N = 10 without a limit, N = "
           f"{HEADING_HORIZON} with one; load model of the default's choice); 'preview': the true state and the exact "
-          f"wave loads over N = {HEADING_HORIZON} (rhc.studies.oracles.PreviewRHC)")
+          f"wave loads over N = {args.preview} (rhc.studies.oracles.PreviewRHC)")
     short = ("open", "rhc", "N30", "limited", "preview", "prev lim")
     print(" seed | peak |psi| [deg]: " + " ".join(f"{k:>8}" for k in short) + "  least | roll RMS red [%]: "
           + " ".join(f"{k:>8}" for k in short[1:]))
@@ -188,8 +194,8 @@ def main(argv=None) -> int:
           f"  shipped RHC, N = 10 free -> N = {HEADING_HORIZON} limited: {red['rhc'] - red['rhc limited']:.1f} "
           f"({red['rhc']:.1f} -> {red['rhc limited']:.1f} %); of which the horizon: "
           f"{red['rhc'] - red['rhc N30']:.1f}\n"
-          f"  exact preview over N = {HEADING_HORIZON}: {red['preview N30'] - red['preview N30 limited']:.1f} "
-          f"({red['preview N30']:.1f} -> {red['preview N30 limited']:.1f} %)\n"
+          f"  exact preview over N = {args.preview}: {red['preview'] - red['preview limited']:.1f} "
+          f"({red['preview']:.1f} -> {red['preview limited']:.1f} %)\n"
           f"  clairvoyant (linear, whole window): {np.mean(cv[:, 0] - cv[:, 1]):.1f} ({cv[:, 0].mean():.1f} -> "
           f"{cv[:, 1].mean():.1f} %; range {np.min(cv[:, 0] - cv[:, 1]):.1f}-{np.max(cv[:, 0] - cv[:, 1]):.1f})")
     within = sum(r["rhc limited"]["peak_deg"] <= args.limit + 0.5 for r in rows)
