@@ -86,6 +86,10 @@ HEADING_SLACK_SCALE = 1e-2
 # OSQP's iteration limit with a heading bound: some cold-started soft QPs of tests/test_heading.py need more
 # than 4000 iterations (all converge within this one, at about 2 us each); warm-started, a few hundred.
 HEADING_MAX_ITER = 20000
+# OSQP's sigma with a heading bound (default 1e-6): case B, N = 30, 5 deg, 1200 steps, seeds 2 and 15: largest
+# iteration count per step 8755 and 5645 with the default, 2310 and 2985 with 1e-4 (medians 265 / 245 against
+# 260 / 255; the same peaks and roll to 0.1).
+HEADING_SIGMA = 1e-4
 # Tightening of the heading bound by the heading forecast's uncertainty: the bound on psi_{k+j} is
 # psi_max - kappa sigma_j (``heading_bounds``). The shipped controller's heading is its filter's forecast, which
 # misses the large yaw moments of wave groups; with the exact loads over the horizon a 5 deg limit held to
@@ -198,7 +202,7 @@ class RHCController:
         self._build_qp()
         self.osqp_settings = dict(DEFAULT_OSQP_SETTINGS)
         if heading_limit is not None:
-            self.osqp_settings["max_iter"] = HEADING_MAX_ITER
+            self.osqp_settings.update(max_iter=HEADING_MAX_ITER, sigma=HEADING_SIGMA)
         self.osqp_settings.update(_check_osqp_settings(osqp_settings))
         self.reset()
 
