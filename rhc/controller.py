@@ -35,7 +35,6 @@ import math
 import time
 
 import numpy as np
-from scipy import linalg
 
 from estimation.augmented_kf import AugmentedKalmanFilter
 from plant.units import DEG
@@ -209,11 +208,11 @@ class RHCController:
     def _heading_bounds(self) -> np.ndarray:
         """``z_j = max(psi_max - kappa sigma_j, HEADING_FLOOR psi_max)``, ``j = 1..N``: ``sigma_j`` the standard
         deviation of the ``j``-step heading forecast, ``c (A^j P A^j' + sum_{i<j} A^i W A^i') c'``, from the
-        filter's steady-state covariance ``P`` after an update (the DARE of eq. (17)-(18); ``W`` the process
-        noise)."""
-        A, C, W, V = self.model.A, self.model.C, self.process_noise, self.measurement_noise
-        prior = linalg.solve_discrete_are(A.T, C.T, W, V)
-        S = prior - prior @ C.T @ np.linalg.solve(C @ prior @ C.T + V, C @ prior)
+        filter's steady-state covariance ``P = (I - L C) Sigma`` after an update (``Sigma`` and ``L`` the filter's
+        DARE solution and gain, eq. (17)-(18); ``W`` the process noise)."""
+        A, C, W = self.model.A, self.model.C, self.process_noise
+        prior, L = self.kalman.steady_state_prior_covariance, self.kalman.steady_state_gain()
+        S = prior - L @ C @ prior
         c, z = C[3], np.empty(self.N)
         for j in range(self.N):
             S = A @ S @ A.T + W

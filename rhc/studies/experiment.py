@@ -401,13 +401,14 @@ class Realisation:
         cfg = self.config
         order = order or cfg.load_order
         yaw = cfg.yaw_load if yaw is None else yaw
-        if yaw == "auto":
-            est, self.load_model_scores = choose_load_model(cfg, self.load_estimator(order, True),
-                                                            self.load_estimator(order, False), self.ident)
-            return est
-        key = (order, bool(yaw))
+        key = (order, yaw if yaw == "auto" else bool(yaw))
         if key not in self._load_estimators:
-            self._load_estimators[key] = fit_load_estimator(cfg, self.ident, order, bool(yaw))
+            if yaw == "auto":
+                est, self.load_model_scores = choose_load_model(cfg, self.load_estimator(order, True),
+                                                                self.load_estimator(order, False), self.ident)
+            else:
+                est = fit_load_estimator(cfg, self.ident, order, bool(yaw))
+            self._load_estimators[key] = est
         return self._load_estimators[key]
 
     def estimator(self, disturbance: str | None = None):
@@ -428,10 +429,9 @@ class Realisation:
             if config.disturbance == "slides":
                 # As on the slides: the roll at hand-over is attributed to the waves, the heading to the ship.
                 ctrl.reset(ctrl.model.initial_state(self.ident.y[-1]))
+                ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
             else:
-                n = int(round(min(WARM_UP, config.identification_time) / config.Ts))
-                ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
-            ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
+                self._hand_over(ctrl)
             if config.reidentify:
                 return ReidentifyingRHC(ctrl, self.estimator(config.disturbance))
             return ctrl
@@ -458,10 +458,16 @@ class Realisation:
         cfg = self.config
         ctrl = make_rhc(replace(cfg, disturbance="load"), self.estimator_after_change(),
                         Sensors(cfg.sensor_noise).covariance)
+        self._hand_over(ctrl)
+        return ctrl
+
+    def _hand_over(self, ctrl: RHCController) -> None:
+        """Start a load-model RHC where the open loop ends: its filter run over the last ``WARM_UP`` s of the
+        identification record, the previous command the autopilot's last (clipped to the rudder's range)."""
+        cfg = self.config
         n = int(round(min(WARM_UP, cfg.identification_time) / cfg.Ts))
         ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
         ctrl.u_prev = float(np.clip(self.ident.command[-1], -cfg.u_max, cfg.u_max))
-        return ctrl
 
     def evaluate(self, name: str, horizon: int | None = None, label: str | None = None,
                  disturbance: str | None = None) -> SimulationResult:

@@ -171,14 +171,14 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
     return recs, {"results": kept, "wall": wall, "model": model}
 
 
-def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisations: int = 5, seed: int = 0,
+def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=None, realisations: int = 5, seed: int = 0,
               workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
               keep_results: str = "none", progress=None, disturbances=None, bound: bool = False,
               scheduler: str = "local", engine: Engine | None = None, on_realisation=None) -> dict:
     """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations.
 
-    ``disturbances`` defaults to the base config's model; summary keys are tuples
-    ``(scenario, controller, disturbance, horizon)`` (``None`` for the last two of a comparator).
+    ``disturbances`` defaults to the base config's model and ``horizons`` to its ``rhc_horizon``; summary keys
+    are tuples ``(scenario, controller, disturbance, horizon)`` (``None`` for the last two of a comparator).
     With ``bound`` every record carries the realisation's clairvoyant bound (``rhc.studies.limits``).
     Realisation ``i`` of every scenario uses seed ``seed + i``. The tasks run on ``engine`` if given, else
     on ``Engine(scheduler, workers)`` (``rhc.studies.engine``); ``workers=1`` with the local scheduler runs
@@ -200,6 +200,7 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=(10,), realisa
             scenario(sc)  # raises for an unknown name before any work starts
     base = base or ExperimentConfig()
     disturbances = tuple(disturbances or (base.disturbance,))
+    horizons = tuple(horizons or (base.rhc_horizon,))
     tasks = [(name, seed + i, i, tuple(controllers), tuple(horizons), disturbances, base, rudder_area, keep_results,
               bound) for name in scenarios for i in range(realisations)]
     def arrived(i: int, out) -> None:
