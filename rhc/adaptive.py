@@ -218,7 +218,8 @@ class ReidentifyingRHC:
                                                 model.orders)
                 ctrl = RHCController(aug, model.augmented_process_noise(), old.measurement_noise, old.weights,
                                      old.N, old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver,
-                                     old.heading_limit, old.heading_constraint, old.heading_margin)
+                                     old.heading_limit, old.heading_constraint, old.heading_margin,
+                                     old.iteration_budget, old.time_budget)
                 n = min(len(u), int(round(WARM_UP / old.Ts)))
                 ctrl.kalman.run(y[-n:], u[-n:])  # the warm-up; the steps after the record follow at the switch
         return s, new, model, ctrl

@@ -12,7 +12,11 @@ and solves one instance per call:
   a fresh solver each call).
 
 ``solve(q, lower, upper, warm)`` returns ``(x, solved, status, iterations)``; it may raise or return garbage,
-which the controller treats as a fallback.
+which the controller treats as a fallback. A solve stopped by the step's budget (``iteration_budget``
+iterations or ``time_budget`` seconds, ``RHCController``) is not solved, and its status starts with
+``BUDGET_STATUS``: OSQP's "maximum iterations reached", "run time limit reached" and "solved inaccurate" (which
+OSQP reports only when a limit stopped it), DAQP's exit flags -4 and -7. The qpsolvers backend applies no
+budget (it is for comparisons).
 """
 
 from __future__ import annotations
@@ -20,17 +24,26 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
+BUDGET_STATUS = "budget exceeded"
+# OSQP 1.x status_val of a solve stopped by max_iter or time_limit ("solved inaccurate", "maximum iterations
+# reached", "run time limit reached"); DAQP's exit flags for its iter_limit and time_limit.
+_OSQP_BUDGET = (2, 7, 8)
+_DAQP_BUDGET = (-4, -7)
+
 
 class OSQPBackend:
     """Persistent OSQP problem (module docstring)."""
 
     name = "osqp"
 
-    def __init__(self, H, A, lower, upper, settings: dict) -> None:
+    def __init__(self, H, A, lower, upper, settings: dict, iteration_budget: int, time_budget: float | None) -> None:
         import osqp
 
         self._solver = osqp.OSQP()
         P = sparse.triu(sparse.csc_matrix(H), format="csc")
+        settings = {**settings, "max_iter": iteration_budget}
+        if time_budget is not None:
+            settings["time_limit"] = time_budget
         try:
             self._solver.setup(P=P, q=np.zeros(H.shape[0]), A=sparse.csc_matrix(A), l=lower, u=upper, **settings)
         except (osqp.OSQPException, TypeError, ValueError) as exc:
@@ -41,9 +54,10 @@ class OSQPBackend:
         self._solver.update(q=q, l=lower, u=upper)
         self._solver.warm_start(x=warm)
         res = self._solver.solve(raise_error=False)
-        # "solved inaccurate" (2) is a usable plan: its first move is projected onto the bounds anyway, and
-        # the alternative, the fallback, is the older plan.
-        return res.x, res.info.status_val in (1, 2), res.info.status, int(res.info.iter)
+        status = res.info.status
+        if res.info.status_val in _OSQP_BUDGET:
+            status = f"{BUDGET_STATUS}: {status}"
+        return res.x, res.info.status_val == 1, status, int(res.info.iter)
 
 
 class DAQPBackend:
@@ -51,20 +65,25 @@ class DAQPBackend:
 
     name = "daqp"
 
-    def __init__(self, H, A, lower, upper) -> None:
+    def __init__(self, H, A, lower, upper, iteration_budget: int, time_budget: float | None) -> None:
         try:
             import daqp
         except ImportError as exc:
-            raise ValueError("solver='daqp' needs the daqp package (pip install daqp, or the dev extra)") from exc
+            raise ValueError("solver='daqp' needs the daqp package (pip install daqp; a dependency of this "
+                             "package)") from exc
         N = H.shape[0]
         self._solver = daqp.Model()
         self._solver.setup(np.array(H), np.zeros(N), np.array(A[N:]), upper.copy(), lower.copy(),
                            np.zeros(A.shape[0], dtype=np.int32))
+        self._solver.settings = {"iter_limit": iteration_budget, "time_limit": time_budget or 0.0}
 
     def solve(self, q, lower, upper, warm):
         self._solver.update(f=q, bupper=upper, blower=lower)
         x, _, flag, info = self._solver.solve()
-        return x, flag == 1, "solved" if flag == 1 else f"daqp exitflag {flag}", int(info.get("iterations", 0))
+        status = "solved" if flag == 1 else f"daqp exitflag {flag}"
+        if flag in _DAQP_BUDGET:
+            status = f"{BUDGET_STATUS}: {status}"
+        return x, flag == 1, status, int(info.get("iterations", 0))
 
 
 class QpsolversBackend:
@@ -94,14 +113,15 @@ class QpsolversBackend:
         return sol.x, bool(sol.found), "solved" if sol.found else "not found", 0
 
 
-def make_backend(solver: str, H, A, lower, upper, osqp_settings: dict):
-    """The backend for ``solver``: ``"osqp"``, ``"daqp"`` or ``"qpsolvers:<name>"``."""
+def make_backend(solver: str, H, A, lower, upper, osqp_settings: dict, iteration_budget: int,
+                 time_budget: float | None = None):
+    """The backend for ``solver``: ``"osqp"``, ``"daqp"`` or ``"qpsolvers:<name>"``, with the step's budget."""
     if solver == "osqp":
-        return OSQPBackend(H, A, lower, upper, osqp_settings)
+        return OSQPBackend(H, A, lower, upper, osqp_settings, iteration_budget, time_budget)
     if solver == "daqp":
-        return DAQPBackend(H, A, lower, upper)
+        return DAQPBackend(H, A, lower, upper, iteration_budget, time_budget)
     if isinstance(solver, str) and solver.startswith("qpsolvers:"):
         name = solver.split(":", 1)[1]
         # Through qpsolvers OSQP gets the controller's settings too (its defaults stop at eps 1e-3).
-        return QpsolversBackend(H, A, name, osqp_settings if name == "osqp" else None)
+        return QpsolversBackend(H, A, name, {**osqp_settings, "max_iter": iteration_budget} if name == "osqp" else None)
     raise ValueError(f"solver must be 'osqp', 'daqp' or 'qpsolvers:<name>', got {solver!r}")

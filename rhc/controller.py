@@ -38,7 +38,7 @@ import numpy as np
 
 from estimation.augmented_kf import AugmentedKalmanFilter
 from plant.units import DEG
-from rhc.backends import make_backend
+from rhc.backends import BUDGET_STATUS, make_backend
 from rhc.cost import RHCWeights, stage_weights, terminal_weight
 from rhc.interface import Telemetry
 from rhc.model import AugmentedModel
@@ -52,15 +52,16 @@ MAX_RATE = 2.0
 # (unwrapped) but must be finite and below 1e4 rad.
 MEASUREMENT_LIMITS = (2.0, 0.5, 1.4, 1e4)
 FAULT_KINDS = ("measurement_nonfinite", "measurement_out_of_range", "measurement_gated", "filter_reinitialised",
-               "filter_exception", "solver_exception", "solver_not_solved", "solver_nonfinite", "solver_inaccurate",
+               "filter_exception", "solver_exception", "solver_not_solved", "solver_nonfinite", "budget_exceeded",
                "u_prev_ignored", "u_prev_clipped")
-_OSQP_POSITIVE = ("rho", "sigma", "eps_abs", "eps_rel", "eps_prim_inf", "eps_dual_inf", "time_limit",
+_OSQP_POSITIVE = ("rho", "sigma", "eps_abs", "eps_rel", "eps_prim_inf", "eps_dual_inf",
                   "adaptive_rho_tolerance", "adaptive_rho_fraction", "delta")
-_OSQP_COUNTS = ("max_iter", "check_termination", "adaptive_rho_interval", "polish_refine_iter", "scaling")
+_OSQP_COUNTS = ("check_termination", "adaptive_rho_interval", "polish_refine_iter", "scaling")
+# The step's budget is given as iteration_budget / time_budget, never through osqp_settings.
+_OSQP_BUDGET_KEYS = ("max_iter", "time_limit")
 DEFAULT_OSQP_SETTINGS = {
     "eps_abs": 1e-6,
     "eps_rel": 1e-6,
-    "max_iter": 4000,
     "polishing": False,
     "warm_starting": True,
     "check_termination": 5,
@@ -82,9 +83,14 @@ HEADING_SLACK_WEIGHT = 1e4
 # Unit of the slack variable (rad): of the order of the rudder's effect on the predicted heading (G's entries,
 # 1e-3..2e-2 rad per rad at N = 10). With the slack in rad OSQP hit its iteration limit on 21 % of those steps.
 HEADING_SLACK_SCALE = 1e-2
-# OSQP's iteration limit with a heading bound: some cold-started soft QPs of tests/test_heading.py need more
-# than 4000 iterations (all converge within this one, at about 2 us each); warm-started, a few hundred.
-HEADING_MAX_ITER = 20000
+# The step's default iteration budget (``iteration_budget``): OSQP's is one count for every problem; DAQP's grows
+# with the QP's size (active-set changes). Measured on case A and B seeds 0-19 (``benchmarks/step_latency.py``
+# and ``benchmarks/heading_limit.py``), most iterations of one step: OSQP 780 without a heading limit, 3420 in
+# case B with the 5 deg limit at N = 30 (it fails to converge within 20000 on about 2 % of case-A steps with the
+# limit); DAQP 25 at N = 10 and 41 at N = 30 with or without the limit.
+OSQP_ITERATION_BUDGET = 4000
+DAQP_ITERATIONS_PER_VARIABLE = 5
+DAQP_MIN_ITERATION_BUDGET = 100
 # OSQP's sigma with a heading bound (default 1e-6): case B, N = 30, 5 deg, 1200 steps, seeds 2 and 15: largest
 # iteration count per step 8755 and 5645 with the default, 2310 and 2985 with 1e-4 (medians 265 / 245 against
 # 260 / 255; the same peaks and roll to 0.1).
@@ -127,12 +133,14 @@ class RHCController:
         Rudder rate bound (rad/s, > 0), default 20 deg/s; ``du_max = rate * Ts``.
     osqp_settings : dict, optional
         Overrides of ``DEFAULT_OSQP_SETTINGS`` (the attribute ``osqp_settings`` holds the settings in force).
-    solver : {"osqp", "daqp", "qpsolvers:<name>"}
-        QP backend (``rhc.backends``): OSQP (the default, as the design calls for), a persistent
-        ``daqp.Model`` (dual active-set, exact on these small QPs and faster; ``benchmarks/solver_timing.py``),
-        or any installed qpsolvers solver (one fresh solve per step: for comparisons, not for speed). The
-        backend object is the public attribute ``backend`` (``solve(q, lower, upper, warm)``), which a
-        fault-injection test may replace.
+    solver : {"auto", "osqp", "daqp", "qpsolvers:<name>"}
+        QP backend (``rhc.backends``): OSQP (as the design calls for), a persistent ``daqp.Model`` (dual
+        active-set, exact on these small QPs and faster; ``benchmarks/solver_timing.py``), or any installed
+        qpsolvers solver (one fresh solve per step: for comparisons, not for speed). ``"auto"`` (default) is
+        OSQP without a heading limit and DAQP with one: with the 5 deg limit OSQP needs a median of 280-815
+        iterations and up to its budget, DAQP at most 41, and its p99.9 step is 10-50x shorter
+        (``benchmarks/step_latency.py``). The attribute ``solver`` holds the backend in force and
+        ``backend`` the object (``solve(q, lower, upper, warm)``), which a fault-injection test may replace.
     heading_limit : float, optional
         Bound ``psi_max`` (rad, > 0) on the predicted heading deviation ``|psi_{k+j} - psi_ref|``,
         ``j = 1..N`` (``rhc.qp``); none by default.
@@ -144,6 +152,16 @@ class RHCController:
         ``kappa`` (>= 0, default ``HEADING_MARGIN``): the bound on ``psi_{k+j}`` is tightened by ``kappa``
         standard deviations of the model's ``j``-step heading forecast (``heading_bounds``), so that the true
         heading, not only its forecast, stays within ``psi_max``; 0 imposes ``psi_max`` itself.
+    iteration_budget : int, optional
+        Most solver iterations of one step (OSQP's ``max_iter``, DAQP's ``iter_limit``); default
+        ``OSQP_ITERATION_BUDGET`` for OSQP, ``DAQP_ITERATIONS_PER_VARIABLE`` per QP variable (at least
+        ``DAQP_MIN_ITERATION_BUDGET``) for DAQP. A solve stopped by it is not applied: the
+        step returns its fallback and counts ``budget_exceeded``. Being a count, it keeps runs reproducible.
+    time_budget : float, optional
+        Most wall-clock seconds of one solve (OSQP's and DAQP's ``time_limit``); none by default. A real loop
+        may add it to bound the step whatever the machine's load; runs that hit it are not reproducible.
+        DAQP checks its limit between active-set iterations, so a solve of one or two iterations ends anyway.
+        Either budget leaves the qpsolvers backend alone (it is for comparisons).
 
     Attributes
     ----------
@@ -160,23 +178,35 @@ class RHCController:
 
     def __init__(self, model: AugmentedModel, process_noise, measurement_noise,
                  weights: RHCWeights | None = None, horizon: int = 10, u_max: float = 25 * DEG,
-                 rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "osqp",
+                 rate: float = 20 * DEG, osqp_settings: dict | None = None, solver: str = "auto",
                  heading_limit: float | None = None, heading_constraint: str = "soft",
-                 heading_margin: float = HEADING_MARGIN) -> None:
+                 heading_margin: float = HEADING_MARGIN, iteration_budget: int | None = None,
+                 time_budget: float | None = None) -> None:
         if not isinstance(model, AugmentedModel):
             raise TypeError(f"model must be an AugmentedModel, got {type(model).__name__}")
         self.N = check_horizon(horizon)
         self.u_max = _check_bound("u_max", u_max, MAX_ANGLE, "rad", "25 deg = 0.436 rad")
         rate = _check_bound("rate", rate, MAX_RATE, "rad/s", "20 deg/s = 0.349 rad/s")
-        if not (solver in ("osqp", "daqp") or (isinstance(solver, str) and solver.startswith("qpsolvers:"))):
-            raise ValueError(f"solver must be 'osqp', 'daqp' or 'qpsolvers:<name>', got {solver!r}")
+        if not (solver in ("auto", "osqp", "daqp") or (isinstance(solver, str) and solver.startswith("qpsolvers:"))):
+            raise ValueError(f"solver must be 'auto', 'osqp', 'daqp' or 'qpsolvers:<name>', got {solver!r}")
         if heading_limit is not None:
             heading_limit = _check_bound("heading_limit", heading_limit, MAX_ANGLE, "rad", "5 deg = 0.0873 rad")
+        if solver == "auto":
+            solver = "osqp" if heading_limit is None else "daqp"
         if heading_constraint not in HEADING_CONSTRAINTS:
             raise ValueError(f"heading_constraint must be one of {HEADING_CONSTRAINTS}, got {heading_constraint!r}")
         heading_margin = _real("heading_margin", heading_margin)
         if not (math.isfinite(heading_margin) and heading_margin >= 0):
             raise ValueError(f"heading_margin must be a finite number >= 0 (standard deviations), got {heading_margin}")
+        if iteration_budget is not None and (isinstance(iteration_budget, bool)
+                                             or not isinstance(iteration_budget, int | np.integer)
+                                             or iteration_budget < 1):
+            raise ValueError(f"iteration_budget must be a whole number >= 1 (solver iterations per step), "
+                             f"got {iteration_budget!r}")
+        if time_budget is not None:
+            time_budget = _real("time_budget", time_budget)
+            if not (math.isfinite(time_budget) and time_budget > 0):
+                raise ValueError(f"time_budget must be a positive number of seconds, got {time_budget}")
         if weights is not None and not isinstance(weights, RHCWeights):
             raise TypeError(f"weights must be an RHCWeights, got {type(weights).__name__}")
         n = model.n
@@ -201,8 +231,13 @@ class RHCController:
         self._build_qp()
         self.osqp_settings = dict(DEFAULT_OSQP_SETTINGS)
         if heading_limit is not None:
-            self.osqp_settings.update(max_iter=HEADING_MAX_ITER, sigma=HEADING_SIGMA)
+            self.osqp_settings.update(sigma=HEADING_SIGMA)
         self.osqp_settings.update(_check_osqp_settings(osqp_settings))
+        if iteration_budget is None:
+            iteration_budget = OSQP_ITERATION_BUDGET if solver != "daqp" else \
+                max(DAQP_MIN_ITERATION_BUDGET, DAQP_ITERATIONS_PER_VARIABLE * self._nvar)
+        self.iteration_budget = int(iteration_budget)
+        self.time_budget = time_budget
         self.reset()
 
     def _heading_bounds(self) -> np.ndarray:
@@ -255,7 +290,8 @@ class RHCController:
         """
         self._l[self._rate_row], self._u[self._rate_row] = -self.du_max, self.du_max
         self._l[self._heading_rows], self._u[self._heading_rows] = self._zl, self._zu
-        self.backend = make_backend(self.solver, self._H_qp, self.A_con, self._l, self._u, self.osqp_settings)
+        self.backend = make_backend(self.solver, self._H_qp, self.A_con, self._l, self._u, self.osqp_settings,
+                                    self.iteration_budget, self.time_budget)
         self.kalman.reset(x0)
         self.u_prev = 0.0
         self.psi_ref = 0.0
@@ -372,6 +408,8 @@ class RHCController:
         try:
             x, solved, self.last_status, self.last_iterations = self.backend.solve(q, self._l, self._u, warm)
             self.last_status = str(self.last_status)
+            if not solved and self.last_status.startswith(BUDGET_STATUS):
+                kind = "budget_exceeded"
         except Exception as exc:  # noqa: BLE001 - whatever the solver does, the loop must go on
             self.last_status = f"solver exception: {type(exc).__name__}: {exc}"
             x, solved, kind = None, False, "solver_exception"
@@ -392,8 +430,6 @@ class RHCController:
         elif kind is None:
             kind = "solver_not_solved"
         if solved:
-            if self.last_status != "solved":
-                self._faults["solver_inaccurate"] += 1
             # The solver meets the magnitude bound to its tolerance; the later moves (warm start, fallback)
             # are clipped onto it, the first is projected onto both bounds.
             u_max = self.u_max
@@ -533,11 +569,12 @@ def _check_osqp_settings(settings) -> dict:
     if not isinstance(settings, dict):
         raise TypeError(f"osqp_settings must be a dict, got {type(settings).__name__}")
     for key, value in settings.items():
+        if key in _OSQP_BUDGET_KEYS:
+            raise ValueError(f"osqp_settings[{key!r}]: give the step's budget as iteration_budget= (iterations) "
+                             f"or time_budget= (seconds), which every backend applies")
         if key in _OSQP_POSITIVE and (isinstance(value, bool) or not isinstance(value, int | float)
                                       or not value >= 0 or not math.isfinite(value)):
             raise ValueError(f"osqp_settings[{key!r}] must be a finite number >= 0, got {value!r}")
-        if key in _OSQP_COUNTS and (isinstance(value, bool) or not isinstance(value, int) or value < 0
-                                    or (key == "max_iter" and value < 1)):
-            raise ValueError(f"osqp_settings[{key!r}] must be a whole number >= {int(key == 'max_iter')}, "
-                             f"got {value!r}")
+        if key in _OSQP_COUNTS and (isinstance(value, bool) or not isinstance(value, int) or value < 0):
+            raise ValueError(f"osqp_settings[{key!r}] must be a whole number >= 0, got {value!r}")
     return dict(settings)

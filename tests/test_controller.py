@@ -9,7 +9,9 @@ from hypothesis import strategies as st
 from plant.units import DEG
 from rhc import RHCController, constraints
 
-TIGHT = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polishing": True, "check_termination": 1}
+# Tight tolerances and a budget no solve reaches: the reference plans of the comparisons.
+TIGHT = {"osqp_settings": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "check_termination": 1},
+         "iteration_budget": 200000}
 UMAX, DU = 25 * DEG, 20 * DEG * 0.25
 
 
@@ -22,7 +24,7 @@ def active_instance(rng):
 @pytest.mark.parametrize("solver", ["quadprog", "daqp"])
 @pytest.mark.parametrize("N", [1, 5, 10, 20])
 def test_osqp_matches_second_solver_and_kkt(beam_model, noise, solver, N):
-    ctrl = RHCController(beam_model, *noise, horizon=N, osqp_settings=TIGHT)
+    ctrl = RHCController(beam_model, *noise, horizon=N, **TIGHT)
     rng = np.random.default_rng(N)
     n_active = 0
     for _ in range(15):
@@ -86,7 +88,7 @@ def test_step_never_leaves_bounds_with_dropouts_and_overrides(beam_model, noise,
 
 
 def test_daqp_backend_gives_the_same_commands(beam_model, noise):
-    a = RHCController(beam_model, *noise, osqp_settings=TIGHT)
+    a = RHCController(beam_model, *noise, **TIGHT)
     b = RHCController(beam_model, *noise, solver="daqp")
     rng = np.random.default_rng(8)
     for _ in range(40):
@@ -99,7 +101,8 @@ def test_daqp_backend_gives_the_same_commands(beam_model, noise):
 
 
 def test_solver_failure_uses_fallback_within_bounds(beam_model, noise):
-    ctrl = RHCController(beam_model, *noise, horizon=10, osqp_settings={"max_iter": 1, "check_termination": 1})
+    ctrl = RHCController(beam_model, *noise, horizon=10, iteration_budget=1,
+                         osqp_settings={"check_termination": 1})
     prev = 0.0
     y = np.array([0.05, 0.0, 0.3, 0.0])
     for _ in range(20):
@@ -107,9 +110,24 @@ def test_solver_failure_uses_fallback_within_bounds(beam_model, noise):
         assert ctrl.last_used_fallback and ctrl.last_status != "solved"
         assert abs(u) <= UMAX and abs(u - prev) <= DU
         prev = u
-    assert ctrl.fallback_count == 20
+    assert ctrl.fallback_count == 20 and ctrl.fault_counts["budget_exceeded"] == 20
     # With no plan to shift, the fallback holds the rudder at zero.
     assert prev == 0.0
+
+
+@pytest.mark.parametrize("solver, budget", [("osqp", {"iteration_budget": 1}), ("daqp", {"iteration_budget": 1}),
+                                            ("osqp", {"time_budget": 1e-9})])
+def test_a_solve_stopped_by_the_budget_is_not_applied(beam_model, noise, solver, budget):
+    """A step whose solve the budget stops returns the fallback (with no plan to shift: the rudder held at 0),
+    counted as budget_exceeded in fault_counts and telemetry; the same step without the budget solves."""
+    y = np.array([0.05, 0.0, 0.3, 0.0])
+    free = RHCController(beam_model, *noise, horizon=10, solver=solver)
+    limited = RHCController(beam_model, *noise, horizon=10, solver=solver, **budget)
+    assert abs(free.step(y)) == pytest.approx(DU, abs=1e-6) and free.last_status == "solved"
+    assert free.telemetry.fault_counts["budget_exceeded"] == 0
+    assert limited.step(y) == 0.0
+    assert limited.last_status.startswith("budget exceeded") and limited.telemetry.used_fallback
+    assert limited.telemetry.fault_counts["budget_exceeded"] == 1 and limited.fallback_count == 1
 
 
 def test_fallback_shifts_previous_plan_then_moves_toward_zero(beam_model, noise):
@@ -136,7 +154,7 @@ def test_fallback_shifts_previous_plan_then_moves_toward_zero(beam_model, noise)
 def test_qpsolvers_backend_gives_the_same_plan(beam_model, noise, name, tol):
     """solver="qpsolvers:<name>" solves the same QP (16) as the persistent OSQP backend."""
     rng = np.random.default_rng(7)
-    ref = RHCController(beam_model, *noise, horizon=10, osqp_settings=TIGHT)
+    ref = RHCController(beam_model, *noise, horizon=10, **TIGHT)
     other = RHCController(beam_model, *noise, horizon=10, solver=f"qpsolvers:{name}")
     assert other.backend.name == f"qpsolvers:{name}"
     for _ in range(10):

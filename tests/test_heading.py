@@ -16,7 +16,9 @@ from rhc import RHCController, constraints
 from rhc.controller import HEADING_FLOOR
 from rhc.qp import output_prediction
 
-TIGHT = {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 200000, "polishing": True, "check_termination": 1}
+# Tight tolerances and a budget no solve reaches: the reference plans of the comparisons.
+TIGHT = {"osqp_settings": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "check_termination": 1},
+         "iteration_budget": 200000}
 LIMIT = 5 * DEG
 N = 10
 
@@ -61,12 +63,16 @@ def test_output_prediction_equals_simulation(beam_model):
 # DAQP solves the soft QP exactly; OSQP with its loop settings (eps 1e-6 on residuals) meets the plan to
 # about 3e-4 rad (0.02 deg) on its later moves, and the applied first move to 2.5e-4 rad.
 SOLVERS = [("daqp", 1e-7), ("osqp", 1e-3)]
+# These QPs are solved cold, one state after another with no plan to start from; OSQP then needs more than its
+# loop budget (warm-started in the loop it needs a few hundred iterations).
+COLD = {"daqp": None, "osqp": 20000, "qpsolvers:quadprog": None}
 
 
 @pytest.mark.parametrize("solver, tol", SOLVERS)
 def test_soft_limit_is_inactive_when_it_does_not_bind(beam_model, noise, solver, tol):
-    plain = RHCController(beam_model, *noise, horizon=N, osqp_settings=TIGHT)
-    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver)
+    plain = RHCController(beam_model, *noise, horizon=N, **TIGHT)
+    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver,
+                         iteration_budget=COLD[solver])
     rng = np.random.default_rng(1)
     checked = 0
     for _ in range(20):
@@ -85,8 +91,9 @@ def test_soft_limit_is_inactive_when_it_does_not_bind(beam_model, noise, solver,
 
 @pytest.mark.parametrize("solver, tol", SOLVERS)
 def test_soft_limit_holds_exactly_when_the_hard_problem_is_feasible(beam_model, noise, solver, tol):
-    plain = RHCController(beam_model, *noise, horizon=N, osqp_settings=TIGHT)
-    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver)
+    plain = RHCController(beam_model, *noise, horizon=N, **TIGHT)
+    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver,
+                         iteration_budget=COLD[solver])
     rng = np.random.default_rng(2)
     binding = 0
     for _ in range(40):
@@ -109,9 +116,10 @@ def test_soft_limit_holds_exactly_when_the_hard_problem_is_feasible(beam_model, 
 
 @pytest.mark.parametrize("solver", ["osqp", "daqp", "qpsolvers:quadprog"])
 def test_soft_limit_never_makes_the_qp_infeasible(beam_model, noise, solver):
-    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver)
+    soft = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT, solver=solver,
+                         iteration_budget=COLD[solver])
     hard = RHCController(beam_model, *noise, horizon=N, heading_limit=LIMIT,
-                         heading_constraint="hard", solver=solver)
+                         heading_constraint="hard", solver=solver, iteration_budget=COLD[solver])
     rng = np.random.default_rng(3)
     for _ in range(10):
         # Far beyond the bound and turning away: no rudder sequence brings the heading back within 2.5 s.

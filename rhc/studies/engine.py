@@ -12,9 +12,14 @@ Schedulers (``check_scheduler``):
 - ``"tcp://HOST:PORT"`` (or ``tls://``): the scheduler of a running cluster (``dask scheduler`` on one
   machine, ``dask worker tcp://HOST:PORT`` on each of the others, with this package installed on all).
 
-Workers run numpy single-threaded (``threadpoolctl`` in every worker, local or remote): the tasks are many
-small matrix operations, where BLAS threads only compete for the cores (two workers with two OpenBLAS
-threads each took 10.5 s for five case-A realisations that one thread each did in 5.7 s). The local
+Every task runs with BLAS and OpenMP limited to one thread (``threadpoolctl``), on every engine: in each Dask
+worker, local or remote, and around each task of the serial path. One execution model is what makes the
+engines agree to the bit: a multi-threaded BLAS sums in another order, and the closed loop amplifies that
+rounding (an operability grid run serially with the default thread count differed from the LocalCluster's
+by 2.7e-6 deg of roll RMS). It is also the faster choice: the tasks are many small matrix operations, where
+BLAS threads only compete for the cores (two workers with two OpenBLAS threads each took 10.5 s for five
+case-A realisations that one thread each did in 5.7 s). Code run outside ``Engine.map`` (a user's own loop)
+keeps the process's thread count. The local
 workers are forked from this process where the platform allows it, so they start with its modules
 imported (0.2 s instead of 3 s for spawned workers that import numpy, scipy, filterpy and python-control
 again). A task that raises does not stop the study: ``map`` returns a ``TaskFailure`` in its place.
@@ -167,7 +172,10 @@ class Engine:
 
 
 def _call(fn: Callable, task, index: int):
+    from threadpoolctl import threadpool_limits
+
     try:
-        return fn(task)
+        with threadpool_limits(1):
+            return fn(task)
     except Exception as exc:  # noqa: BLE001 - a failing task is reported, the study goes on
         return TaskFailure(index, f"{type(exc).__name__}: {exc}", traceback.format_exc())

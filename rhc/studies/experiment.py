@@ -95,8 +95,10 @@ class ExperimentConfig:
     linearisation at the scenario speed, the default) or ``"thesis"`` (eq. 2.13). ``yaw_load`` (default
     "auto") gives the load-disturbance model the wave yaw moment as a second AR load beside the roll moment
     (``rhc.model``) when it forecasts the identification record's roll well enough (``YAW_TOLERANCE``); True
-    always, False never (the roll-only load model of the forecasting issue). ``horizon`` None (the default)
-    is ``DEFAULT_HORIZON``, or ``HEADING_HORIZON`` with a ``heading_limit`` (``rhc_horizon``).
+    always, False never (the roll-only load model). ``horizon`` None (the default) is ``DEFAULT_HORIZON``,
+    or ``HEADING_HORIZON`` with a ``heading_limit`` (``rhc_horizon``). ``iteration_budget`` None is the
+    RHC's default budget (``rhc.controller.ITERATION_BUDGETS``); a study has no wall-clock budget, so that it
+    stays reproducible.
     """
 
     scenario: Scenario = field(default_factory=lambda: scenario("A"))
@@ -116,7 +118,7 @@ class ExperimentConfig:
     ship_process_noise: tuple = SHIP_PROCESS_NOISE
     comparator_plant: str = "hull"
     deck_point: tuple = sk.DEFAULT_DECK_POINT
-    solver: str = "osqp"
+    solver: str = "auto"
     disturbance: str = "load"
     load_order: int | str = "auto"
     heading_limit: float | None = None
@@ -125,6 +127,7 @@ class ExperimentConfig:
     change_at: float | None = None
     reidentify: bool = False
     yaw_load: bool | str = "auto"
+    iteration_budget: int | None = None
 
     @property
     def rhc_horizon(self) -> int:
@@ -292,7 +295,7 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     model, Q = augmented_model(config, estimator)
     return RHCController(model, Q, sensors_cov, config.weights, config.rhc_horizon, config.u_max, config.rate,
                          solver=config.solver, heading_limit=config.heading_limit,
-                         heading_constraint=config.heading_constraint)
+                         heading_constraint=config.heading_constraint, iteration_budget=config.iteration_budget)
 
 
 def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,
