@@ -15,7 +15,8 @@ and both rudder bounds), and the clairvoyant roll optimum of that linear model (
 even knowing the waves. It also reports the OSQP iterations and solve times per step of the three shipped
 RHCs, the solve times as ratios to the N = 10 RHC's in the same run.
 
-Usage: python benchmarks/heading_limit.py [--realisations 20] [--limit 5] [--preview 30] [--quick] [--out DIR]
+Usage: python benchmarks/heading_limit.py [--realisations 20] [--seed 0] [--limit 5] [--preview 30] [--quick]
+       [--out DIR]
 """
 
 import argparse
@@ -152,7 +153,9 @@ def task(args) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="heading_limit.py", description=__doc__.split("\n")[0])
-    p.add_argument("--realisations", type=int, default=20, help="realisations, seeds 0.. (default 20)")
+    p.add_argument("--realisations", type=int, default=20, help="realisations (default 20)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="first realisation's seed (default 0: seeds 0-19 are the tuning set; 5000 the held-out set)")
     p.add_argument("--limit", type=float, default=5.0, help="soft heading limit in deg (default 5)")
     p.add_argument("--preview", type=int, default=HEADING_HORIZON,
                    help=f"horizon of the exact-preview RHC in samples (default {HEADING_HORIZON})")
@@ -166,11 +169,12 @@ def main(argv=None) -> int:
         (args.realisations, ExperimentConfig(scenario=scenario("B")))
     t0 = time.perf_counter()
     with Engine("none" if args.workers == 1 else "local", args.workers) as engine:
-        outs = engine.map(task, [(cfg, seed, args.limit * DEG, args.preview) for seed in range(n)])
+        outs = engine.map(task, [(cfg, args.seed + i, args.limit * DEG, args.preview) for i in range(n)])
     failures = [o.error for o in outs if isinstance(o, TaskFailure)]
     rows = [o for o in outs if not isinstance(o, TaskFailure)]
     labels = LABELS
-    print(f"Case B, {len(rows)} realisation(s) of {cfg.duration:g} s; soft heading limit {args.limit:g} deg; "
+    print(f"Case B, {len(rows)} realisation(s) of {cfg.duration:g} s from seed {args.seed}; soft heading limit "
+          f"{args.limit:g} deg; "
           f"{time.perf_counter() - t0:.0f} s wall. 'rhc': the shipped default (N = 10 without a limit, N = "
           f"{HEADING_HORIZON} with one; load model of the default's choice); 'preview': the true state and the exact "
           f"wave loads over N = {args.preview} (rhc.studies.oracles.PreviewRHC)")
@@ -215,8 +219,8 @@ def main(argv=None) -> int:
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "heading_limit.json")
     with open(path, "w") as fh:
-        json.dump({"limit_deg": args.limit, "rows": rows, "largest_peak_deg": peak, "median_peak_deg": med,
-                   "mean_roll_reduction_pct": red,
+        json.dump({"limit_deg": args.limit, "seed": args.seed, "rows": rows, "largest_peak_deg": peak,
+                   "median_peak_deg": med, "mean_roll_reduction_pct": red,
                    "failures": failures}, fh, indent=1)
     print(f"JSON in {path}")
     return 0

@@ -1,10 +1,13 @@
 """Every benchmark script runs in its --quick mode and writes its JSON (a refactor cannot silently break one).
 
-The figures they print are not asserted here (timings on a shared machine are noisy); the scripts whose
---quick output carries a claim have their own tests (prediction error, fault soak, step timing).
+Timings are not asserted (the machine is shared); what each JSON says is checked against what must hold of
+it whatever the machine: a summary equal to its rows recomputed here, a bound no controller beats, a
+constraint that can only cost, no bound violations. The scripts whose --quick output carries a further claim
+have their own tests (prediction error, fault soak, step timing).
 """
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -25,7 +28,96 @@ QUICK = {
     "heading_limit.py": "heading_limit.json",
     "sea_change.py": "sea_change.json",
     "load_models.py": "load_models.json",
+    "step_latency.py": "step_latency.json",
+    "mutation_score.py": "mutation_score.json",
 }
+
+
+def _median(values) -> float:
+    v = sorted(values)
+    return (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2
+
+
+def _closed_loop_timing(d):
+    assert d["rhc_median_s"] == _median(r["rhc_s"] for r in d["rows"])
+
+
+def _seaway_timing(d):
+    assert d["max_ms"] >= d["median_ms"] > 0 and d["goal_met"] == (d["median_ms"] < 50.0)
+
+
+def _solver_timing(d):
+    for row in d["rows"]:
+        for k, v in row.items():
+            if k != "N" and isinstance(v, dict):
+                assert v["p99_us"] >= v["median_us"] > 0, (row["N"], k)
+
+
+def _tune_weights(d):
+    red = [r["roll_rms_reduction_pct"] for r in d]
+    assert red == sorted(red, reverse=True) and all(-100 < x < 100 for x in red)
+
+
+def _loss_decomposition(d):
+    s = d["summary"]["A"]
+    assert s["violations"] == 0 and s["bound"]["mean"] > s["shipped"]["mean"]
+
+
+def _horizon_study(d):
+    rhc = [r for r in d["runs"] if r["controller"] == "rhc"]
+    assert rhc and all(r["bound_violations"] == 0 for r in rhc)
+
+
+_comparators = _horizon_study
+
+
+def _operability_scaling(d):
+    assert d["speedup"]["identical"] is True
+    assert d["speedup"]["ratio"] == d["speedup"]["one_worker_s"] / d["speedup"]["two_workers_s"]
+
+
+def _rrs_wall(d):
+    assert d["median_s"] == _median(r["rrs_s"] for r in d["rows"])
+    assert all(r["rrs_s"] > r["imports_s"] > 0 for r in d["rows"])
+
+
+def _heading_limit(d):
+    for r in d["rows"]:
+        # The heading bound can only cost the clairvoyant optimum roll; the least peak is a lower bound on the
+        # peak of the exact-preview QP with the limit, which sails the same linearised forecast.
+        assert r["clairvoyant_roll_limited_pct"] <= r["clairvoyant_roll_pct"] + 1e-6
+        assert all(r[k]["bound_violations"] == 0 for k in ("rhc", "rhc N30", "rhc limited"))
+    assert d["failures"] == []
+
+
+def _sea_change(d):
+    assert d["failures"] == [] and all(r[k]["bound_violations"] == 0 for r in d["rows"]
+                                       for k in ("never", "reidentifying", "identified on C"))
+
+
+def _load_models(d):
+    for case in d["cases"].values():
+        # The per-sea choice sails one of the two models: realisation by realisation its result is one of theirs.
+        for i, x in enumerate(case["chosen"]["per_realisation_pct"]):
+            assert x in (case["roll-only"]["per_realisation_pct"][i], case["with yaw"]["per_realisation_pct"][i])
+        assert all(v["bound_violations"] == 0 for v in case.values())
+
+
+def _step_latency(d):
+    for name, s in d["summary"].items():
+        for key in ("wall_s", "cpu_s", "iterations"):
+            q = s[key]
+            assert q["p50"] <= q["p99"] <= q["p99.9"] <= q["max"], (name, key)
+        assert s["iterations"]["max"] <= s["budget"] and s["bound_violations"] == 0, name
+        assert s["budget_hit_share"] == s["budget_hits"] / s["steps"]
+
+
+def _mutation_score(d):
+    assert d["killed"] + len(d["survivors"]) == d["mutations"] and d["unapplied"] == []
+    assert math.isclose(d["score_pct"], 100 * d["killed"] / d["mutations"])
+
+
+CHECKS = {name: globals()["_" + name[:-3]] for name in QUICK}
 
 
 @pytest.mark.parametrize("script", sorted(QUICK))
@@ -35,8 +127,7 @@ def test_benchmark_quick_mode_runs_and_writes_json(script, tmp_path):
         cmd += ["--json", str(tmp_path / QUICK[script])]
     proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    data = json.loads((tmp_path / QUICK[script]).read_text())
-    assert data
+    CHECKS[script](json.loads((tmp_path / QUICK[script]).read_text()))
 
 
 def test_every_benchmark_has_a_quick_mode():

@@ -3,6 +3,7 @@
 import json
 import math
 
+import numpy as np
 import pytest
 
 from rhc.studies.cli import main
@@ -151,7 +152,7 @@ def test_heading_limit_and_sea_change_on_the_command_line(tmp_path, capsys):
     js = tmp_path / "c.json"
     assert main(["run", "--scenario", "A", "--change-to", "C", "--change-at", "100", "--duration", "200",
                  "--identification", "60", "--heading-limit", "5", "--controllers", "rhc", "--realisations", "1",
-                 "--workers", "1", "--json", str(js), "--out", str(tmp_path)]) == 0
+                 "--workers", "1", "--json", str(js), "--out", str(tmp_path), "--timeseries", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "soft heading limit 5 deg" in out and "max |psi| [deg]" in out
     data = json.loads(js.read_text())
@@ -160,9 +161,15 @@ def test_heading_limit_and_sea_change_on_the_command_line(tmp_path, capsys):
     assert cfg["reidentify"] is True
     # With a heading limit the default horizon is HEADING_HORIZON, unless --horizon says otherwise.
     assert "RHC horizon N = 30" in out and {r["horizon"] for r in data["runs"] if r["controller"] == "rhc"} == {30}
-    for rec in data["runs"]:
-        assert rec["max_abs_heading_deviation_deg"] > 0
-        assert rec["roll_rms_reduction_after_change_pct"] is not None
+    # The after-change figures, recomputed from the time series: roll RMS from the change (60 + 100 s) to the
+    # end, against the open loop's over the same window; the peak heading deviation over the whole run.
+    series = {name: np.loadtxt(tmp_path / f"A_r0_{label}.csv", delimiter=",", skiprows=1)
+              for name, label in (("open", "open"), ("rhc", "rhc-load-N30"))}
+    after = {name: np.sqrt(np.mean(s[s[:, 0] >= 160.0 - 1e-9, 1] ** 2)) for name, s in series.items()}
     rhc = [r for r in data["runs"] if r["controller"] == "rhc"][0]
-    assert isinstance(rhc["reidentifications"], int)
-    assert rhc["reidentification_time_s"] is None or 0 <= rhc["reidentification_time_s"] <= 100
+    assert rhc["roll_rms_reduction_after_change_pct"] == pytest.approx(100 * (1 - after["rhc"] / after["open"]),
+                                                                      abs=0.01)
+    assert rhc["max_abs_heading_deviation_deg"] == pytest.approx(np.abs(series["rhc"][:, 3]).max(), rel=1e-4)
+    # A switch time is reported exactly when there was a switch after the change, within the window after it.
+    t_switch = rhc["reidentification_time_s"]
+    assert rhc["reidentifications"] >= (t_switch is not None) and (t_switch is None or 0 <= t_switch <= 100)

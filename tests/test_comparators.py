@@ -145,10 +145,53 @@ def test_design_time_stability_check_warns_or_raises():
             check_on_plant(C, reversed_plant, eq, strict=True)
 
 
-def test_discrete_controller_adds_autopilot_and_ignores_nan():
+def test_discrete_controller_holds_the_last_roll_angle_through_nan():
+    """A NaN roll angle is replaced by the last finite one, and NaN yaw rate or heading count as zero in the
+    autopilot: the commands equal scipy's filter of the held sequence."""
+    from scipy import signal
+
+    C = single_notch(G, math.pi / 4, 0.4, 3)
+    dc = DiscreteController(C, 0.25, prewarp=math.pi / 4, autopilot=CourseAutopilot(kp=0.5, kd=2.0))
+    nan = float("nan")
+    frames = [[0.0, 0.01, 0.05, 0.02], [nan, nan, 0.04, nan], [nan, nan, nan, nan], [nan, 0.0, nan, 0.0],
+              [0.0, 0.0, 0.02, 0.0]]
+    held = [0.05, 0.04, 0.04, 0.04, 0.02]
+    pd = [0.5 * 0.02 + 2.0 * 0.01, 0.0, 0.0, 0.0, 0.0]
+    b, a = _prewarped_tustin(C, 0.25, math.pi / 4)
+    expected = -signal.lfilter(b, a, held) + pd
+    np.testing.assert_allclose([dc.step(y) for y in frames], expected, rtol=1e-9, atol=1e-12)
+
+
+def _prewarped_tustin(C, Ts: float, w: float):
+    """``C(s)`` discretised by scipy: Tustin with ``s = (w / tan(w Ts / 2)) (z - 1) / (z + 1)``, which is
+    ``scipy.signal.bilinear`` at the sampling rate ``fs = w / (2 tan(w Ts / 2))``."""
+    from scipy import signal
+
+    num, den = (np.ravel(np.asarray(c, dtype=float)) for c in (C.num[0][0], C.den[0][0]))
+    return signal.bilinear(num, den, fs=w / (2 * math.tan(w * Ts / 2)))
+
+
+@pytest.mark.parametrize("eq,prewarp", [("5.29", math.pi / 4), ("6.10", math.pi / 4), ("6.19", 1.0)])
+def test_discretisation_is_exact_at_the_prewarp_frequency_in_rad_per_s(eq, prewarp):
+    """Pre-warped Tustin matches C(j w) exactly at w (rad/s); a pre-warp in Hz would miss by about 1e-2."""
+    C = designed()[eq]
+    dc = DiscreteController(C, 0.25, prewarp=prewarp)
+    exact = complex(C(1j * prewarp))
+    assert complex(dc.discrete(np.exp(1j * prewarp * 0.25))) == pytest.approx(exact, rel=1e-9)
+
+
+@pytest.mark.parametrize("eq,prewarp", [("5.29", math.pi / 4), ("6.19", 1.0)])
+def test_comparator_steers_on_the_roll_angle_as_scipy_discretises_it(eq, prewarp):
+    """``step(y)`` is ``-C_d`` of the roll angle ``y[2]`` plus the autopilot's ``kp psi + kd r`` (here a
+    given PD), with ``C_d`` from scipy (``_prewarped_tustin``, not python-control): the roll rate ``y[0]``, the
+    yaw rate and heading of the same frames drive nothing else."""
+    from scipy import signal
+
+    C = designed()[eq]
     ap = CourseAutopilot(kp=0.5, kd=2.0)
-    dc = DiscreteController(single_notch(G, math.pi / 4, 0.4, 3), 0.25, prewarp=math.pi / 4, autopilot=ap)
-    dc2 = DiscreteController(single_notch(G, math.pi / 4, 0.4, 3), 0.25, prewarp=math.pi / 4)
-    y = np.array([0.01, 0.002, 0.05, 0.03])
-    assert dc.step(y) == pytest.approx(dc2.step(y) + 0.5 * 0.03 + 2.0 * 0.002)
-    assert np.isfinite(dc.step([np.nan, np.nan, np.nan, np.nan]))
+    dc = DiscreteController(C, 0.25, prewarp=prewarp, autopilot=ap)
+    rng = np.random.default_rng(6)
+    y = rng.normal(size=(120, 4)) * np.radians([2.0, 0.5, 5.0, 1.0])
+    b, a = _prewarped_tustin(C, 0.25, prewarp)
+    expected = -signal.lfilter(b, a, y[:, 2]) + 0.5 * y[:, 3] + 2.0 * y[:, 1]
+    np.testing.assert_allclose([dc.step(row) for row in y], expected, rtol=1e-7, atol=1e-8)

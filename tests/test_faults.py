@@ -188,3 +188,84 @@ def test_fault_soak_benchmark_quick(tmp_path):
         assert abs(row["faulty_settled_pct"] - row["clean_settled_pct"]) < 3.0, kind
         if row["burst_samples"] == 1:
             assert abs(row["faulty_pct"] - row["clean_pct"]) < 3.0, kind
+
+
+def test_the_gate_rejects_a_20_sigma_innovation_and_passes_a_4_sigma_one(beam_model, noise):
+    """The chi-square gate is 6 sigma of the innovation (false-alarm rate 2e-9 per sample): a frame whose roll
+    is 20 sigma off the filter's prediction is rejected, one 4 sigma off is used. Sigma here is the stationary
+    innovation SD, sqrt(C P C' + R) with P from scipy's DARE (independent of the filter's own solution)."""
+    from scipy import linalg
+
+    from estimation.augmented_kf import AugmentedKalmanFilter
+
+    Q, R = noise
+    A, B, C = beam_model.A, beam_model.B, beam_model.C
+    P = linalg.solve_discrete_are(A.T, C.T, Q, R)
+    sd = float(np.sqrt((C @ P @ C.T + R)[2, 2]))
+    rng = np.random.default_rng(5)
+    x = np.zeros(beam_model.n)
+    for spike, expected in ((20.0, 1), (4.0, 0)):
+        kf = AugmentedKalmanFilter(A, B, C, Q, R)
+        for _ in range(400):  # model-consistent data, so the running innovation variance is about S
+            x = A @ x + rng.multivariate_normal(np.zeros(beam_model.n), Q)
+            kf.update(C @ x + rng.multivariate_normal(np.zeros(4), R))
+            kf.predict(0.0)
+        x = A @ x
+        y = C @ x
+        y[2] = (C @ kf.x)[2] + spike * sd
+        y[[0, 1, 3]] = (C @ kf.x)[[0, 1, 3]]
+        before = kf.rejections["gated"]
+        kf.update(y)
+        assert (kf.rejections["gated"] - before > 0) == bool(expected), spike
+
+
+def test_sensor_noise_covariance_is_the_variance_of_the_noise_it_draws():
+    """``Sensors.covariance`` is diag(std^2): the sample covariance of 20000 noisy measurements of a still ship
+    equals it within 5 % (4 sigma of the estimate is 4 %)."""
+    from plant.sensors import DEFAULT_NOISE_STD, Sensors
+
+    s = Sensors(DEFAULT_NOISE_STD, np.random.default_rng(7))
+    sample = np.array([s.measure(0.0, 0.0, 0.0, 0.0) for _ in range(20000)])
+    np.testing.assert_allclose(np.diag(np.cov(sample.T)), np.diag(s.covariance), rtol=0.05)
+    np.testing.assert_allclose(np.diag(s.covariance), np.square(DEFAULT_NOISE_STD), rtol=1e-12)
+
+
+@pytest.mark.parametrize("phi, out_of_range", [(1.45, 1), (-1.45, 1), (1.35, 0)])
+def test_a_roll_angle_beyond_80_deg_is_out_of_range(beam_model, noise, phi, out_of_range):
+    """MEASUREMENT_LIMITS: roll beyond 1.4 rad (80 deg) is a corrupted value, counted as out of range (not
+    merely gated); 1.35 rad is a physical, if alarming, roll and is left to the gate."""
+    ctrl = RHCController(beam_model, *noise)
+    for _ in range(20):
+        ctrl.step(np.zeros(4))
+    ctrl.step(np.array([0.0, 0.0, phi, 0.0]))
+    assert ctrl.fault_counts["measurement_out_of_range"] == out_of_range
+    # A channel outside the gate rejects its whole frame (each channel counted).
+    assert (ctrl.fault_counts["measurement_gated"] > 0) == (not out_of_range)
+
+
+def test_the_gate_uses_the_larger_of_the_model_and_running_innovation_variance(beam_model, noise):
+    """Where the model underrates the noise (roll sensor noise 4x the R it assumes), an innovation 8 sigma of
+    the model's S but about 2 of the running variance is good data and is used, also on the full update path
+    (a NaN in another channel of the frame)."""
+    from scipy import linalg
+
+    from estimation.augmented_kf import AugmentedKalmanFilter
+
+    Q, R = noise
+    A, B, C = beam_model.A, beam_model.B, beam_model.C
+    P = linalg.solve_discrete_are(A.T, C.T, Q, R)
+    sd = float(np.sqrt((C @ P @ C.T + R)[2, 2]))
+    rng = np.random.default_rng(8)
+    noisy = np.sqrt(np.diag(R)) * np.array([1.0, 1.0, 4.0, 1.0])
+    kf = AugmentedKalmanFilter(A, B, C, Q, R)
+    x = np.zeros(beam_model.n)
+    for _ in range(600):
+        x = A @ x + rng.multivariate_normal(np.zeros(beam_model.n), Q)
+        kf.update(C @ x + noisy * rng.standard_normal(4))
+        kf.predict(0.0)
+    y = C @ kf.x
+    y[2] += 8.0 * sd
+    y[0] = np.nan
+    before = kf.rejections["gated"]
+    kf.update(y)
+    assert kf.rejections["gated"] == before

@@ -207,3 +207,26 @@ def test_bad_psi_ref(beam_model, noise):
         ctrl.step(np.zeros(4), psi_ref=float("nan"))
     with pytest.raises(TypeError, match="psi_ref"):
         ctrl.step(np.zeros(4), psi_ref="5")
+
+
+@pytest.mark.parametrize("psi, ref", [(0.0, 3.5), (0.2, -3.4), (-3.0, 3.1), (1.0, 1.0 + 7.0)])
+def test_the_deviation_is_wrapped_into_minus_pi_pi_in_any_turn(beam_model, noise, psi, ref):
+    """psi - psi_ref, in either turn and below -pi too, acts as its wrap into [-pi, pi) (computed here as the
+    angle of exp(i d)): the same plan as a state whose heading is that wrapped deviation with psi_ref = 0, and
+    the same for psi_ref shifted by whole turns."""
+    d = float(np.angle(np.exp(1j * (psi - ref))))
+    rng = np.random.default_rng(4)
+    x0 = drifting_state(beam_model, rng, psi, 0.1 * DEG)
+    wrapped = x0.copy()
+    wrapped[beam_model.index("psi")] = d
+    reference = RHCController(beam_model, *noise, horizon=N, solver="daqp").solve(wrapped, 0.0)
+    assert np.abs(reference).max() > 1 * DEG  # the deviation steers: a wrong wrap would steer otherwise
+    for turns in (-2, -1, 0, 1, 2):
+        ctrl = RHCController(beam_model, *noise, horizon=N, solver="daqp")
+        ctrl.psi_ref = ref + 2 * math.pi * turns
+        np.testing.assert_allclose(ctrl.solve(x0, 0.0), reference, atol=1e-9)
+
+
+def test_auto_solver_is_daqp_with_a_heading_limit_and_osqp_without(beam_model, noise):
+    assert RHCController(beam_model, *noise).solver == "osqp"
+    assert RHCController(beam_model, *noise, heading_limit=LIMIT).solver == "daqp"

@@ -5,8 +5,10 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from rhc import Controller, RHCController, Telemetry
+from rhc.controller import FAULT_KINDS
 
 HEAVY = ("matplotlib", "control", "plant.simulation", "plant.seaway", "plant.wave_loads", "plant.wave_response",
          "plant.scenarios", "rhc.studies", "rhc.comparators")
@@ -29,21 +31,26 @@ def test_comparators_load_on_first_use():
 
 
 def test_every_controller_implements_the_interface(beam_model, noise):
+    """Each controller runs through the protocol alone, and what it returns is what its law gives: at rest the
+    RHC and the roll comparator command nothing; the autopilot's PD gives ``kp psi + kd r`` (by hand)."""
     from plant import NavalVessel, Rudder, thesis_rudder_to_roll
     from rhc.autopilot import CourseAutopilot
-    from rhc.comparators import DiscreteController, cheap_control, thesis_design
+    from rhc.comparators import DiscreteController, thesis_design
 
     rhc_ctrl = RHCController(beam_model, *noise)
     ap = CourseAutopilot.design(NavalVessel(), Rudder(), 7.717)
     C, w = thesis_design("cheap", thesis_rudder_to_roll())
     comp = DiscreteController(C, 0.25, w, ap)
-    for ctrl in (rhc_ctrl, ap, comp):
+    y = np.array([0.0, 0.002, 0.0, 0.03])
+    for ctrl, expected in ((rhc_ctrl, 0.0), (ap, ap.kp * 0.03 + ap.kd * 0.002), (comp, ap.kp * 0.03 + ap.kd * 0.002)):
         assert isinstance(ctrl, Controller)
         ctrl.reset()
-        u = ctrl.step(np.zeros(4), u_prev=0.0)
-        assert np.isfinite(u) and isinstance(ctrl.telemetry, Telemetry)
+        rest = ctrl.step(np.zeros(4), u_prev=0.0)
+        assert rest == pytest.approx(0.0, abs=1e-9)
+        if ctrl is not rhc_ctrl:
+            ctrl.reset()
+            assert ctrl.step(y, u_prev=0.0) == pytest.approx(expected, rel=1e-12)
     tel = rhc_ctrl.telemetry
-    assert tel.status == "solved" and tel.iterations > 0 and tel.solve_time > 0 and tel.fallback_count == 0
-    assert set(tel.fault_counts) >= {"solver_exception", "measurement_gated"}
-    assert comp.telemetry.status == "n/a"
-    assert cheap_control is not None
+    assert tel.status == "solved" and tel.fallback_count == 0 and not tel.used_fallback
+    assert tel.fault_counts == dict.fromkeys(FAULT_KINDS, 0)
+    assert comp.telemetry == Telemetry() and comp.telemetry.status == "n/a"

@@ -178,4 +178,8 @@ def test_model_step_timing_benchmark_runs(tmp_path):
     subprocess.run([sys.executable, str(ROOT / "benchmarks" / "model_step_timing.py"), "--quick", "--out",
                     str(tmp_path)], check=True, cwd=ROOT, capture_output=True)
     data = json.loads((tmp_path / "model_step_timing.json").read_text())
-    assert set(data["medians_s"]) == {"slides", "load"} and data["ratio"] > 0
+    best = {k: min(v) for k, v in data["medians_s"].items()}
+    # The ratio it prints is the one of its fastest medians, and a step of either model fits well inside the
+    # 0.25 s period (a tenth of it, on a shared machine).
+    assert data["ratio"] == pytest.approx(best["load"] / best["slides"], rel=1e-12)
+    assert 0 < best["slides"] < 0.025 and 0 < best["load"] < 0.025

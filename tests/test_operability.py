@@ -72,12 +72,22 @@ def polar():
     serial = run_operability(**kw)
     with Engine("local", 2) as engine:
         local = run_operability(engine=engine, **kw)
-    return serial, local
+    # A cluster reached by its address (as on several machines): workers started apart from the engine.
+    import dask
+    from dask.distributed import LocalCluster
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}), \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Engine(cluster.scheduler_address) as engine:
+        assert cluster.scheduler_address.startswith("tcp://")
+        tcp = run_operability(engine=engine, **kw)
+    return serial, local, tcp
 
 
-def test_serial_and_local_cluster_give_the_same_cells(polar):
-    serial, local = polar
-    assert serial == local and serial["failures"] == []
+def test_serial_local_and_tcp_clusters_give_the_same_cells_to_the_bit(polar):
+    """One execution model (single-threaded BLAS in every task): the records are equal as floats, not close."""
+    serial, local, tcp = polar
+    assert serial["cells"] == local["cells"] == tcp["cells"] and serial["failures"] == []
     assert len(serial["cells"]) == 2 * 5 * 2
 
 

@@ -44,17 +44,21 @@ def test_tipping_ratio_static_heel_is_tan_phi():
 
 
 def test_interruption_count_by_hand():
+    """Graham's tipping criterion for the standard person (l/h = 1/4): pulses just either side of 0.25 count
+    and do not; events within the 1 s dead time of one another are one interruption."""
     t = np.arange(0, 20, 0.1)
     ratio = np.zeros_like(t)
     ratio[(t > 1.0) & (t < 1.3)] = 0.3  # event 1 (starboard)
     ratio[(t > 1.6) & (t < 1.8)] = 0.3  # within 1 s dead time of event 1: same interruption
     ratio[(t > 5.0) & (t < 5.5)] = -0.4  # event 2 (port)
-    ratio[(t > 9.0) & (t < 9.2)] = 0.26  # event 3
-    ratio[(t > 12.0) & (t < 12.3)] = 0.2  # below threshold: none
-    ratio[(t > 15.0) & (t < 15.3)] = -0.3  # event 4
-    assert sk.count_interruptions(ratio, t) == 4
-    assert sk.count_interruptions(ratio, t, dead_time=0.0) == 5
-    assert sk.mii_per_minute(ratio, t) == pytest.approx(60 * 4 / (t[-1] - t[0]))
+    ratio[(t > 9.0) & (t < 9.2)] = 0.252  # event 3
+    ratio[(t > 10.5) & (t < 10.7)] = 0.3  # event 4: 1.5 s after event 3, beyond the dead time
+    ratio[(t > 12.0) & (t < 12.3)] = 0.248  # below the threshold: none
+    ratio[(t > 13.0) & (t < 13.3)] = -0.248  # below it on the other side: none
+    ratio[(t > 15.0) & (t < 15.3)] = -0.3  # event 5
+    assert sk.count_interruptions(ratio, t) == 5
+    assert sk.count_interruptions(ratio, t, dead_time=0.0) == 6
+    assert sk.mii_per_minute(ratio, t) == pytest.approx(60 * 5 / (t[-1] - t[0]))
 
 
 def test_rice_formula_matches_count_for_gaussian_noise_of_known_spectrum():

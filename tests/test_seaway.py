@@ -47,6 +47,17 @@ def test_jonswap_gamma_one_is_pierson_moskowitz_and_ittc_is_pm():
     assert W[np.argmax(s)] == pytest.approx(2 * math.pi / 9.0, rel=1e-3)
 
 
+def test_jonswap_by_hand_either_side_of_the_peak():
+    """DNV-RP-C205 eq. 3.5.5: S_J = (1 - 0.287 ln gamma) S_PM gamma^exp(-(w - wp)^2 / (2 sigma^2 wp^2)), with
+    sigma 0.07 below the peak and 0.09 above, and S_PM = 5/16 Hs^2 wp^4 w^-5 exp(-5/4 (wp/w)^4)."""
+    hs, tp, gamma = 3.0, 9.0, 3.3
+    wp = 2 * math.pi / tp
+    for w, sigma in ((0.9 * wp, 0.07), (1.1 * wp, 0.09), (wp, 0.07)):
+        pm = 5 / 16 * hs**2 * wp**4 / w**5 * math.exp(-1.25 * (wp / w) ** 4)
+        expected = (1 - 0.287 * math.log(gamma)) * pm * gamma ** math.exp(-((w - wp) ** 2) / (2 * sigma**2 * wp**2))
+        assert float(jonswap_spectrum(np.array([w]), hs, tp, gamma)[0]) == pytest.approx(expected, rel=1e-12)
+
+
 def test_encounter_frequency_mapping():
     w = np.linspace(0.2, 2.5, 50)
     np.testing.assert_allclose(encounter_frequency(w, 7.717, 90 * DEG), w, atol=1e-12)

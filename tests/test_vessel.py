@@ -149,6 +149,20 @@ def test_machinery_follows_first_order_servo_when_rate_is_not_active():
     assert ideal.delta == pytest.approx(25 * DEG)
 
 
+@pytest.mark.parametrize("T, command, dt", [(0.1, 20 * DEG, 0.4), (1.0, 8 * DEG, 2.5), (0.5, -4 * DEG, 1.5),
+                                             (1.0, -30 * DEG, 6.0), (0.3, 1 * DEG, 0.25)])
+def test_machinery_matches_a_numerical_solution_of_the_servo(T, command, dt):
+    """The closed-form step equals scipy's solution of delta' = sat_rate((sat_angle(c) - delta) / T) through
+    the ramp, the knee and the exponential approach."""
+    from scipy.integrate import solve_ivp
+
+    mach = RudderMachinery(time_constant=T, max_angle=25 * DEG, max_rate=5 * DEG)
+    target = float(np.clip(command, -25 * DEG, 25 * DEG))
+    rhs = lambda t, d: np.clip((target - d) / T, -5 * DEG, 5 * DEG)  # noqa: E731
+    ref = solve_ivp(rhs, (0.0, dt), [0.0], rtol=1e-11, atol=1e-13, max_step=dt / 200).y[0, -1]
+    assert mach.advance(command, dt) == pytest.approx(ref, abs=1e-9)
+
+
 def test_lift_and_stall():
     rudder = Rudder()
     assert rudder.lift_coefficient(10 * DEG) == pytest.approx(3.09 * 10 * DEG)
