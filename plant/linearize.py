@@ -65,6 +65,35 @@ def load_matrix(vessel: NavalVessel) -> np.ndarray:
     return E
 
 
+def numerical_jacobians(f, x0, u0, step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B) = (df/dx, df/du)`` at ``(x0, u0)`` by central differences, for any hull's ``f(x, u) -> x'``.
+
+    Each column uses the step ``step * max(1, |z_j|)``; the truncation error is ``O(step^2)`` for smooth
+    terms and ``O(step)`` for the ``z |z|`` terms of manoeuvring models, whose derivative at 0 is 0.
+
+    Raises
+    ------
+    ValueError
+        If ``f`` returns a non-finite derivative at a perturbed point.
+    """
+    x0 = np.asarray(x0, dtype=float).ravel()
+    u0 = np.asarray(u0, dtype=float).ravel()
+
+    def columns(z0, call):
+        cols = []
+        for j in range(z0.size):
+            h = step * max(1.0, abs(z0[j]))
+            e = np.zeros(z0.size)
+            e[j] = h
+            col = (np.asarray(call(z0 + e), dtype=float) - np.asarray(call(z0 - e), dtype=float)) / (2 * h)
+            if not np.all(np.isfinite(col)):
+                raise ValueError(f"numerical_jacobians: f is not finite near the point (column {j})")
+            cols.append(col)
+        return np.column_stack(cols)
+
+    return columns(x0, lambda x: f(x, u0)), columns(u0, lambda u: f(x0, u))
+
+
 def linearize(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.StateSpace:
     """Continuous-time linear model from rudder angle to ``y = [p, r, phi, psi]`` (thesis eq. 2.9-2.10).
 

@@ -1,0 +1,123 @@
+"""The Son & Nomoto container ship (plant.container, a port of MSS container.m) and numerical linearisation.
+
+References: the linear Son & Nomoto model that MSS gives at 7 m/s (``Lcontainer.m``, Fossen 2021 appendix D
+eq. D.13: nondimensional M, N, G, b, typed in here), DESIGN.md section 9 (trim about 67 rpm at 7 m/s, roll period
+about 29 s, a right-half-plane rudder-to-roll zero near +0.19 rad/s), and for the naval vessel its analytic
+linearisation (thesis eq. 2.9, ``plant.linear_matrices``).
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from plant import NavalVessel, Rudder, linear_matrices, load_matrix
+from plant.container import ContainerShip
+from plant.linearize import numerical_jacobians
+from plant.units import DEG
+
+L, U = 175.0, 7.0
+
+
+def mss_linear_model() -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` over ``[v, p, r, phi, psi]`` of MSS Lcontainer.m: ``T M T^-1 nu' + (U/L) T N T^-1 nu
+    + (U/L)^2 T G T^-1 eta = (U^2/L) T b delta`` with ``nu = [v, r, p]``, ``eta = [y, psi, phi]``."""
+    T, Ti = np.diag([1, 1 / L, 1 / L]), np.diag([1, L, L])
+    M = np.array([[0.01497, 0.0003525, -0.0002205], [0.0003525, 0.000875, 0], [-0.0002205, 0, 0.0000210]])
+    N = np.array([[0.012035, 0.00522, 0], [0.0038436, 0.00243, -0.000213], [-0.000314, 0.0000692, 0.0000075]])
+    G = np.array([[0, 0, 0.0000704], [0, 0, 0.0001468], [0, 0, 0.0004966]])
+    b = np.array([-0.002578, 0.00126, 0.0000855])
+    Mi = np.linalg.inv(T @ M @ Ti)
+    damping, restoring = -Mi @ ((U / L) * T @ N @ Ti), -Mi @ ((U / L) ** 2 * T @ G @ Ti)
+    order = [0, 2, 1]  # nu = [v, r, p] -> [v, p, r]
+    A = np.zeros((5, 5))
+    A[:3, :3] = damping[np.ix_(order, order)]
+    A[:3, 3], A[:3, 4] = restoring[order, 2], restoring[order, 1]
+    A[3, 1] = A[4, 2] = 1.0
+    B = np.zeros((5, 1))
+    B[:3, 0] = (Mi @ ((U**2 / L) * T @ b))[order]
+    return A, B
+
+
+def rudder_to_roll_roots(A, B) -> tuple[np.ndarray, np.ndarray]:
+    """Zeros and poles of phi / delta (psi, which phi does not see, dropped)."""
+    num, den = signal.ss2tf(A[:4, :4], B[:4], np.array([[0, 0, 0, 1.0]]), np.zeros((1, 1)))
+    num = np.trim_zeros(np.where(np.abs(num[0]) < 1e-12 * np.abs(num[0]).max(), 0.0, num[0]), "f")
+    return np.sort_complex(np.roots(num)), np.sort_complex(np.roots(den))
+
+
+@pytest.fixture(scope="module")
+def linear():
+    ship = ContainerShip()
+    n = ship.trim(U)
+    f = ship.lateral(U, n)
+    A, B = numerical_jacobians(lambda x, u: f(x, u[0]), np.zeros(5), [0.0])
+    return n, A, B
+
+
+def test_trim_at_7_m_s_needs_about_67_rpm(linear):
+    n, _, _ = linear
+    assert n == pytest.approx(67.0, abs=0.5)
+    x = np.zeros(10)
+    x[0], x[9] = U, n
+    d = ContainerShip().derivatives(x, [0.0, n])
+    assert abs(d[[0, 1, 2, 5, 6, 7, 8, 9]]).max() < 1e-10 and d[3] == pytest.approx(U)
+
+
+def test_linearisation_matches_the_linear_son_nomoto_model_of_mss(linear):
+    """Roll pair and fast real pole within 1 %, the slow sway-yaw pole within 10 %, zeros within 5 %."""
+    _, A, B = linear
+    zeros, poles = rudder_to_roll_roots(A, B)
+    ref_zeros, ref_poles = rudder_to_roll_roots(*mss_linear_model())
+    pair, ref_pair = poles[np.abs(poles.imag) > 0], ref_poles[np.abs(ref_poles.imag) > 0]
+    np.testing.assert_allclose(np.abs(pair), np.abs(ref_pair), rtol=0.01)
+    np.testing.assert_allclose(-pair.real / np.abs(pair), -ref_pair.real / np.abs(ref_pair), rtol=0.02)
+    real, ref_real = np.sort(poles[poles.imag == 0].real), np.sort(ref_poles[ref_poles.imag == 0].real)
+    assert real[0] == pytest.approx(ref_real[0], rel=0.01) and real[1] == pytest.approx(ref_real[1], rel=0.10)
+    np.testing.assert_allclose(np.sort(zeros.real), np.sort(ref_zeros.real), rtol=0.05)
+
+
+def test_roll_period_29_s_and_non_minimum_phase_roll(linear):
+    _, A, B = linear
+    zeros, poles = rudder_to_roll_roots(A, B)
+    wn = np.abs(poles[np.abs(poles.imag) > 0][0])
+    assert 2 * math.pi / wn == pytest.approx(29.0, abs=1.0)
+    assert np.max(zeros.real) == pytest.approx(0.19, abs=0.01)
+
+
+def test_rudder_and_shaft_limits_are_the_machinery_s():
+    ship = ContainerShip()
+    n = ship.trim(U)
+    x = np.zeros(10)
+    x[0], x[9] = U, n
+    # A 30 deg command drives the rudder at the 5 deg/s rate limit toward the 10 deg stop; the 1 s servo below.
+    assert ship.derivatives(x, [30 * DEG, n])[8] == pytest.approx(5 * DEG)
+    x[8] = 9.0 * DEG
+    assert ship.derivatives(x, [30 * DEG, n])[8] == pytest.approx(1.0 * DEG)
+    with pytest.raises(ValueError, match="speed"):
+        ship.derivatives(np.zeros(10), [0.0, n])
+    with pytest.raises(ValueError, match="no shaft speed"):
+        ship.trim(30.0)
+
+
+@pytest.mark.parametrize("speed", [4.0, 7.717, 8.0])
+def test_numerical_linearisation_of_the_naval_vessel_equals_the_analytic_one(speed):
+    """Central differences of the simulator's own right-hand side (rudder and load inputs) against thesis
+    eq. 2.9 (``linear_matrices``) and the load matrix, at 1e-6 of each matrix's largest entry."""
+    from plant.simulation import hull_rhs
+
+    vessel, rudder = NavalVessel(), Rudder()
+    rhs = hull_rhs(vessel, rudder, 0.0)
+
+    def f(x, u):
+        v, p, r, phi, psi = x
+        _, vd, pd, rd = rhs(speed, v, p, r, phi, u[0], u[1], u[2], u[3])
+        return np.array([vd, pd, rd, p, r])
+
+    A_num, BE = numerical_jacobians(f, np.zeros(5), np.zeros(4))
+    A, B = linear_matrices(vessel, rudder, speed)
+    np.testing.assert_allclose(A_num, A, rtol=0, atol=1e-6 * np.abs(A).max())
+    np.testing.assert_allclose(BE[:, :1], B, rtol=0, atol=1e-6 * np.abs(B).max())
+    E = load_matrix(vessel)
+    np.testing.assert_allclose(BE[:, 1:], E, rtol=0, atol=1e-6 * np.abs(E).max())
