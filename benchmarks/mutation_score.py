@@ -100,7 +100,7 @@ MUTATIONS = (
     ("autopilot-damping-sign", "rhc/autopilot.py", "return self.kp * e + self.kd * r",
      "return self.kp * e - self.kd * r", ["test_library", "test_comparators"]),
     ("autopilot-time-constant", "rhc/autopilot.py", "T = 1.0 / float(np.min(np.abs(slow)))",
-     "T = 1.0 / float(np.max(np.abs(slow)))", ["test_vessel", "test_library"]),
+     "T = 1.0 / float(np.max(np.abs(slow)))", ["test_vessel", "test_library", "test_comparators"]),
 )
 QUICK = ("mii-threshold", "difference-matrix", "heading-floor-min", "companion-shift")
 

@@ -64,13 +64,6 @@ def main(argv=None) -> int:
     duration = 60.0 if args.quick else 300.0
     if args.quick:
         horizons, args.repeat = [10], 1
-    try:
-        import daqp  # noqa: F401
-
-        have_daqp = True
-    except ImportError:
-        have_daqp = False
-        print("daqp is not installed (it is in the dev extra: pip install -e \".[dev]\"): DAQP rows skipped")
     real = Realisation(ExperimentConfig(duration=duration), 0)
     real.evaluate("rhc")
     rows = []
@@ -78,26 +71,23 @@ def main(argv=None) -> int:
         best: dict = {}
         for _ in range(args.repeat):
             meas = dict(zip(("step_osqp", "bare_osqp"), step_and_solve_times(real, N, "osqp"), strict=True))
-            if have_daqp:
-                meas.update(zip(("step_daqp", "bare_daqp"), step_and_solve_times(real, N, "daqp"), strict=True))
+            meas.update(zip(("step_daqp", "bare_daqp"), step_and_solve_times(real, N, "daqp"), strict=True))
             for k, v in meas.items():
                 med = float(np.median(v))
                 if k not in best or med < best[k]["median_us"]:
                     best[k] = {"median_us": 1e6 * med, "p99_us": 1e6 * float(np.percentile(v, 99))}
         row = {"N": N, **best}
         row["ratio_osqp"] = best["step_osqp"]["median_us"] / best["bare_osqp"]["median_us"]
-        if have_daqp:
-            row["ratio_daqp"] = best["step_daqp"]["median_us"] / best["bare_daqp"]["median_us"]
+        row["ratio_daqp"] = best["step_daqp"]["median_us"] / best["bare_daqp"]["median_us"]
         rows.append(row)
     print(f"RHC step vs bare solver, case A realisation 0, {duration:g} s, fastest median of {args.repeat}")
     print("    N | step OSQP med/p99 [us] | bare OSQP med [us] | ratio (goal <= 1.25) | step DAQP [us] | "
           "bare DAQP [us] | ratio (goal <= 2.5)")
     for r in rows:
         line = (f"{r['N']:5d} | {r['step_osqp']['median_us']:9.1f} / {r['step_osqp']['p99_us']:7.1f}  | "
-                f"{r['bare_osqp']['median_us']:18.1f} | {r['ratio_osqp']:20.2f}")
-        if have_daqp:
-            line += (f" | {r['step_daqp']['median_us']:14.1f} | {r['bare_daqp']['median_us']:14.1f} | "
-                     f"{r['ratio_daqp']:19.2f}")
+                f"{r['bare_osqp']['median_us']:18.1f} | {r['ratio_osqp']:20.2f}"
+                f" | {r['step_daqp']['median_us']:14.1f} | {r['bare_daqp']['median_us']:14.1f} | "
+                f"{r['ratio_daqp']:19.2f}")
         print(line)
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "solver_timing.json")
