@@ -16,7 +16,8 @@ Goals (bounded-step issue): max step <= 20x its median in every configuration; i
 configuration (case B, 5 deg, N = 30, the default solver) p99.9 < 2 % of the period; budget hits cost at most
 0.5 point of roll RMS reduction.
 
-Usage: python benchmarks/step_latency.py [--realisations 84] [--seed 2000] [--workers 2] [--quick] [--out DIR]
+Usage: python benchmarks/step_latency.py [--realisations 84] [--seed 2000] [--workers 2] [--only CONFIGS] [--quick]
+       [--out DIR]
 """
 
 import argparse
@@ -129,13 +130,21 @@ def main(argv=None) -> int:
     p.add_argument("--realisations", type=int, default=84, help="realisations per case (default 84: 100800 steps)")
     p.add_argument("--seed", type=int, default=2000, help="first realisation's seed (default 2000)")
     p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: one per core)")
+    p.add_argument("--only", default=None,
+                   help="comma list of configurations to run, e.g. 'A free osqp N=10,B 5deg daqp N=30' (default all)")
     p.add_argument("--quick", action="store_true", help="one realisation of 30 s per case (what the test runs)")
     p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
     args = p.parse_args(argv)
     if args.realisations < 1:
         p.error("--realisations must be >= 1")
     n, duration = (1, 30.0) if args.quick else (args.realisations, 300.0)
-    tasks = [(case, args.seed + i, duration, VARIANTS) for case in CASES for i in range(n)]
+    wanted = None if args.only is None else {c.strip() for c in args.only.split(",") if c.strip()}
+    known = {label(case, *v) for case in CASES for v in VARIANTS}
+    if wanted is not None and not wanted <= known:
+        p.error(f"--only: unknown configurations {sorted(wanted - known)}; known: {sorted(known)}")
+    tasks = [(case, args.seed + i, duration, tuple(v for v in VARIANTS if wanted is None or label(case, *v) in wanted))
+             for case in CASES for i in range(n)]
+    tasks = [t for t in tasks if t[3]]
     t0 = time.perf_counter()
     with Engine("none" if args.workers == 1 else "local", args.workers) as engine:
         outs = engine.map(task, tasks)

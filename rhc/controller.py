@@ -83,12 +83,14 @@ HEADING_SLACK_WEIGHT = 1e4
 # Unit of the slack variable (rad): of the order of the rudder's effect on the predicted heading (G's entries,
 # 1e-3..2e-2 rad per rad at N = 10). With the slack in rad OSQP hit its iteration limit on 21 % of those steps.
 HEADING_SLACK_SCALE = 1e-2
-# The step's default iteration budget (``iteration_budget``): OSQP's is one count for every problem; DAQP's grows
-# with the QP's size (active-set changes). Measured on case A and B seeds 0-19 (``benchmarks/step_latency.py``
-# and ``benchmarks/heading_limit.py``), most iterations of one step: OSQP 780 without a heading limit, 3420 in
-# case B with the 5 deg limit at N = 30 (it fails to converge within 20000 on about 2 % of case-A steps with the
-# limit); DAQP 25 at N = 10 and 41 at N = 30 with or without the limit.
-OSQP_ITERATION_BUDGET = 4000
+# The step's default iteration budget (``iteration_budget``). DAQP's grows with the QP's size (active-set
+# changes): over 100800 closed-loop steps per configuration (``benchmarks/step_latency.py``, cases A and B, N = 10
+# and 30, with and without a 5 deg heading limit) it needed at most 120 iterations at N = 30 and 40 at N = 10.
+# OSQP (ADMM) has a long tail: without a heading limit a median of 35-140 iterations and a p99.9 of 245-860, so
+# its budget is about 20x its median step, and a step it stops costs a fallback; with a heading limit it needs a
+# median of 150-800 iterations and up to thousands (there DAQP is the default), and its budget is 4000.
+OSQP_ITERATION_BUDGET = 500
+OSQP_HEADING_ITERATION_BUDGET = 2000
 DAQP_ITERATIONS_PER_VARIABLE = 5
 DAQP_MIN_ITERATION_BUDGET = 100
 # OSQP's sigma with a heading bound (default 1e-6): case B, N = 30, 5 deg, 1200 steps, seeds 2 and 15: largest
@@ -154,9 +156,10 @@ class RHCController:
         heading, not only its forecast, stays within ``psi_max``; 0 imposes ``psi_max`` itself.
     iteration_budget : int, optional
         Most solver iterations of one step (OSQP's ``max_iter``, DAQP's ``iter_limit``); default
-        ``OSQP_ITERATION_BUDGET`` for OSQP, ``DAQP_ITERATIONS_PER_VARIABLE`` per QP variable (at least
-        ``DAQP_MIN_ITERATION_BUDGET``) for DAQP. A solve stopped by it is not applied: the
-        step returns its fallback and counts ``budget_exceeded``. Being a count, it keeps runs reproducible.
+        ``OSQP_ITERATION_BUDGET`` for OSQP (``OSQP_HEADING_ITERATION_BUDGET`` with a heading limit),
+        ``DAQP_ITERATIONS_PER_VARIABLE`` per QP variable (at least ``DAQP_MIN_ITERATION_BUDGET``) for DAQP.
+        A solve stopped by it is not applied: the step returns its fallback and counts ``budget_exceeded``.
+        Being a count, it keeps runs reproducible.
     time_budget : float, optional
         Most wall-clock seconds of one solve (OSQP's and DAQP's ``time_limit``); none by default. A real loop
         may add it to bound the step whatever the machine's load; runs that hit it are not reproducible.
@@ -234,8 +237,10 @@ class RHCController:
             self.osqp_settings.update(sigma=HEADING_SIGMA)
         self.osqp_settings.update(_check_osqp_settings(osqp_settings))
         if iteration_budget is None:
-            iteration_budget = OSQP_ITERATION_BUDGET if solver != "daqp" else \
-                max(DAQP_MIN_ITERATION_BUDGET, DAQP_ITERATIONS_PER_VARIABLE * self._nvar)
+            if solver == "daqp":
+                iteration_budget = max(DAQP_MIN_ITERATION_BUDGET, DAQP_ITERATIONS_PER_VARIABLE * self._nvar)
+            else:
+                iteration_budget = OSQP_ITERATION_BUDGET if heading_limit is None else OSQP_HEADING_ITERATION_BUDGET
         self.iteration_budget = int(iteration_budget)
         self.time_budget = time_budget
         self.reset()

@@ -85,7 +85,8 @@ def _heading_limit(d):
     for r in d["rows"]:
         # The heading bound can only cost the clairvoyant optimum roll; the least peak is a lower bound on the
         # peak of the exact-preview QP with the limit, which sails the same linearised forecast.
-        assert r["clairvoyant_roll_limited_pct"] <= r["clairvoyant_roll_pct"] + 1e-6
+        limited = r["clairvoyant_roll_limited_pct"]
+        assert limited is None or limited <= r["clairvoyant_roll_pct"] + 1e-6
         assert all(r[k]["bound_violations"] == 0 for k in ("rhc", "rhc N30", "rhc limited"))
     assert d["failures"] == []
 

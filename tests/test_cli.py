@@ -76,6 +76,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["operability", "--speeds", "0,10"], "speed"),
     (["operability", "--headings", "0,90", "--heading-weights", "1"], "--heading-weights"),
     (["run", "--heading-limit", "0"], "--heading-limit"),
+    (["run", "--heading-limit", "5", "--heading-margin", "-1"], "--heading-margin"),
     (["run", "--heading-limit", "120"], "--heading-limit"),
     (["run", "--change-to", "C"], "--change-to"),
     (["run", "--change-to", "X", "--change-at", "100"], "--change-to"),
@@ -158,7 +159,7 @@ def test_heading_limit_and_sea_change_on_the_command_line(tmp_path, capsys):
     data = json.loads(js.read_text())
     cfg = data["config"]
     assert cfg["heading_limit_deg"] == 5 and cfg["change_to"] == "C" and cfg["change_at_s"] == 100
-    assert cfg["reidentify"] is True
+    assert cfg["reidentify"] is True and cfg["heading_margin"] == 0.5
     # With a heading limit the default horizon is HEADING_HORIZON, unless --horizon says otherwise.
     assert "RHC horizon N = 30" in out and {r["horizon"] for r in data["runs"] if r["controller"] == "rhc"} == {30}
     # The after-change figures, recomputed from the time series: roll RMS from the change (60 + 100 s) to the

@@ -58,12 +58,18 @@ def test_osqp_matches_second_solver_and_kkt(beam_model, noise, solver, N):
     N=st.integers(1, 20),
 )
 def test_command_respects_bounds_and_qp_is_feasible(beam_model, noise, x, u_prev, N):
-    ctrl = RHCController(beam_model, *noise, horizon=N)
+    # Solved cold from an arbitrary state, where OSQP may need more than its loop budget.
+    ctrl = RHCController(beam_model, *noise, horizon=N, iteration_budget=20000)
     plan = ctrl.solve(np.array(x), u_prev)
     assert ctrl.last_status == "solved" and not ctrl.last_used_fallback
     assert abs(plan[0]) <= UMAX and abs(plan[0] - u_prev) <= DU
     steps = np.diff(np.concatenate(([u_prev], plan)))
     assert np.all(np.abs(plan) <= UMAX) and np.all(np.abs(steps) <= DU + 1e-5)
+    # With the default budget the step is solved or, stopped by it, the fallback: within both bounds either way.
+    default = RHCController(beam_model, *noise, horizon=N)
+    first = default.solve(np.array(x), u_prev)[0]
+    assert abs(first) <= UMAX and abs(first - u_prev) <= DU
+    assert default.last_status == "solved" or default.fault_counts["budget_exceeded"] == 1
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -35,6 +35,7 @@ from importlib import metadata
 
 from plant.scenarios import SCENARIOS, scenario
 from plant.units import DEG, KNOT
+from rhc.controller import HEADING_MARGIN
 from rhc.model import DISTURBANCE_MODELS
 from rhc.qp import MAX_HORIZON
 from rhc.studies.engine import Engine, check_scheduler
@@ -120,6 +121,16 @@ def _positive(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
     return value
 
 
@@ -268,7 +279,8 @@ def _base_config(args) -> ExperimentConfig:
     if getattr(args, "no_yaw_load", False):
         cfg = replace(cfg, yaw_load=False)
     if getattr(args, "heading_limit", None) is not None:
-        cfg = replace(cfg, heading_limit=args.heading_limit * DEG, heading_constraint=args.heading_constraint)
+        cfg = replace(cfg, heading_limit=args.heading_limit * DEG, heading_constraint=args.heading_constraint,
+                      heading_margin=args.heading_margin)
     change_to, change_at = getattr(args, "change_to", None), getattr(args, "change_at", None)
     if (change_to is None) != (change_at is None):
         raise ValueError("--change-to and --change-at go together (the new sea, and when in the evaluation window)")
@@ -294,6 +306,7 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "bound": bool(getattr(args, "bound", False)),
             "heading_limit_deg": None if base.heading_limit is None else float(f"{base.heading_limit / DEG:.10g}"),
             "heading_constraint": None if base.heading_limit is None else base.heading_constraint,
+            "heading_margin": None if base.heading_limit is None else base.heading_margin,
             "yaw_load": base.yaw_load if base.disturbance == "load" else False,
             "change_to": None if base.change_to is None else base.change_to.name,
             "change_at_s": base.change_at, "reidentify": base.reidentify, **extra}
@@ -708,6 +721,9 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     run.add_argument("--heading-limit", type=_heading_limit, default=None,
                      help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg, tightened by half a "
                           "standard deviation of the heading forecast; the horizon is then 30 (none by default)")
+    run.add_argument("--heading-margin", type=_non_negative, default=HEADING_MARGIN,
+                     help="with --heading-limit: the bound on the heading j steps ahead is tightened by this many "
+                          f"standard deviations of the j-step heading forecast (default {HEADING_MARGIN:g})")
     run.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",
                      help="soft: slack with an exact penalty (always feasible); hard: infeasible steps fall back")
     run.add_argument("--change-to", type=lambda s: _choices_list(scenario_names, upper=True)(s)[0], default=None,

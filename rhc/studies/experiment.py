@@ -44,7 +44,7 @@ from plant.wave_response import encounter_roll_spectrum
 from rhc.adaptive import ReidentifyingRHC
 from rhc.autopilot import CourseAutopilot
 from rhc.comparators import DiscreteController, check_on_plant, thesis_design
-from rhc.controller import MEASUREMENT_LIMITS, RHCController
+from rhc.controller import HEADING_MARGIN, MEASUREMENT_LIMITS, RHCController
 from rhc.cost import RHCWeights
 from rhc.model import MEASUREMENTS, AugmentedModel, check_disturbance, ship_load_model
 from rhc.qp import check_horizon
@@ -128,6 +128,7 @@ class ExperimentConfig:
     reidentify: bool = False
     yaw_load: bool | str = "auto"
     iteration_budget: int | None = None
+    heading_margin: float = HEADING_MARGIN
 
     @property
     def rhc_horizon(self) -> int:
@@ -295,7 +296,8 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     model, Q = augmented_model(config, estimator)
     return RHCController(model, Q, sensors_cov, config.weights, config.rhc_horizon, config.u_max, config.rate,
                          solver=config.solver, heading_limit=config.heading_limit,
-                         heading_constraint=config.heading_constraint, iteration_budget=config.iteration_budget)
+                         heading_constraint=config.heading_constraint, heading_margin=config.heading_margin,
+                         iteration_budget=config.iteration_budget)
 
 
 def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,

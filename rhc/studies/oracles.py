@@ -112,6 +112,9 @@ def preview_model(vessel, rudder, speed: float, horizon: int, Ts: float = 0.25) 
     return AugmentedModel(Af, Bf, C, float(Ts), states, "load")
 
 
+ORACLE_ITERATION_BUDGET = 20000
+
+
 class PreviewRHC(_Oracle):
     """The QP on the true hull state with the exact future loads over the horizon (module docstring)."""
 
@@ -123,8 +126,11 @@ class PreviewRHC(_Oracle):
         # The filter of RHCController is not used (the state is given); its noise only has to be valid.
         Q = np.eye(model.n) * 1e-8
         R = np.eye(4) * 1e-8
+        # A reference, not a real-time loop: its QP (with 3 N load states) is solved to the end, under a budget
+        # no step reaches, so that what it shows is the preview's worth and not the budget's.
         self.ctrl = RHCController(model, Q, R, cfg.weights, self.N, cfg.u_max, cfg.rate, solver=cfg.solver,
-                                  heading_limit=cfg.heading_limit, heading_constraint=cfg.heading_constraint)
+                                  heading_limit=cfg.heading_limit, heading_constraint=cfg.heading_constraint,
+                                  iteration_budget=ORACLE_ITERATION_BUDGET)
         # Loads held over each sample: the mean over the integration steps of that sample (midpoints).
         t0 = cfg.identification_time
         n = int(round(cfg.duration / cfg.Ts)) + self.N
