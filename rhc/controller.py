@@ -88,9 +88,10 @@ HEADING_SLACK_SCALE = 1e-2
 # and 30, with and without a 5 deg heading limit) it needed at most 120 iterations at N = 30 and 40 at N = 10.
 # OSQP (ADMM) has a long tail: without a heading limit a median of 35-140 iterations and a p99.9 of 245-860, so
 # its budget is about 20x its median step, and a step it stops costs a fallback; with a heading limit it needs a
-# median of 150-800 iterations and up to thousands (there DAQP is the default), and its budget is 4000.
+# median of 150-800 iterations and up to thousands (there DAQP is the default): a budget of 4000 stops 0.02-9 %
+# of the steps at 0.3 point of roll at most, 2000 stops 0.2-16 % at up to 0.75 point.
 OSQP_ITERATION_BUDGET = 500
-OSQP_HEADING_ITERATION_BUDGET = 2000
+OSQP_HEADING_ITERATION_BUDGET = 4000
 DAQP_ITERATIONS_PER_VARIABLE = 5
 DAQP_MIN_ITERATION_BUDGET = 100
 # OSQP's sigma with a heading bound (default 1e-6): case B, N = 30, 5 deg, 1200 steps, seeds 2 and 15: largest
