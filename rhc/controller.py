@@ -5,14 +5,15 @@ At each sampling instant ``k`` (every ``Ts = 0.25 s``) ``RHCController.step`` pe
 (i)   take the measurement ``y_k = [p, r, phi, psi]`` (slides eq. (9)) and the previous command ``u_{k-1}``;
 (ii)  update the augmented Kalman filter with ``y_k`` (eq. (18)); its prediction (17) with ``u_{k-1}`` was
       done at the end of the previous step;
-(iii) solve the QP (16), ``min 1/2 U'HU + U'F x_{k|k}`` subject to ``L U <= W(u_{k-1})``, with OSQP: the
-      problem is set up once, and each step only updates ``q = F x_{k|k}`` and the two bounds of the first
-      rate row (which carry ``u_{k-1}``), then solves warm-started from the shifted previous plan;
+(iii) solve the QP (16), ``min 1/2 U'HU + U'F x_{k|k}`` subject to ``L U <= W(u_{k-1})``, with OSQP (DAQP
+      with a heading limit; ``solver``): the problem is set up once, and each step only updates
+      ``q = F x_{k|k}`` and the two bounds of the first rate row (which carry ``u_{k-1}``), then solves
+      warm-started from the shifted previous plan, within the step's iteration budget;
 (iv)  apply ``u_k = u_0^{opt}`` (certainty equivalence) and predict the filter with it.
 
 Safety. The returned command always satisfies ``|u_k| <= u_max`` and ``|u_k - u_{k-1}| <= du_max`` exactly:
 the solver's ``u_0`` is projected onto that interval (OSQP meets bounds only to its tolerance). A result
-that is not ``solved`` (infeasible, iteration limit, NaN) is never applied: the controller falls back to
+that is not ``solved`` (infeasible, stopped by the step's budget, NaN) is never applied: the controller falls back to
 the previous plan shifted by one step if it is still feasible, else it holds the rudder and moves it toward
 zero at the rate limit; every fallback is counted. A previous command outside ``+-u_max`` (a manual
 override, a user-supplied value) is taken as the magnitude-clipped angle the machinery can actually hold,
