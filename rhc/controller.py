@@ -141,8 +141,8 @@ class RHCController:
         QP backend (``rhc.backends``): OSQP (as the design calls for), a persistent ``daqp.Model`` (dual
         active-set, exact on these small QPs and faster; ``benchmarks/solver_timing.py``), or any installed
         qpsolvers solver (one fresh solve per step: for comparisons, not for speed). ``"auto"`` (default) is
-        OSQP without a heading limit and DAQP with one: with the 5 deg limit OSQP needs a median of 280-815
-        iterations and up to its budget, DAQP at most 41, and its p99.9 step is 10-50x shorter
+        OSQP without a heading limit and DAQP with one: with the 5 deg limit OSQP needs a median of 150-800
+        iterations and up to its budget, DAQP at most 120, and DAQP's p99.9 step is 20-90x shorter in CPU time
         (``benchmarks/step_latency.py``). The attribute ``solver`` holds the backend in force and
         ``backend`` the object (``solve(q, lower, upper, warm)``), which a fault-injection test may replace.
     heading_limit : float, optional

@@ -114,21 +114,22 @@ def _window(least: float):
     return parse
 
 
-def _positive(text: str) -> float:
+def _number(text: str) -> float:
     try:
-        value = float(text)
+        return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def _positive(text: str) -> float:
+    value = _number(text)
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be positive, got {text}")
     return value
 
 
 def _non_negative(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    value = _number(text)
     if not (math.isfinite(value) and value >= 0):
         raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
     return value
@@ -719,8 +720,9 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                      help="the RHC's load model carries the wave roll moment only (default: the yaw moment too, a "
                           "second AR load through the hull's yaw column, unless it forecasts the roll worse)")
     run.add_argument("--heading-limit", type=_heading_limit, default=None,
-                     help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg, tightened by half a "
-                          "standard deviation of the heading forecast; the horizon is then 30 (none by default)")
+                     help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg, tightened by "
+                          "--heading-margin standard deviations of the heading forecast; the horizon is then 30 and "
+                          "the solver DAQP (none by default)")
     run.add_argument("--heading-margin", type=_non_negative, default=HEADING_MARGIN,
                      help="with --heading-limit: the bound on the heading j steps ahead is tightened by this many "
                           f"standard deviations of the j-step heading forecast (default {HEADING_MARGIN:g})")

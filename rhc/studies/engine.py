@@ -19,10 +19,10 @@ rounding (an operability grid run serially with the default thread count differe
 by 2.7e-6 deg of roll RMS). It is also the faster choice: the tasks are many small matrix operations, where
 BLAS threads only compete for the cores (two workers with two OpenBLAS threads each took 10.5 s for five
 case-A realisations that one thread each did in 5.7 s). Code run outside ``Engine.map`` (a user's own loop)
-keeps the process's thread count. The local
-workers are forked from this process where the platform allows it, so they start with its modules
-imported (0.2 s instead of 3 s for spawned workers that import numpy, scipy, filterpy and python-control
-again). A task that raises does not stop the study: ``map`` returns a ``TaskFailure`` in its place.
+keeps the process's thread count. The local workers are forked from this process where the platform allows
+it, so they start with its modules imported (0.2 s instead of 3 s for spawned workers that import numpy,
+scipy, filterpy and python-control again). A task that raises does not stop the study: ``map`` returns a
+``TaskFailure`` in its place.
 """
 
 from __future__ import annotations
@@ -33,6 +33,8 @@ import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from threadpoolctl import threadpool_limits
+
 
 def _single_thread_plugin():
     """A Dask worker plugin that limits the worker's BLAS and OpenMP pools to one thread."""
@@ -42,7 +44,7 @@ def _single_thread_plugin():
         name = "rudder-rhc-single-thread-blas"
 
         def setup(self, worker) -> None:
-            from threadpoolctl import threadpool_limits
+            from threadpoolctl import threadpool_limits  # on the worker, which may be another machine
 
             threadpool_limits(1)
 
@@ -172,8 +174,6 @@ class Engine:
 
 
 def _call(fn: Callable, task, index: int):
-    from threadpoolctl import threadpool_limits
-
     try:
         with threadpool_limits(1):
             return fn(task)

@@ -97,8 +97,8 @@ class ExperimentConfig:
     (``rhc.model``) when it forecasts the identification record's roll well enough (``YAW_TOLERANCE``); True
     always, False never (the roll-only load model). ``horizon`` None (the default) is ``DEFAULT_HORIZON``,
     or ``HEADING_HORIZON`` with a ``heading_limit`` (``rhc_horizon``). ``iteration_budget`` None is the
-    RHC's default budget (``rhc.controller.ITERATION_BUDGETS``); a study has no wall-clock budget, so that it
-    stays reproducible.
+    RHC's default budget (``RHCController``); a study has no wall-clock budget, so that it stays reproducible.
+    ``heading_margin`` is the tightening of the heading limit (``RHCController.heading_margin``).
     """
 
     scenario: Scenario = field(default_factory=lambda: scenario("A"))
