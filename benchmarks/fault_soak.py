@@ -135,7 +135,7 @@ def recovery(real: Realisation, k0: int = 40) -> dict:
         return sk.reduction(sk.rms(res.roll[i]), sk.rms(open_res.roll[i]))
 
     rows = {}
-    t_start = cfg.identification_time
+    t_start = cfg.identification
     for kind in SENSOR_FAULTS + tuple(f"solver {k}" for k in SOLVER_FAULTS):
         n = BURST.get(kind, 1 if not kind.startswith("solver") else 8)
         ctrl = real.controller("rhc")

@@ -49,7 +49,7 @@ def heading_response(real) -> tuple[np.ndarray, np.ndarray]:
     A, B, E = servo_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, T, cfg.dt)
     sub, n = round(cfg.Ts / cfg.dt), round(cfg.duration / cfg.Ts)
     ng = n * sub
-    t = cfg.identification_time + cfg.dt * np.arange(ng)
+    t = cfg.identification + cfg.dt * np.arange(ng)
     loads = np.column_stack(real.sim.loads.forces(t))
     x0 = np.concatenate([real.x_id[1:6], [real.d_id]])
     free = _simulate_linear(A, B, E, x0, np.zeros(ng), loads, state=4)[::sub][1:]

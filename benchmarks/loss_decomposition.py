@@ -14,16 +14,17 @@ what remains to the bound (5 - 4 at 40). Prints a table (mean +- SD of the roll 
 a PNG to benchmarks/results/. Realisations run on the Dask engine (``--scheduler``, ``--workers``;
 ``rhc.studies.engine``).
 
-Usage: python benchmarks/loss_decomposition.py [--scenarios A,B,C] [--realisations 6] [--variants] [--quick]
+Usage: python benchmarks/loss_decomposition.py [--scenarios A,B,C] [--vessel naval] [--realisations 6] [--seed 0]
+       [--variants] [--quick]
 """
 
 import argparse
 import json
 import os
-from dataclasses import replace
 
 import numpy as np
 
+from plant.hull import load_vessel
 from plant.scenarios import scenario
 from rhc.studies.engine import Engine, TaskFailure, check_scheduler
 from rhc.studies.experiment import ExperimentConfig, Realisation
@@ -36,8 +37,9 @@ VARIANT_ROWS = ("bound, angle only", "bound, rate only")
 
 def realisation_task(args) -> dict:
     """All rows of one realisation: ``{row: roll RMS reduction %}``, plus the bound's linear figures."""
-    sc, seed, duration, variants = args
-    real = Realisation(replace(ExperimentConfig(), scenario=scenario(sc), duration=duration), seed)
+    sc, seed, duration, variants, vessel = args
+    hull, rudder = load_vessel(vessel)
+    real = Realisation(ExperimentConfig(scenario=scenario(sc), vessel=hull, rudder=rudder, duration=duration), seed)
     real.evaluate("open")
     real.evaluate("rhc", label="slides", disturbance="slides")
     real.evaluate("rhc", label="shipped", disturbance="load")
@@ -58,7 +60,9 @@ def realisation_task(args) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="loss_decomposition.py", description=__doc__.split("\n")[0])
-    ap.add_argument("--scenarios", default="A,B,C", help="comma list of A, B, C, M (default A,B,C)")
+    ap.add_argument("--scenarios", default="A,B,C", help="comma list of A, B, C, M, S1, S2 (default A,B,C)")
+    ap.add_argument("--vessel", default="naval", help="naval, container or module:Class (default naval)")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the first realisation (default 0)")
     ap.add_argument("--realisations", type=int, default=6, help="realisations per scenario, seeds 0.. (default 6)")
     ap.add_argument("--duration", type=float, default=300.0, help="evaluation window in s (default 300)")
     ap.add_argument("--variants", action="store_true", help="also the bound with only one rudder bound")
@@ -80,7 +84,8 @@ def main(argv=None) -> int:
     for s in scenarios:
         scenario(s)
     os.makedirs(args.out, exist_ok=True)
-    tasks = [(sc, seed, args.duration, args.variants) for sc in scenarios for seed in range(args.realisations)]
+    tasks = [(sc, seed, args.duration, args.variants, args.vessel) for sc in scenarios
+             for seed in range(args.seed, args.seed + args.realisations)]
     with Engine("none" if args.workers == 1 else args.scheduler, args.workers) as engine:
         outs = engine.map(realisation_task, tasks)
     failed = [o for o in outs if isinstance(o, TaskFailure)]
@@ -109,7 +114,8 @@ def main(argv=None) -> int:
                               "rest to the bound": m["bound"] - m["preview N=40"],
                               "shipped vs slides": m["shipped"] - m["slides"]}
         print("  losses [points]: " + ", ".join(f"{k} {v:+.1f}" for k, v in s["losses_points"].items()))
-    path = os.path.join(args.out, "loss_decomposition.json")
+    stem = "loss_decomposition" + ("" if args.vessel == "naval" else "_" + args.vessel.replace(":", "_"))
+    path = os.path.join(args.out, stem + ".json")
     with open(path, "w") as fh:
         json.dump({"realisations": args.realisations, "duration_s": args.duration, "summary": summary}, fh, indent=1)
     print(f"\nJSON in {path}")
@@ -129,7 +135,7 @@ def main(argv=None) -> int:
     ax.legend(fontsize=7, ncol=2)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
-    png = os.path.join(args.out, "loss_decomposition.png")
+    png = os.path.join(args.out, stem + ".png")
     fig.savefig(png, dpi=110)
     plt.close(fig)
     print(f"Figure in {png}")

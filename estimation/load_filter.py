@@ -66,6 +66,9 @@ LOAD_NOISE_FACTOR = 10.0
 ORDERS = (2, 4, 6, 8)
 SELECTION_STEPS = 12
 ORDER_TOLERANCE = 1.5
+# Process noise of the servo's rudder angle (rad^2 per sample): the first-order servo is exact until the rate
+# limit binds, which the controller's rate bound prevents; the value only keeps the filter's covariance regular.
+SERVO_PROCESS_NOISE = 1e-10
 
 
 def ar_companion(a) -> np.ndarray:
@@ -108,15 +111,16 @@ class LoadFilterEstimator:
 
     Parameters
     ----------
-    Ac : (5, 5), Bc : (5, 1), Ec : (5, 1) or (5, 2)
-        ZOH hull, rudder input and load input (``rhc.model.ship_load_model``); with two columns the roll
-        and the yaw loads are reconstructed and fitted, each with its own AR filter and order.
+    Ac : (n_h, n_h), Bc : (n_h, 1), Ec : (n_h, 1) or (n_h, 2)
+        ZOH hull, rudder input and load input (``rhc.model.ship_load_model``), ``n_h`` = 5 hull states or 6
+        with the servo's rudder angle last; with two columns the roll and the yaw loads are reconstructed and
+        fitted, each with its own AR filter and order.
     measurement_noise : (4, 4)
         Sensor-noise covariance of ``y = [p, r, phi, psi]`` (rad, rad/s squared).
     ship_process_noise : sequence of 5 floats, optional
         Process-noise variances of ``[v, p, r, phi, psi]`` per sample (the sway force and, without a yaw
         load, the yaw moment of the waves, and the linear model's error); default ``SHIP_PROCESS_NOISE``, or
-        ``SHIP_PROCESS_NOISE_YAW`` with a yaw load.
+        ``SHIP_PROCESS_NOISE_YAW`` with a yaw load. A servo state gets ``SERVO_PROCESS_NOISE``.
     order : int or "auto"
         AR order ``q`` (1..20), or ``"auto"`` (default): the order of ``ORDERS`` that forecasts the
         reconstructed load best over ``SELECTION_STEPS`` samples.
@@ -136,11 +140,14 @@ class LoadFilterEstimator:
         self.Ac = np.asarray(Ac, dtype=float)
         self.Bc = np.asarray(Bc, dtype=float).reshape(-1, 1)
         self.Ec = np.asarray(Ec, dtype=float)
-        if self.Ec.size in (5, 10):
-            self.Ec = self.Ec.reshape(5, -1)
-        if self.Ac.shape != (5, 5) or self.Bc.shape != (5, 1) or self.Ec.shape not in ((5, 1), (5, 2)):
-            raise ValueError(f"Ac, Bc, Ec must be 5x5, 5x1, 5x1 (or 5x2 with the yaw load), got {self.Ac.shape}, "
-                             f"{self.Bc.shape}, {self.Ec.shape}")
+        nh = self.Ac.shape[0] if self.Ac.ndim == 2 else 0
+        if self.Ec.size in (nh, 2 * nh):
+            self.Ec = self.Ec.reshape(nh, -1)
+        if (nh not in (5, 6) or self.Ac.shape != (nh, nh) or self.Bc.shape != (nh, 1)
+                or self.Ec.shape not in ((nh, 1), (nh, 2))):
+            raise ValueError(f"Ac, Bc, Ec must be 5x5, 5x1, 5x1 (or 5x2 with the yaw load; 6 rows with the servo), "
+                             f"got {self.Ac.shape}, {self.Bc.shape}, {self.Ec.shape}")
+        self.n_hull = nh
         self.n_loads = self.Ec.shape[1]
         if ship_process_noise is None:
             ship_process_noise = SHIP_PROCESS_NOISE if self.n_loads == 1 else SHIP_PROCESS_NOISE_YAW
@@ -148,8 +155,11 @@ class LoadFilterEstimator:
         if R.shape != (4, 4) or not np.all(np.isfinite(R)) or np.linalg.eigvalsh(0.5 * (R + R.T)).min() <= 0:
             raise ValueError("measurement_noise must be a finite 4x4 positive definite covariance")
         q_ship = np.asarray(ship_process_noise, dtype=float)
-        if q_ship.shape != (5,) or not np.all(np.isfinite(q_ship)) or np.any(q_ship < 0):
-            raise ValueError(f"ship_process_noise must be 5 variances >= 0, got {ship_process_noise}")
+        if nh == 6 and q_ship.shape == (5,):
+            q_ship = np.append(q_ship, SERVO_PROCESS_NOISE)
+        if q_ship.shape != (nh,) or not np.all(np.isfinite(q_ship)) or np.any(q_ship < 0):
+            raise ValueError(f"ship_process_noise must be 5 variances >= 0 (or {nh} with the servo), got "
+                             f"{ship_process_noise}")
         self.auto_order = isinstance(order, str) and order == "auto"
         if not self.auto_order and (isinstance(order, bool | str) or not float(order).is_integer()
                                     or not 1 <= int(order) <= 20):
@@ -172,7 +182,7 @@ class LoadFilterEstimator:
         self.yaw_order: int | None = None
 
     def reconstruct(self, y, u) -> tuple[np.ndarray, np.ndarray]:
-        """Stage 1: smoothed hull states ``(n, 5)`` and loads ``(n,)`` (``(n, 2)`` with the yaw load).
+        """Stage 1: smoothed hull states ``(n, n_h)`` and loads ``(n,)`` (``(n, 2)`` with the yaw load).
 
         Parameters
         ----------
@@ -189,11 +199,11 @@ class LoadFilterEstimator:
             raise ValueError(f"need at least {10 * self.order + 10} samples, got {y.shape[0]}")
         if not np.all(np.isfinite(u)):
             raise ValueError("u must be finite")
-        m = self.n_loads
-        n = 5 + m
+        m, nh = self.n_loads, self.n_hull
+        n = nh + m
         F = np.zeros((n, n))
-        F[:5, :5], F[:5, 5:] = self.Ac, self.Ec
-        F[5:, 5:] = np.eye(m)
+        F[:nh, :nh], F[:nh, nh:] = self.Ac, self.Ec
+        F[nh:, nh:] = np.eye(m)
         B = np.vstack([self.Bc, np.zeros((m, 1))])
         H = np.zeros((4, n))
         for i, j in enumerate((1, 2, 3, 4)):
@@ -203,7 +213,7 @@ class LoadFilterEstimator:
         kf.Q = np.diag(np.concatenate([self.q_ship, [self.load_random_walk, YAW_RANDOM_WALK][:m]]))
         kf.x = np.zeros((n, 1))
         kf.x[1:5, 0] = np.nan_to_num(y[0])
-        kf.P = np.diag([1e-2, 1e-4, 1e-4, 1e-4, 1e-4] + [1.0] * m)
+        kf.P = np.diag([1e-2, 1e-4, 1e-4, 1e-4, 1e-4] + [1e-4] * (nh - 5) + [1.0] * m)
         zs = [row.reshape(4, 1) if np.all(np.isfinite(row)) else None for row in y]
         us = [np.array([[ui]]) for ui in u]
         xf, Pf, xp, Pp = kf.batch_filter(zs, us=us, update_first=True)
@@ -211,7 +221,7 @@ class LoadFilterEstimator:
         for k in range(len(xs) - 2, -1, -1):
             G = np.linalg.solve(Pp[k].T, (Pf[k] @ F.T).T).T
             xs[k] += G @ (xs[k + 1] - xp[k][:, 0])
-        return xs[:, :5], (xs[:, 5] if m == 1 else xs[:, 5:])
+        return xs[:, :nh], (xs[:, nh] if m == 1 else xs[:, nh:])
 
     def fit(self, y, u) -> LoadFilterEstimator:
         """Both stages on an open-loop record; returns ``self`` with ``theta``, ``A_d`` and the residuals.
@@ -352,10 +362,10 @@ class LoadFilterEstimator:
         ``diag(ship_process_noise)`` and ``load_noise_factor`` times ``process_noise_covariance()``.
         """
         Qd = self.process_noise_covariance()
-        n = 5 + Qd.shape[0]
-        Q = np.zeros((n, n))
-        Q[:5, :5] = np.diag(self.q_ship)
-        Q[5:, 5:] = _positive("load_noise_factor", load_noise_factor) * Qd
+        nh = self.n_hull
+        Q = np.zeros((nh + Qd.shape[0],) * 2)
+        Q[:nh, :nh] = np.diag(self.q_ship)
+        Q[nh:, nh:] = _positive("load_noise_factor", load_noise_factor) * Qd
         return Q
 
     def peak_frequency(self, Ts: float = 0.25) -> float:

@@ -1,18 +1,31 @@
 """The ship side of the world: hull, rudder, steering machinery, seaway, sensors and simulation.
 
-The hull, rudder, linearisation, sensors and units are imported at once (the controller library needs them);
-the seaway, wave loads, scenarios and the simulator are loaded on first use (PEP 562), so that a control loop
-importing ``rhc`` does not pay for them.
+The vessel interface (``plant.hull``), the linearisation of any hull, the steering machinery, sensors and units
+are imported at once (the controller library needs them); the hulls themselves (``NavalVessel``,
+``ContainerShip``), the seaway, wave loads, scenarios and the simulator are loaded on first use (PEP 562), so
+that a control loop importing ``rhc`` loads no hull's simulation code.
 """
 
 import importlib
 
-from plant.linearize import linear_matrices, linearize, load_matrix, rudder_to_roll, thesis_rudder_to_roll
+from plant.hull import Vessel, load_vessel
+from plant.linearize import (
+    lateral_model,
+    linear_matrices,
+    linearize,
+    load_matrix,
+    rudder_to_roll,
+    thesis_rudder_to_roll,
+)
 from plant.rudder import Rudder, RudderMachinery
 from plant.sensors import Sensors
-from plant.vessel import NavalVessel, PropellerThrust
 
 _NAMES = {
+    "ContainerRudder": "plant.container",
+    "ContainerShip": "plant.container",
+    "NavalVessel": "plant.vessel",
+    "PropellerThrust": "plant.vessel",
+    "check_vessel": "plant.vessel_checks",
     "ForceRAO": "plant.wave_loads",
     "SCENARIOS": "plant.scenarios",
     "SERVICE_SPEED": "plant.scenarios",
@@ -40,12 +53,13 @@ _NAMES = {
 }
 
 __all__ = [
-    "ForceRAO", "NavalVessel", "PropellerThrust", "Rudder", "RudderMachinery", "SCENARIOS", "SERVICE_SPEED",
-    "Scenario", "SeaState", "Sensors", "ShipSimulator", "SimulationResult", "ThesisCase", "WaveLoads",
-    "WaveRealisation", "encounter_frequency", "encounter_roll_spectrum", "harmonic_sum", "ittc_spectrum",
-    "jonswap_spectrum", "linear_matrices", "linearize", "load_force_rao", "load_matrix", "motion_gain",
-    "pierson_moskowitz_spectrum", "roll_disturbance", "roll_response_operator", "roll_variance", "rudder_to_roll",
-    "scenario", "spectral_moment", "thesis_grid", "thesis_rudder_to_roll",
+    "check_vessel", "ContainerRudder", "ContainerShip", "encounter_frequency", "encounter_roll_spectrum",
+    "ForceRAO", "harmonic_sum", "ittc_spectrum", "jonswap_spectrum", "lateral_model", "linear_matrices",
+    "linearize", "load_force_rao", "load_matrix", "load_vessel", "motion_gain", "NavalVessel",
+    "pierson_moskowitz_spectrum", "PropellerThrust", "roll_disturbance", "roll_response_operator", "roll_variance",
+    "Rudder", "rudder_to_roll", "RudderMachinery", "Scenario", "scenario", "SCENARIOS", "SeaState", "Sensors",
+    "SERVICE_SPEED", "ShipSimulator", "SimulationResult", "spectral_moment", "thesis_grid", "thesis_rudder_to_roll",
+    "ThesisCase", "Vessel", "WaveLoads", "WaveRealisation",
 ]
 
 

@@ -1,68 +1,94 @@
-"""Linear rudder-to-motion model of the hull at a service speed (thesis sec. 2.3, eq. 2.5-2.13).
+"""Linear rudder-to-motion model of any hull at a service speed (thesis sec. 2.3, eq. 2.5-2.13).
 
-Around straight-ahead motion ``u = U``, ``v = p = r = phi = 0`` the surge equation decouples and the
-remaining states ``x = [v, p, r, phi, psi]`` obey ``x' = A x + B delta`` with (thesis eq. 2.6-2.9)
+Around straight-ahead trim at speed ``U`` the surge equation decouples to first order and the lateral states
+``x = [v, p, r, phi, psi]`` obey (thesis eq. 2.6-2.9)
 
 .. math::
 
-    A = \\begin{bmatrix} M^{-1} F_{3\\times4} & 0 \\\\ [0\\;1\\;0\\;0] & 0\\\\ [0\\;0\\;1\\;0] & 0\\end{bmatrix},
-    \\qquad B = \\begin{bmatrix} M^{-1} G \\\\ 0 \\\\ 0 \\end{bmatrix},
+    \\dot x = A x + B \\delta + E \\tau_w, \\qquad y = [p, r, \\phi, \\psi] \\quad \\text{(slides eq. (9))},
 
-where ``F`` holds the first-order terms of ``F_2, F_4, F_6`` (DESIGN.md section 1) and
-``G = dL/d delta [1, -z_r, -x_r]`` the rudder lift gradient. The outputs are ``y = [p, r, phi, psi]``
-(slides eq. (9)). ``thesis_rudder_to_roll`` returns the thesis's own design model, eq. 2.13.
+with ``delta`` the actual rudder angle and ``tau_w = [Y, K, N]`` the lateral wave loads. ``A``, ``B`` and ``E`` are
+the Jacobians of the hull's own lateral right-hand side (``Vessel.lateral_rhs``, ``plant.hull``) at the trim
+point, by central differences (``numerical_jacobians``): one code path for every hull. For the naval vessel
+``tests/test_container.py`` checks them against the analytic first-order terms of its equations (thesis eq.
+2.9) at 1e-6 of each matrix's largest entry, and for the container ship against the linear Son & Nomoto model of
+MSS. ``thesis_rudder_to_roll`` returns the thesis's own design model, eq. 2.13.
 """
 
 from __future__ import annotations
 
-import math
+from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from plant.rudder import Rudder
-from plant.vessel import NavalVessel
+from plant.hull import check_protocol, check_speed
 
 if TYPE_CHECKING:
     import control
+
+    from plant.hull import Vessel
 
 STATE_NAMES = ("v", "p", "r", "phi", "psi")
 OUTPUT_NAMES = ("p", "r", "phi", "psi")
 
 
-def linear_matrices(vessel: NavalVessel, rudder: Rudder, speed: float) -> tuple[np.ndarray, np.ndarray]:
-    """Continuous-time ``(A, B)`` of thesis eq. 2.9 for states ``[v, p, r, phi, psi]`` at ``speed``."""
-    if not (math.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed must be a positive finite number in m/s, got {speed}")
-    U, a, m = speed, abs(speed), vessel.m
-    F = np.array(
-        [
-            [vessel.Yuv * a, 0.0, vessel.Yur * U - m * U, vessel.Yphiuu * U * U],
-            [vessel.Kuv * a, vessel.Kup * a + vessel.Kp, vessel.Kur * U + m * vessel.zG * U,
-             vessel.Kphiuu * U * U - vessel.restoring],
-            [vessel.Nuv * a, 0.0, vessel.Nur * a - m * vessel.xG * U, vessel.Nphiuu * U * a],
-        ]
-    )
-    Minv = vessel.mass_matrix_inverse
-    G = rudder.lift_gradient(U) * np.array([1.0, -rudder.roll_arm, -rudder.yaw_arm])
-    A = np.zeros((5, 5))
-    A[:3, :4] = Minv @ F
-    A[3, 1] = 1.0
-    A[4, 2] = 1.0
-    B = np.zeros((5, 1))
-    B[:3, 0] = Minv @ G
+def lateral_model(vessel: Vessel, rudder, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Continuous-time ``(A, B, E)`` over ``[v, p, r, phi, psi]`` at the trim point of ``speed`` (m/s).
+
+    Parameters
+    ----------
+    vessel : Vessel
+        Any hull of the ``plant.hull.Vessel`` interface.
+    rudder
+        Its rudder (``vessel.default_rudder()`` or a variant).
+    speed : float
+        Forward speed (m/s) within ``vessel.speed_range``.
+
+    Returns
+    -------
+    A : (5, 5), B : (5, 1) per rad of rudder angle, E : (5, 3) per N, N m, N m of ``[Y, K, N]``.
+
+    Raises
+    ------
+    ValueError
+        If ``vessel`` lacks a member of the interface, ``speed`` is outside its range, or its right-hand side
+        is not finite near the trim point.
+    """
+    check_protocol(vessel)
+    speed = check_speed(vessel, speed)
+    try:
+        return tuple(m.copy() for m in _cached_lateral_model(vessel, rudder, speed))
+    except TypeError:  # an unhashable user hull: no cache
+        return _lateral_model(vessel, rudder, speed)
+
+
+@lru_cache(maxsize=64)
+def _cached_lateral_model(vessel, rudder, speed: float):
+    return _lateral_model(vessel, rudder, speed)
+
+
+def _lateral_model(vessel, rudder, speed: float):
+    f = vessel.lateral_rhs(rudder, speed)
+    A, BE = numerical_jacobians(lambda x, u: f(x, u[0], u[1:]), np.zeros(5), np.zeros(4))
+    return A, BE[:, :1], BE[:, 1:]
+
+
+def linear_matrices(vessel: Vessel, rudder, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous-time ``(A, B)`` of thesis eq. 2.9 for states ``[v, p, r, phi, psi]`` at ``speed`` (any hull)."""
+    A, B, _ = lateral_model(vessel, rudder, speed)
     return A, B
 
 
-def load_matrix(vessel: NavalVessel) -> np.ndarray:
+def load_matrix(vessel: Vessel, rudder=None, speed: float | None = None) -> np.ndarray:
     """Continuous-time input matrix ``E`` (5x3) of the lateral wave loads ``[Y, K, N]`` (N, N m, N m).
 
     The loads enter the sway, roll and yaw equations like the rudder forces, ``x' = A x + B delta + E tau_w``
-    with ``E = [M^{-1}; 0; 0]`` over ``x = [v, p, r, phi, psi]`` (thesis eq. 2.3, 2.9).
+    (thesis eq. 2.3, 2.9); ``rudder`` defaults to the hull's own and ``speed`` to the middle of its range.
     """
-    E = np.zeros((5, 3))
-    E[:3] = vessel.mass_matrix_inverse
-    return E
+    rudder = vessel.default_rudder() if rudder is None else rudder
+    speed = 0.5 * sum(vessel.speed_range) if speed is None else speed
+    return lateral_model(vessel, rudder, speed)[2]
 
 
 def numerical_jacobians(f, x0, u0, step: float = 1e-7) -> tuple[np.ndarray, np.ndarray]:
@@ -94,13 +120,15 @@ def numerical_jacobians(f, x0, u0, step: float = 1e-7) -> tuple[np.ndarray, np.n
     return columns(x0, lambda x: f(x, u0)), columns(u0, lambda u: f(x0, u))
 
 
-def linearize(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.StateSpace:
+def linearize(vessel: Vessel, rudder, speed: float) -> control.StateSpace:
     """Continuous-time linear model from rudder angle to ``y = [p, r, phi, psi]`` (thesis eq. 2.9-2.10).
 
     Parameters
     ----------
-    vessel : NavalVessel
-    rudder : Rudder
+    vessel : Vessel
+        Any hull of the ``plant.hull.Vessel`` interface.
+    rudder
+        Its rudder.
     speed : float
         Forward speed ``U`` (m/s, > 0) of the linearisation point.
 
@@ -118,8 +146,8 @@ def linearize(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.Stat
                       states=list(STATE_NAMES))
 
 
-def rudder_to_roll(vessel: NavalVessel, rudder: Rudder, speed: float) -> control.TransferFunction:
-    """Rudder-to-roll transfer function ``phi(s)/delta(s)`` of our hull (thesis eq. 2.11 form)."""
+def rudder_to_roll(vessel: Vessel, rudder, speed: float) -> control.TransferFunction:
+    """Rudder-to-roll transfer function ``phi(s)/delta(s)`` of the hull (thesis eq. 2.11 form)."""
     import control
     from scipy import signal
 
@@ -145,3 +173,33 @@ def thesis_rudder_to_roll() -> control.TransferFunction:
     num = -0.13291 * np.polymul([1.0, 0.3493], [1.0, -0.1808])
     den = np.polymul(np.polymul([1.0, 0.04306], [1.0, 0.4387]), [1.0, 0.1945, 1.074])
     return control.tf(num, den)
+
+
+def roll_mode(vessel: Vessel, rudder, speed: float) -> tuple[float, float]:
+    """``(omega_n, zeta)``: natural frequency (rad/s) and damping ratio of the hull's roll mode at ``speed``.
+
+    The roll mode is the complex eigenvalue pair of ``A`` (``lateral_model``) whose eigenvector has the
+    largest roll-angle share; ``omega_n = |lambda|``, ``zeta = -Re(lambda) / |lambda|``.
+
+    Raises
+    ------
+    ValueError
+        If the linearisation has no oscillatory mode (a hull that does not roll back).
+    """
+    A = lateral_model(vessel, rudder, speed)[0][:4, :4]
+    lam, vec = np.linalg.eig(A)
+    pairs = [k for k in range(lam.size) if lam[k].imag > 0]
+    if not pairs:
+        raise ValueError(f"the {vessel.name} linearisation at {speed:g} m/s has no oscillatory roll mode "
+                         f"(eigenvalues {np.round(lam, 4)})")
+    k = max(pairs, key=lambda j: abs(vec[3, j]) / np.linalg.norm(vec[:, j]))
+    return float(abs(lam[k])), float(-lam[k].real / abs(lam[k]))
+
+
+def rudder_authority(vessel: Vessel, rudder, speed: float) -> float:
+    """``|phi / delta|(j omega_n)``: roll angle per rad of rudder at the roll resonance (``roll_mode``), the
+    rudder's leverage on the motion it is there to reduce."""
+    A, B, _ = lateral_model(vessel, rudder, speed)
+    wn, _ = roll_mode(vessel, rudder, speed)
+    x = np.linalg.solve(1j * wn * np.eye(4) - A[:4, :4], B[:4, 0])
+    return float(abs(x[3]))

@@ -1,8 +1,15 @@
 """Named sailing scenarios of the seeds (DESIGN.md section 4).
 
-- Slides cases (page 41), all at 15 kn = 7.717 m/s with an ITTC sea:
+- Slides cases (page 41), for the naval vessel, all at 15 kn = 7.717 m/s with an ITTC sea:
   A beam (90 deg), Hs 2.5 m, T1 7.5 s; B quartering (45 deg), Hs 2.5 m, T1 7.5 s;
   C bow (135 deg), Hs 4 m, T1 9.5 s; and M (moderate), A with Hs 1.5 m.
+- Container-ship cases (DESIGN.md section 9). With a 29 s roll period only long swell met from the stern
+  quarter rolls this hull: the encounter frequency ``w - w^2 U cos(chi) / g`` of a 22-24 s swell falls on its
+  roll resonance (0.22 rad/s), and the long wave's slope is hardly averaged over the 175 m hull
+  (``sinc(k L cos(chi) / 2)`` about 0.97). Beam seas of T1 8-12 s roll it by a few tenths of a degree. Both
+  have an open-loop roll of 1.6-1.7 deg RMS (linear, ``plant.wave_response.roll_variance``):
+  S1 old swell, JONSWAP Hs 5 m, Tp 24 s, gamma 5, 45 deg from the stern, at 7.0 m/s (its MSS design speed);
+  S2 a younger swell, JONSWAP Hs 6 m, Tp 22 s, gamma 3.3, 50 deg, at 9.0 m/s.
 - The thesis grid (tables 5.1-6.6): 8 m/s, wave periods 6, 8, 10 s, quartering / beam / bow / head,
   with the wave-induced roll modelled as the second-order output disturbance of thesis eq. 3.13,
   ``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s + w0^2)``, ``lambda = 0.25``, ``w0`` the encounter
@@ -17,6 +24,7 @@ from dataclasses import dataclass
 import control
 
 from plant.seaway import SeaState, encounter_frequency
+from plant.spectra import ITTC_TP_OVER_T1
 from plant.units import DEG, knots_to_ms
 
 SERVICE_SPEED = knots_to_ms(15.0)
@@ -24,23 +32,35 @@ SERVICE_SPEED = knots_to_ms(15.0)
 
 @dataclass(frozen=True)
 class Scenario:
-    """A sea state met at a ship speed."""
+    """A sea state met at a ship speed; ``vessel`` names the hull it was chosen for (any hull can sail it)."""
 
     name: str
     sea: SeaState
     speed: float
+    vessel: str = "naval"
 
+
+# JONSWAP swells: T1 from the peak period by the ITTC ratio (SeaState uses tp itself).
+_S1 = SeaState(5.0, 24.0 / ITTC_TP_OVER_T1, 45 * DEG, "jonswap", 5.0, 24.0)
+_S2 = SeaState(6.0, 22.0 / ITTC_TP_OVER_T1, 50 * DEG, "jonswap", 3.3, 22.0)
 
 SCENARIOS: dict[str, Scenario] = {
     "A": Scenario("A", SeaState(2.5, 7.5, 90 * DEG), SERVICE_SPEED),
     "B": Scenario("B", SeaState(2.5, 7.5, 45 * DEG), SERVICE_SPEED),
     "C": Scenario("C", SeaState(4.0, 9.5, 135 * DEG), SERVICE_SPEED),
     "M": Scenario("M", SeaState(1.5, 7.5, 90 * DEG), SERVICE_SPEED),
+    "S1": Scenario("S1", _S1, 7.0, "container"),
+    "S2": Scenario("S2", _S2, 9.0, "container"),
 }
 
 
+def default_scenario(vessel: str) -> str:
+    """The first named scenario chosen for the hull ``vessel`` (``"A"`` for the naval vessel and any other)."""
+    return next((name for name, sc in SCENARIOS.items() if sc.vessel == vessel), "A")
+
+
 def scenario(name: str) -> Scenario:
-    """The named scenario ``"A"``, ``"B"``, ``"C"`` or ``"M"``."""
+    """The named scenario ``"A"``, ``"B"``, ``"C"``, ``"M"`` (naval vessel) or ``"S1"``, ``"S2"`` (container)."""
     try:
         return SCENARIOS[name.upper()]
     except (KeyError, AttributeError):

@@ -1,7 +1,8 @@
 """Closed-loop time-domain simulation of the ship in a seaway (thesis fig. 2.1; slides pages 41-50).
 
-The plant is the nonlinear 4-DOF hull (``plant.vessel``), the rudder (``plant.rudder``) and its steering
-machinery, a constant propeller thrust, and the wave loads of one realisation:
+The plant is any hull of the ``plant.hull.Vessel`` interface (its nonlinear right-hand side with its rudder
+and propulsion, ``Vessel.simulation_rhs``), the steering machinery (``plant.rudder.RudderMachinery``, with the
+hull's own limits and servo unless overridden), and the wave loads of one realisation:
 
 - ``wave_input="force"`` (default): force superposition, the sway force and roll and yaw moments of
   ``plant.wave_loads`` act on the nonlinear hull;
@@ -16,8 +17,8 @@ loads are evaluated beforehand on the half-step grid by ``harmonic_sum``. A cont
 ``Ts`` (0.25 s): it receives ``y = [p, r, phi, psi]`` from the sensors and its command is held (zero-order
 hold) until the next sample.
 
-The right-hand side is evaluated in plain Python floats on this hot path (one RK4 stage is a few
-microseconds); ``tests/test_simulation.py`` checks it against ``NavalVessel.derivatives``.
+The right-hand side is evaluated in plain Python floats on this hot path (one RK4 stage of the naval vessel is
+a few microseconds); ``tests/test_simulation.py`` checks it against ``NavalVessel.derivatives``.
 """
 
 from __future__ import annotations
@@ -31,11 +32,16 @@ from typing import Protocol
 
 import numpy as np
 
-from plant.rudder import OSWALD, STALL_DROP_ANGLE, Rudder, RudderMachinery
+from plant.hull import Vessel, check_protocol, check_speed
+from plant.rudder import RudderMachinery
 from plant.sensors import Sensors
-from plant.vessel import NavalVessel, PropellerThrust
 from plant.wave_loads import WaveLoads
-from plant.wave_response import motion_gain
+
+
+def _naval() -> Vessel:
+    from plant.vessel import NavalVessel
+
+    return NavalVessel()
 
 
 class Controller(Protocol):
@@ -50,57 +56,6 @@ class Controller(Protocol):
 
     @property
     def telemetry(self): ...
-
-
-def hull_rhs(vessel: NavalVessel, rudder: Rudder, thrust: float):
-    """A fast scalar right-hand side ``f(u, v, p, r, phi, delta, Y, K, N) -> (u', v', p', r')``.
-
-    Same equations as ``NavalVessel.derivatives`` with the rudder forces and a constant surge thrust,
-    specialised to Python floats.
-    """
-    m = vessel.m
-    xG, zG = vessel.xG, vessel.zG
-    Xuu, Xvr = vessel.Xuu, vessel.Xvr
-    Yuv, Yur, Yvv, Yvr, Yrv = vessel.Yuv, vessel.Yur, vessel.Yvv, vessel.Yvr, vessel.Yrv
-    Yphiuv, Yphiur, Yphiuu = vessel.Yphiuv, vessel.Yphiur, vessel.Yphiuu
-    Kuv, Kur, Kvv, Kvr, Krv = vessel.Kuv, vessel.Kur, vessel.Kvv, vessel.Kvr, vessel.Krv
-    Kphiuv, Kphiur, Kphiuu = vessel.Kphiuv, vessel.Kphiur, vessel.Kphiuu
-    Kup, Kpp, Kp, K3, restoring = vessel.Kup, vessel.Kpp, vessel.Kp, vessel.Kphiphiphi, vessel.restoring
-    Nuv, Nur, Nrr, Nrv = vessel.Nuv, vessel.Nur, vessel.Nrr, vessel.Nrv
-    Nphiuv, Nphiur, Nphiuu = vessel.Nphiuv, vessel.Nphiur, vessel.Nphiuu
-    inv_mx = 1.0 / (m - vessel.Xud)
-    (a11, a12, a13), (a21, a22, a23), (a31, a32, a33) = vessel.mass_matrix_inverse.tolist()
-    q_coef = 0.5 * rudder.rho * rudder.area
-    slope, stall = rudder.lift_slope, rudder.stall_angle
-    cl_stall = slope * stall
-    drop = rudder.stall == "drop"
-    induced = 1.0 / (OSWALD * math.pi * rudder.aspect_ratio)
-    cd0, zr, xr = rudder.cd0, rudder.roll_arm, rudder.yaw_arm
-
-    def f(u, v, p, r, phi, delta, Y, K, N):
-        ad = abs(delta)
-        if ad <= stall:
-            cl = slope * delta
-        else:
-            c = cl_stall * min(max(1.0 - 0.5 * (ad - stall) / STALL_DROP_ANGLE, 0.5), 1.0) if drop else cl_stall
-            cl = c if delta > 0 else -c
-        qd = q_coef * u * u
-        lift = qd * cl
-        a = abs(u)
-        av, ar = abs(v), abs(r)
-        auv, aur = abs(u * v), abs(u * r)
-        F1 = Xuu * u * a + Xvr * v * r + m * (v * r + xG * r * r - zG * p * r) + thrust - qd * (cd0 + cl * cl * induced)
-        F2 = (Yuv * a * v + Yur * u * r + Yvv * v * av + Yvr * v * ar + Yrv * r * av + Yphiuv * phi * auv
-              + Yphiur * phi * aur + Yphiuu * phi * u * u - m * u * r + Y + lift)
-        F4 = (Kuv * a * v + Kur * u * r + Kvv * v * av + Kvr * v * ar + Krv * r * av + Kphiuv * phi * auv
-              + Kphiur * phi * aur + Kphiuu * phi * u * u + Kup * a * p + Kpp * p * abs(p) + Kp * p
-              + K3 * phi * phi * phi - restoring * phi + m * zG * u * r + K - zr * lift)
-        F6 = (Nuv * a * v + Nur * a * r + Nrr * r * ar + Nrv * r * av + Nphiuv * phi * auv + Nphiur * phi * u * ar
-              + Nphiuu * phi * u * a - m * xG * u * r + N - xr * lift)
-        return (F1 * inv_mx, a11 * F2 + a12 * F4 + a13 * F6, a21 * F2 + a22 * F4 + a23 * F6,
-                a31 * F2 + a32 * F4 + a33 * F6)
-
-    return f
 
 
 @dataclass
@@ -189,24 +144,28 @@ class SimulationResult:
 
 @dataclass
 class ShipSimulator:
-    """The simulated ship: hull, rudder, machinery, thrust and the waves of one realisation.
+    """The simulated ship: hull, rudder, machinery, propulsion and the waves of one realisation.
 
     Parameters
     ----------
-    vessel, rudder : NavalVessel, Rudder
+    vessel : Vessel
+        Any hull of the ``plant.hull.Vessel`` interface; default the naval vessel.
+    rudder
+        Its rudder; default ``vessel.default_rudder()``.
     speed : float
-        Service speed (m/s); sets the propeller thrust and the initial surge speed.
+        Service speed (m/s); sets the propulsion and the initial surge speed.
     loads : WaveLoads or None
         Wave loads of a realisation; ``None`` for calm water.
     wave_input : {"force", "motion"}
     dt : float
         RK4 step (s), a divisor of ``Ts``.
     machinery : dict
-        Keyword arguments of ``RudderMachinery`` (``max_angle``, ``max_rate``, ``time_constant``).
+        Keyword arguments of ``RudderMachinery`` (``max_angle``, ``max_rate``, ``time_constant``) that override
+        the hull's own (``vessel.machinery()``).
     """
 
-    vessel: NavalVessel = field(default_factory=NavalVessel)
-    rudder: Rudder = field(default_factory=Rudder)
+    vessel: Vessel = field(default_factory=_naval)
+    rudder: object = None
     speed: float = 7.717
     loads: WaveLoads | None = None
     wave_input: str = "force"
@@ -218,15 +177,24 @@ class ShipSimulator:
             raise ValueError(f"wave_input must be 'force' or 'motion', got {self.wave_input!r}")
         if not (math.isfinite(self.dt) and self.dt > 0):
             raise ValueError(f"dt must be positive, got {self.dt}")
-        self.thrust = PropellerThrust.for_speed(self.vessel, self.speed).thrust
-        self._f = hull_rhs(self.vessel, self.rudder, self.thrust)
-        RudderMachinery(**self.machinery)  # validate early
+        check_protocol(self.vessel)
+        check_speed(self.vessel, self.speed)
+        if self.rudder is None:
+            self.rudder = self.vessel.default_rudder()
+        self._x0, self._f = self.vessel.simulation_rhs(self.rudder, self.speed)
+        RudderMachinery(**self.machinery_settings)  # validate early
         # The wave series of the last window: every controller of a realisation sails the same one, and the
         # harmonic sum of 1000 components is a tenth of a run's time.
         self._waves_cache: tuple | None = None
 
+    @property
+    def machinery_settings(self) -> dict:
+        """The steering machinery in force: the hull's own, overridden by ``machinery``."""
+        return {**self.vessel.machinery(), **self.machinery}
+
     def initial_state(self) -> np.ndarray:
-        return np.array([self.speed, 0.0, 0.0, 0.0, 0.0, 0.0])
+        """The simulated state ``[u, v, p, r, phi, psi, *extra]`` in straight-ahead trim at ``speed``."""
+        return self._x0.copy()
 
     def _wave_series(self, t_half: np.ndarray):
         if self.loads is None:
@@ -235,6 +203,8 @@ class ShipSimulator:
         if self.wave_input == "force":
             Y, K, N = self.loads.forces(t_half)
             return Y, K, N, None
+        from plant.wave_response import motion_gain
+
         r = self.loads.realisation
         g = motion_gain(self.vessel, self.rudder, r.speed, r.sea.heading, r.omega)
         jw = 1j * r.omega_e
@@ -256,8 +226,9 @@ class ShipSimulator:
             Length of the run (s), a multiple of ``Ts``.
         t0 : float
             Start time in the wave realisation (s).
-        x0 : (6,) array, optional
-            Initial ``[u, v, p, r, phi, psi]`` of the hull (without motion-superposed waves).
+        x0 : array, optional
+            Initial simulated state ``[u, v, p, r, phi, psi, *extra]`` of the hull (without motion-superposed
+            waves); default ``initial_state()``.
         delta0 : float
             Initial rudder angle (rad); clipped to the machinery's magnitude limit.
         sensors : Sensors, optional
@@ -273,11 +244,11 @@ class ShipSimulator:
         """
         sub, n_ctrl = self._grid(duration, Ts)
         sensors = sensors or Sensors(noise_std=(0.0, 0.0, 0.0, 0.0), seed=0)
-        mach = RudderMachinery(**self.machinery)
+        mach = RudderMachinery(**self.machinery_settings)
         mach.reset(min(max(float(delta0), -mach.max_angle), mach.max_angle))
         x = self.initial_state() if x0 is None else np.asarray(x0, dtype=float).copy()
-        if x.shape != (6,) or not np.all(np.isfinite(x)):
-            raise ValueError("x0 must be 6 finite numbers [u, v, p, r, phi, psi]")
+        if x.shape != self._x0.shape or not np.all(np.isfinite(x)):
+            raise ValueError(f"x0 must be {self._x0.size} finite numbers [u, v, p, r, phi, psi, ...] of this hull")
         n = n_ctrl * sub
         key = (float(t0), n)
         if self._waves_cache is None or self._waves_cache[0] != key:
@@ -285,7 +256,7 @@ class ShipSimulator:
             self._waves_cache = (key, (Yw.tolist(), Kw.tolist(), Nw.tolist()), motion)
         _, waves, motion = self._waves_cache
         mp = None if motion is None else motion.T
-        states, accel, deltas = np.empty((n + 1, 6)), np.empty((n + 1, 3)), np.empty(n + 1)
+        states, accel, deltas = np.empty((n + 1, x.size)), np.empty((n + 1, 3)), np.empty(n + 1)
         t_ctrl = t0 + Ts * np.arange(n_ctrl)
         Y_meas, commands, status = np.empty((n_ctrl, 4)), np.empty(n_ctrl), []
         command = float(delta0)
@@ -293,7 +264,7 @@ class ShipSimulator:
         state = tuple(x.tolist())
         for j in range(n_ctrl):
             k = j * sub
-            _, _, p, r, phi, psi = state
+            p, r, phi, psi = state[2:6]
             if mp is None:
                 y = sensors.measure(p, r, phi, psi)
             else:
@@ -344,41 +315,29 @@ class ShipSimulator:
         f, h = self._f, self.dt
         hh, s6 = 0.5 * h, h / 6.0
         Yw, Kw, Nw = waves
-        u, v, p, r, phi, psi = state
         for _ in range(sub):
             i2 = 2 * k
             d0 = mach.delta
             d1 = mach.advance(command, hh)
             d2 = mach.advance(command, hh)
-            k1 = f(u, v, p, r, phi, d0, Yw[i2], Kw[i2], Nw[i2])
-            states[k] = (u, v, p, r, phi, psi)
-            accel[k] = k1[1:]
+            k1 = f(state, d0, Yw[i2], Kw[i2], Nw[i2])
+            states[k] = state
+            accel[k] = k1[1:4]
             deltas[k] = d0
-            k2 = f(u + hh * k1[0], v + hh * k1[1], p + hh * k1[2], r + hh * k1[3], phi + hh * p, d1,
-                   Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
-            p2, r2 = p + hh * k1[2], r + hh * k1[3]
-            k3 = f(u + hh * k2[0], v + hh * k2[1], p + hh * k2[2], r + hh * k2[3], phi + hh * p2, d1,
-                   Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
-            p3, r3 = p + hh * k2[2], r + hh * k2[3]
-            k4 = f(u + h * k3[0], v + h * k3[1], p + h * k3[2], r + h * k3[3], phi + h * p3, d2,
-                   Yw[i2 + 2], Kw[i2 + 2], Nw[i2 + 2])
-            p4, r4 = p + h * k3[2], r + h * k3[3]
-            phi += s6 * (p + 2 * p2 + 2 * p3 + p4)
-            psi += s6 * (r + 2 * r2 + 2 * r3 + r4)
-            u += s6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-            v += s6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-            p += s6 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
-            r += s6 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+            k2 = f(tuple([a + hh * b for a, b in zip(state, k1, strict=True)]), d1, Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
+            k3 = f(tuple([a + hh * b for a, b in zip(state, k2, strict=True)]), d1, Yw[i2 + 1], Kw[i2 + 1], Nw[i2 + 1])
+            k4 = f(tuple([a + h * b for a, b in zip(state, k3, strict=True)]), d2, Yw[i2 + 2], Kw[i2 + 2], Nw[i2 + 2])
+            state = tuple([a + s6 * (b1 + 2 * b2 + 2 * b3 + b4)
+                           for a, b1, b2, b3, b4 in zip(state, k1, k2, k3, k4, strict=True)])
             k += 1
-        return u, v, p, r, phi, psi
+        return state
 
     def _record(self, state, delta, k, waves, states, accel, deltas) -> None:
         """The last grid point (state, derivative and rudder angle) after the final step."""
-        u, v, p, r, phi, _ = state
         Yw, Kw, Nw = waves
-        kf = self._f(u, v, p, r, phi, delta, Yw[2 * k], Kw[2 * k], Nw[2 * k])
+        kf = self._f(state, delta, Yw[2 * k], Kw[2 * k], Nw[2 * k])
         states[k] = state
-        accel[k] = kf[1:]
+        accel[k] = kf[1:4]
         deltas[k] = delta
 
 

@@ -27,7 +27,14 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from plant.rudder import OSWALD, STALL_DROP_ANGLE, Rudder
+from plant.units import DEG
+
 G = 9.81
+# The force RAO table's speeds (0-17 kn); below 1 m/s the rudder hardly steers.
+SPEED_RANGE = (1.0, 8.7456)
+SOURCE = ("Blanke & Christensen (1993) 4-DOF model of the 51.5 m naval vessel as in MSS navalvessel.m "
+          "(MIT licence, Copyright (c) 2004 Thor I. Fossen); force RAO table from MSS")
 
 
 def _check_vector(name: str, value, size: int) -> np.ndarray:
@@ -126,6 +133,55 @@ class NavalVessel:
         if abs(np.linalg.det(M)) < 1e-12 * abs(np.prod(np.diag(M))):
             raise ValueError("NavalVessel: the sway/roll/yaw mass matrix is singular")
         object.__setattr__(self, "_Minv", np.linalg.inv(M))
+
+    # The plant.hull.Vessel interface.
+    name = "naval"
+    source = SOURCE
+    speed_range = SPEED_RANGE
+
+    @property
+    def length(self) -> float:
+        return self.Lpp
+
+    @property
+    def displacement(self) -> float:
+        return self.disp
+
+    def default_rudder(self) -> Rudder:
+        """The rudder of DESIGN.md section 2 (2 m^2, lift slope 3.09, stall at 23 deg)."""
+        return Rudder()
+
+    def machinery(self) -> dict:
+        """25 deg, 20 deg/s and a 0.1 s servo (thesis sec. 2.2.2, DESIGN.md section 2)."""
+        return {"max_angle": 25.0 * DEG, "max_rate": 20.0 * DEG, "time_constant": 0.1}
+
+    def simulation_rhs(self, rudder: Rudder, speed: float):
+        """``(x0, f)`` over ``[u, v, p, r, phi, psi]`` with the rudder forces and the thrust holding ``speed``."""
+        f4 = hull_rhs(self, rudder, PropellerThrust.for_speed(self, speed).thrust)
+
+        def f(state, delta, Y, K, N):
+            u, v, p, r, phi, _ = state
+            ud, vd, pd, rd = f4(u, v, p, r, phi, delta, Y, K, N)
+            return ud, vd, pd, rd, p, r
+
+        return np.array([speed, 0.0, 0.0, 0.0, 0.0, 0.0]), f
+
+    def lateral_rhs(self, rudder: Rudder, speed: float):
+        """``[v, p, r, phi, psi]'`` at surge speed ``speed`` (the surge equation decouples to first order)."""
+        f4 = hull_rhs(self, rudder, 0.0)
+
+        def f(x, delta, tau):
+            v, p, r, phi, _ = x
+            _, vd, pd, rd = f4(speed, v, p, r, phi, delta, tau[0], tau[1], tau[2])
+            return np.array([vd, pd, rd, p, r])
+
+        return f
+
+    def wave_gain(self, rudder: Rudder, speed: float, heading: float, omega) -> np.ndarray:
+        """``[Y, K, N]`` per metre of wave amplitude from the MSS force RAO table (``plant.wave_loads``)."""
+        from plant.wave_loads import LATERAL, load_force_rao
+
+        return load_force_rao().gain(speed, heading, omega, LATERAL)
 
     @property
     def m(self) -> float:
@@ -254,3 +310,54 @@ class PropellerThrust:
     def tau(self) -> np.ndarray:
         """The thrust as an external-force vector ``[X, 0, 0, 0]``."""
         return np.array([self.thrust, 0.0, 0.0, 0.0])
+
+
+def hull_rhs(vessel: NavalVessel, rudder: Rudder, thrust: float):
+    """A fast scalar right-hand side ``f(u, v, p, r, phi, delta, Y, K, N) -> (u', v', p', r')``.
+
+    Same equations as ``NavalVessel.derivatives`` with the rudder forces and a constant surge thrust,
+    specialised to Python floats.
+    """
+    m = vessel.m
+    xG, zG = vessel.xG, vessel.zG
+    Xuu, Xvr = vessel.Xuu, vessel.Xvr
+    Yuv, Yur, Yvv, Yvr, Yrv = vessel.Yuv, vessel.Yur, vessel.Yvv, vessel.Yvr, vessel.Yrv
+    Yphiuv, Yphiur, Yphiuu = vessel.Yphiuv, vessel.Yphiur, vessel.Yphiuu
+    Kuv, Kur, Kvv, Kvr, Krv = vessel.Kuv, vessel.Kur, vessel.Kvv, vessel.Kvr, vessel.Krv
+    Kphiuv, Kphiur, Kphiuu = vessel.Kphiuv, vessel.Kphiur, vessel.Kphiuu
+    Kup, Kpp, Kp, K3, restoring = vessel.Kup, vessel.Kpp, vessel.Kp, vessel.Kphiphiphi, vessel.restoring
+    Nuv, Nur, Nrr, Nrv = vessel.Nuv, vessel.Nur, vessel.Nrr, vessel.Nrv
+    Nphiuv, Nphiur, Nphiuu = vessel.Nphiuv, vessel.Nphiur, vessel.Nphiuu
+    inv_mx = 1.0 / (m - vessel.Xud)
+    (a11, a12, a13), (a21, a22, a23), (a31, a32, a33) = vessel.mass_matrix_inverse.tolist()
+    q_coef = 0.5 * rudder.rho * rudder.area
+    slope, stall = rudder.lift_slope, rudder.stall_angle
+    cl_stall = slope * stall
+    drop = rudder.stall == "drop"
+    induced = 1.0 / (OSWALD * math.pi * rudder.aspect_ratio)
+    cd0, zr, xr = rudder.cd0, rudder.roll_arm, rudder.yaw_arm
+
+    def f(u, v, p, r, phi, delta, Y, K, N):
+        ad = abs(delta)
+        if ad <= stall:
+            cl = slope * delta
+        else:
+            c = cl_stall * min(max(1.0 - 0.5 * (ad - stall) / STALL_DROP_ANGLE, 0.5), 1.0) if drop else cl_stall
+            cl = c if delta > 0 else -c
+        qd = q_coef * u * u
+        lift = qd * cl
+        a = abs(u)
+        av, ar = abs(v), abs(r)
+        auv, aur = abs(u * v), abs(u * r)
+        F1 = Xuu * u * a + Xvr * v * r + m * (v * r + xG * r * r - zG * p * r) + thrust - qd * (cd0 + cl * cl * induced)
+        F2 = (Yuv * a * v + Yur * u * r + Yvv * v * av + Yvr * v * ar + Yrv * r * av + Yphiuv * phi * auv
+              + Yphiur * phi * aur + Yphiuu * phi * u * u - m * u * r + Y + lift)
+        F4 = (Kuv * a * v + Kur * u * r + Kvv * v * av + Kvr * v * ar + Krv * r * av + Kphiuv * phi * auv
+              + Kphiur * phi * aur + Kphiuu * phi * u * u + Kup * a * p + Kpp * p * abs(p) + Kp * p
+              + K3 * phi * phi * phi - restoring * phi + m * zG * u * r + K - zr * lift)
+        F6 = (Nuv * a * v + Nur * a * r + Nrr * r * ar + Nrv * r * av + Nphiuv * phi * auv + Nphiur * phi * u * ar
+              + Nphiuu * phi * u * a - m * xG * u * r + N - xr * lift)
+        return (F1 * inv_mx, a11 * F2 + a12 * F4 + a13 * F6, a21 * F2 + a22 * F4 + a23 * F6,
+                a31 * F2 + a32 * F4 + a33 * F6)
+
+    return f

@@ -145,9 +145,19 @@ class WaveLoads:
 
     @classmethod
     def from_realisation(cls, realisation: WaveRealisation, rao: ForceRAO | None = None) -> WaveLoads:
-        """Interpolate the RAO table at the realisation's speed, heading and component frequencies."""
+        """The naval vessel's loads: its RAO table interpolated at the realisation's speed, heading and
+        component frequencies."""
         rao = rao or load_force_rao()
         g = rao.gain(realisation.speed, realisation.sea.heading, realisation.omega)
+        return cls(realisation, g)
+
+    @classmethod
+    def for_vessel(cls, vessel, rudder, realisation: WaveRealisation) -> WaveLoads:
+        """Any hull's loads on ``realisation`` from its own wave-load model (``Vessel.wave_gain``)."""
+        g = np.asarray(vessel.wave_gain(rudder, realisation.speed, realisation.sea.heading, realisation.omega))
+        if g.shape != (3, realisation.omega.size) or not np.all(np.isfinite(g)):
+            raise ValueError(f"{type(vessel).__name__}.wave_gain must return finite [Y, K, N] gains of shape "
+                             f"(3, {realisation.omega.size}), got shape {g.shape}")
         return cls(realisation, g)
 
     def forces(self, t) -> np.ndarray:

@@ -1,10 +1,10 @@
 """Linear wave-induced motion of the hull: roll response operator, roll spectrum, output disturbance.
 
-Through the linearised hull (``plant.linearize``) with the wave loads ``[Y, K, N]`` as inputs,
-``x' = A x + M^{-1} [Y, K, N]`` over ``x = [v, p, r, phi, psi]``, the roll response to a regular wave of
+Through the linearised hull (``plant.linearize``, any hull) with the wave loads ``[Y, K, N]`` as inputs,
+``x' = A x + E [Y, K, N]`` over ``x = [v, p, r, phi, psi]``, the roll response to a regular wave of
 frequency ``w`` met at encounter frequency ``we`` (slides eq. (4)) is
 
-.. math::  \\frac{\\phi}{\\zeta}(\\omega) = C_\\phi (j\\omega_e I - A)^{-1} M^{-1} F(\\omega),
+.. math::  \\frac{\\phi}{\\zeta}(\\omega) = C_\\phi (j\\omega_e I - A)^{-1} E F(\\omega),
 
 the *roll response operator* (slides "RO Mag", fig. on page 19). Its squared magnitude times the sea
 spectrum gives the roll spectrum in the absolute-frequency domain, whose integral is the open-loop roll
@@ -19,28 +19,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from plant.linearize import linear_matrices
-from plant.rudder import Rudder
+from plant.hull import Vessel
+from plant.linearize import lateral_model
 from plant.seaway import SeaState, WaveRealisation, encounter_frequency
-from plant.vessel import NavalVessel
-from plant.wave_loads import ForceRAO, load_force_rao
+from plant.wave_loads import ForceRAO
 
 
-def _load_to_state(vessel: NavalVessel, rudder: Rudder, speed: float) -> tuple[np.ndarray, np.ndarray]:
-    A, _ = linear_matrices(vessel, rudder, speed)
-    Bf = np.zeros((5, 3))
-    Bf[:3, :] = vessel.mass_matrix_inverse
-    return A, Bf
-
-
-def motion_gain(vessel: NavalVessel, rudder: Rudder, speed: float, heading: float, omega,
+def motion_gain(vessel: Vessel, rudder, speed: float, heading: float, omega,
                 rao: ForceRAO | None = None) -> np.ndarray:
-    """Complex motion per metre of wave amplitude, rows ``[v, p, r, phi, psi]``, one column per ``omega``."""
-    rao = rao or load_force_rao()
+    """Complex motion per metre of wave amplitude, rows ``[v, p, r, phi, psi]``, one column per ``omega``.
+
+    The loads are the hull's own (``Vessel.wave_gain``), or those of the force RAO table ``rao`` if given.
+    """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    A, Bf = _load_to_state(vessel, rudder, speed)
+    A, _, Bf = lateral_model(vessel, rudder, speed)
     we = encounter_frequency(w, speed, heading)
-    F = rao.gain(speed, heading, w)
+    F = rao.gain(speed, heading, w) if rao is not None else vessel.wave_gain(rudder, speed, heading, w)
     eye = np.eye(5)
     out = np.empty((5, w.size), dtype=complex)
     for k in range(w.size):
@@ -48,13 +42,13 @@ def motion_gain(vessel: NavalVessel, rudder: Rudder, speed: float, heading: floa
     return out
 
 
-def roll_response_operator(vessel: NavalVessel, rudder: Rudder, speed: float, heading: float, omega,
+def roll_response_operator(vessel: Vessel, rudder, speed: float, heading: float, omega,
                            rao: ForceRAO | None = None) -> np.ndarray:
     """``|phi / zeta|`` (rad/m) at absolute wave frequencies ``omega`` (the slides' "RO Mag")."""
     return np.abs(motion_gain(vessel, rudder, speed, heading, omega, rao)[3])
 
 
-def roll_variance(vessel: NavalVessel, rudder: Rudder, speed: float, sea: SeaState,
+def roll_variance(vessel: Vessel, rudder, speed: float, sea: SeaState,
                   n: int = 4000, rao: ForceRAO | None = None) -> float:
     """Open-loop linear roll variance ``int S(w) |phi/zeta(w)|^2 dw`` (rad^2)."""
     lo, hi = sea.band(1e-7)
@@ -63,7 +57,7 @@ def roll_variance(vessel: NavalVessel, rudder: Rudder, speed: float, sea: SeaSta
     return float(np.trapezoid(sea.density(w) * ro**2, w))
 
 
-def encounter_roll_spectrum(vessel: NavalVessel, rudder: Rudder, speed: float, sea: SeaState,
+def encounter_roll_spectrum(vessel: Vessel, rudder, speed: float, sea: SeaState,
                             omega_e_grid=None, n: int = 20000,
                             rao: ForceRAO | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Roll spectrum over ``|we|`` (rad^2 s/rad), branches folded; returns ``(grid, S_phiphi)``.
@@ -85,11 +79,15 @@ def encounter_roll_spectrum(vessel: NavalVessel, rudder: Rudder, speed: float, s
     return grid, hist / np.diff(edges)
 
 
-def roll_disturbance(realisation: WaveRealisation, t, vessel: NavalVessel | None = None,
-                     rudder: Rudder | None = None, rao: ForceRAO | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Wave-induced roll angle and rate ``(phi_w(t), p_w(t))`` for motion superposition (rad, rad/s)."""
-    vessel = vessel or NavalVessel()
-    rudder = rudder or Rudder()
+def roll_disturbance(realisation: WaveRealisation, t, vessel: Vessel | None = None,
+                     rudder=None, rao: ForceRAO | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Wave-induced roll angle and rate ``(phi_w(t), p_w(t))`` for motion superposition (rad, rad/s); default
+    hull the naval vessel."""
+    if vessel is None:
+        from plant.vessel import NavalVessel
+
+        vessel = NavalVessel()
+    rudder = vessel.default_rudder() if rudder is None else rudder
     g = motion_gain(vessel, rudder, realisation.speed, realisation.sea.heading, realisation.omega, rao)
     out = realisation.response(t, g[[3, 1]])
     return out[0], out[1]

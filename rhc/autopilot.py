@@ -18,8 +18,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from plant.linearize import linear_matrices
-from plant.rudder import Rudder
-from plant.vessel import NavalVessel
 from rhc.interface import Telemetry
 
 
@@ -47,7 +45,7 @@ class CourseAutopilot:
                 raise ValueError(f"CourseAutopilot.{name} must be finite")
 
     @classmethod
-    def design(cls, vessel: NavalVessel, rudder: Rudder, speed: float, bandwidth: float = 0.05,
+    def design(cls, vessel, rudder, speed: float, bandwidth: float = 0.05,
                damping: float = 0.8) -> CourseAutopilot:
         """Pole placement on the Nomoto model of the hull at ``speed`` (see the module docstring)."""
         if not (math.isfinite(bandwidth) and bandwidth > 0 and math.isfinite(damping) and damping > 0):

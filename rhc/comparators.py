@@ -173,20 +173,26 @@ def double_notch(plant: control.TransferFunction, wn: float, wn1: float, damping
 THESIS_DESIGN_NAMES = ("cheap", "notch", "double-notch")
 
 
-def thesis_design(name: str, plant: control.TransferFunction) -> tuple[control.TransferFunction, float]:
+def thesis_design(name: str, plant: control.TransferFunction,
+                  frequency_scale: float = 1.0) -> tuple[control.TransferFunction, float]:
     """Comparator ``name`` designed on ``plant`` with the thesis parameters, and its design frequency.
 
     ``"cheap"``: eq. 5.29 parameters (w0 = pi/4, lambda = 0.25, p_f = 2.5, T = 10, T1 = 70);
     ``"notch"``: eq. 6.10 (wn = pi/4, damping 0.4, r = 3); ``"double-notch"``: eq. 6.19 (0.6 and 1.4 rad/s,
     damping 0.65, r = 3; design frequency taken as 1 rad/s, the centre of its notch). The frequency is
-    the Tustin pre-warping point of ``DiscreteController``.
+    the Tustin pre-warping point of ``DiscreteController``. The thesis chose these for the naval vessel's
+    roll; ``frequency_scale`` (the ratio of another hull's roll natural frequency to the naval vessel's)
+    multiplies every frequency and divides every time constant, so that the design sits on that hull's roll.
     """
+    k = float(frequency_scale)
+    if not (math.isfinite(k) and k > 0):
+        raise ValueError(f"frequency_scale must be positive, got {frequency_scale}")
     if name == "cheap":
-        return cheap_control(plant, math.pi / 4, 0.25, 2.5, 10.0, 70.0), math.pi / 4
+        return cheap_control(plant, k * math.pi / 4, 0.25, k * 2.5, 10.0 / k, 70.0 / k), k * math.pi / 4
     if name == "notch":
-        return single_notch(plant, math.pi / 4, 0.4, 3.0), math.pi / 4
+        return single_notch(plant, k * math.pi / 4, 0.4, 3.0), k * math.pi / 4
     if name == "double-notch":
-        return double_notch(plant, 0.6, 1.4, 0.65, 3.0), 1.0
+        return double_notch(plant, k * 0.6, k * 1.4, 0.65, 3.0), k * 1.0
     raise ValueError(f"unknown comparator {name!r}; choose from {', '.join(THESIS_DESIGN_NAMES)}")
 
 

@@ -45,13 +45,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from plant.linearize import linear_matrices, load_matrix
-from plant.rudder import Rudder
+from plant.linearize import lateral_model
 from plant.units import check_matrix
-from plant.vessel import NavalVessel
 
 SLIDES_STATES = ("v", "p_c", "r", "phi_c", "psi", "phi_w", "p_w")
 SHIP_STATES = ("v", "p", "r", "phi", "psi")
+# The steering machinery's first-order servo, a hull state when the model carries it (``ship_load_model``).
+SERVO_STATE = "delta"
 MEASUREMENTS = ("p", "r", "phi", "psi")
 DISTURBANCE_MODELS = ("load", "slides")
 
@@ -59,11 +59,11 @@ DISTURBANCE_MODELS = ("load", "slides")
 LOADS = ("roll", "yaw")
 
 
-def load_states(order: int | tuple[int, ...]) -> tuple[str, ...]:
-    """State names of the load model: the hull, then ``d_k .. d_{k-q+1}`` of the roll load and, for a second
-    order, ``n_k .. n_{k-q'+1}`` of the yaw load."""
+def load_states(order: int | tuple[int, ...], servo: bool = False) -> tuple[str, ...]:
+    """State names of the load model: the hull (with the rudder angle ``delta`` if ``servo``), then
+    ``d_k .. d_{k-q+1}`` of the roll load and, for a second order, ``n_k .. n_{k-q'+1}`` of the yaw load."""
     orders = (order,) if isinstance(order, int | np.integer) else tuple(order)
-    names = SHIP_STATES + tuple(f"d_{j}" for j in range(orders[0]))
+    names = SHIP_STATES + ((SERVO_STATE,) if servo else ()) + tuple(f"d_{j}" for j in range(orders[0]))
     if len(orders) > 1:
         names += tuple(f"n_{j}" for j in range(orders[1]))
     return names
@@ -90,20 +90,31 @@ def discretize(A: np.ndarray, B: np.ndarray, Ts: float) -> tuple[np.ndarray, np.
     return E[:n, :n], E[:n, n:]
 
 
-def ship_model(vessel: NavalVessel, rudder: Rudder, speed: float, Ts: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
-    """``(A_c, B_c)`` of slides eq. (1): the ZOH-discretised linearised hull at ``speed``."""
-    return discretize(*linear_matrices(vessel, rudder, speed), Ts)
+def ship_model(vessel, rudder, speed: float, Ts: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
+    """``(A_c, B_c)`` of slides eq. (1): the ZOH-discretised linearised hull (any ``plant.hull.Vessel``) at
+    ``speed``."""
+    A, B, _ = lateral_model(vessel, rudder, speed)
+    return discretize(A, B, Ts)
 
 
-def ship_load_model(vessel: NavalVessel, rudder: Rudder, speed: float, Ts: float = 0.25,
-                    yaw: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def ship_load_model(vessel, rudder, speed: float, Ts: float = 0.25, yaw: bool = False,
+                    servo: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(A_c, B_c, E_c)``: the ZOH hull with the rudder and the held roll load ``d = K_w / (rho g disp GM)``.
 
-    ``E_c`` (5x1) maps one sample of ``d`` (rad of equivalent static heel) into the hull state; with ``yaw``
-    it is 5x2, its second column the yaw load ``n = N_w / (rho g disp GM)`` on the same scale.
+    ``E_c`` maps one sample of ``d`` (rad of equivalent static heel) into the hull state; with ``yaw`` it has
+    a second column, the yaw load ``n = N_w / (rho g disp GM)`` on the same scale. With a servo time
+    constant ``servo`` > 0 (s) the steering machinery's first-order lag is part of the model: the hull state
+    gains the actual rudder angle, ``delta' = (u - delta) / servo``, and ``u`` is the command the machinery
+    receives (6 hull states, ``SERVO_STATE`` last); with ``servo = 0`` the rudder angle is the command (5).
     """
-    A, B = linear_matrices(vessel, rudder, speed)
-    E = load_matrix(vessel)[:, 1:3 if yaw else 2] * vessel.restoring
+    A, B, E = lateral_model(vessel, rudder, speed)
+    E = E[:, 1:3 if yaw else 2] * vessel.restoring
+    if not (np.isfinite(servo) and servo >= 0):
+        raise ValueError(f"servo must be a time constant >= 0 in s, got {servo}")
+    if servo > 0:
+        A = np.block([[A, B], [np.zeros((1, 5)), -np.ones((1, 1)) / servo]])
+        B = np.vstack([np.zeros((5, 1)), [[1.0 / servo]]])
+        E = np.vstack([E, np.zeros((1, E.shape[1]))])
     Ad, BE = discretize(A, np.hstack([B, E]), Ts)
     return Ad, BE[:, :1], BE[:, 1:]
 
@@ -169,9 +180,14 @@ class AugmentedModel:
             raise ValueError(f"no state {name!r} in this model; states are {self.states}") from None
 
     @property
+    def hull_size(self) -> int:
+        """Number of hull states: the five of ``SHIP_STATES``, and the rudder angle if the servo is modelled."""
+        return len(SHIP_STATES) + (SERVO_STATE in self.states)
+
+    @property
     def disturbance_slice(self) -> slice:
-        """The disturbance states (after the five hull states)."""
-        return slice(len(SHIP_STATES), self.n)
+        """The disturbance states (after the hull states)."""
+        return slice(self.hull_size, self.n)
 
     def initial_state(self, y) -> np.ndarray:
         """A state consistent with one measurement ``y = [p, r, phi, psi]`` when nothing else is known.
@@ -212,15 +228,20 @@ class AugmentedModel:
 
         One load (``Ec`` 5x1): ``Ad`` is its q x q companion. Roll and yaw loads (``Ec`` 5x2, see
         ``ship_load_model(yaw=True)``): ``Ad`` is block-diagonal with blocks of ``orders = (q, q')``, and load
-        ``j`` enters the hull through ``Ec[:, j]`` from the first state of its block.
+        ``j`` enters the hull through ``Ec[:, j]`` from the first state of its block. A 6-state hull (``Ac``
+        6x6, ``ship_load_model(servo=T)``) carries the servo's rudder angle as its last state.
         """
-        Ac = check_matrix("Ac", Ac, (5, 5))
-        Bc = check_matrix("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (5, 1))
+        nh = np.shape(Ac)[0] if np.ndim(Ac) == 2 else 0
+        if nh not in (5, 6):
+            raise ValueError(f"Ac must be 5x5 (hull) or 6x6 (hull and servo), got shape {np.shape(Ac)}")
+        Ac = check_matrix("Ac", Ac, (nh, nh))
+        Bc = check_matrix("Bc", np.reshape(np.asarray(Bc, float), (-1, 1)), (nh, 1))
         Ec = np.asarray(Ec, float)
-        Ec = Ec.reshape(5, -1) if Ec.size % 5 == 0 else Ec
-        m = Ec.shape[1] if Ec.ndim == 2 else 0
+        Ec = Ec.reshape(nh, -1) if Ec.size % nh == 0 else Ec
+        m = Ec.shape[1] if Ec.ndim == 2 and Ec.shape[0] == nh else 0
         if m not in (1, 2):
-            raise ValueError(f"Ec must be 5x1 (roll load) or 5x2 (roll and yaw loads), got shape {np.shape(Ec)}")
+            raise ValueError(f"Ec must be {nh}x1 (roll load) or {nh}x2 (roll and yaw loads), got shape "
+                             f"{np.shape(Ec)}")
         Ad = np.atleast_2d(np.asarray(Ad, dtype=float))
         q = Ad.shape[0]
         _stable("Ad", check_matrix("Ad", Ad, (q, q)))
@@ -228,34 +249,36 @@ class AugmentedModel:
         if len(orders) != m or sum(orders) != q or min(orders) < 1:
             raise ValueError(f"orders must give one AR order per load column of Ec ({m}) summing to Ad's size "
                              f"{q}, got {orders}")
-        n = 5 + q
+        n = nh + q
         A = np.zeros((n, n))
-        A[:5, :5] = Ac
-        start = 5
+        A[:nh, :nh] = Ac
+        start = nh
         for j, qj in enumerate(orders):
-            A[:5, start] = Ec[:, j]
+            A[:nh, start] = Ec[:, j]
             start += qj
-        A[5:, 5:] = Ad
+        A[nh:, nh:] = Ad
         B = np.zeros((n, 1))
-        B[:5] = Bc
+        B[:nh] = Bc
         C = np.zeros((4, n))
         for i, name in enumerate(MEASUREMENTS):
             C[i, SHIP_STATES.index(name)] = 1.0
-        return cls(A, B, C, float(Ts), load_states(orders), "load")
+        return cls(A, B, C, float(Ts), load_states(orders, servo=nh == 6), "load")
 
     @classmethod
-    def for_ship(cls, vessel: NavalVessel, rudder: Rudder, speed: float, Aw: np.ndarray,
+    def for_ship(cls, vessel, rudder, speed: float, Aw: np.ndarray,
                  Ts: float = 0.25) -> AugmentedModel:
-        """The slides' augmented model for our hull at ``speed`` with the identified shaping filter ``Aw``."""
+        """The slides' augmented model for the hull at ``speed`` with the identified shaping filter ``Aw``."""
         Ac, Bc = ship_model(vessel, rudder, speed, Ts)
         return cls.build(Ac, Bc, Aw, Ts)
 
     @classmethod
-    def for_ship_load(cls, vessel: NavalVessel, rudder: Rudder, speed: float, Ad: np.ndarray,
-                      Ts: float = 0.25, orders: tuple[int, ...] | None = None) -> AugmentedModel:
-        """The load-disturbance model for our hull at ``speed`` with the identified load filter ``Ad``; with
-        ``orders = (q, q')`` the roll and yaw loads (``build_load``)."""
-        Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, Ts, yaw=orders is not None and len(orders) == 2)
+    def for_ship_load(cls, vessel, rudder, speed: float, Ad: np.ndarray, Ts: float = 0.25,
+                      orders: tuple[int, ...] | None = None, servo: float = 0.0) -> AugmentedModel:
+        """The load-disturbance model for the hull at ``speed`` with the identified load filter ``Ad``; with
+        ``orders = (q, q')`` the roll and yaw loads (``build_load``), with ``servo`` > 0 the machinery's lag
+        (``ship_load_model``)."""
+        Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, Ts, yaw=orders is not None and len(orders) == 2,
+                                     servo=servo)
         return cls.build_load(Ac, Bc, Ec, Ad, Ts, orders)
 
 

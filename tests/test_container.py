@@ -3,7 +3,7 @@
 References: the linear Son & Nomoto model that MSS gives at 7 m/s (``Lcontainer.m``, Fossen 2021 appendix D
 eq. D.13: nondimensional M, N, G, b, typed in here), DESIGN.md section 9 (trim about 67 rpm at 7 m/s, roll period
 about 29 s, a right-half-plane rudder-to-roll zero near +0.19 rad/s), and for the naval vessel its analytic
-linearisation (thesis eq. 2.9, ``plant.linear_matrices``).
+linearisation (thesis eq. 2.9, written out here from the first-order terms of its equations).
 """
 
 import math
@@ -12,9 +12,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from plant import NavalVessel, Rudder, linear_matrices, load_matrix
-from plant.container import ContainerShip
-from plant.linearize import numerical_jacobians
+from plant import NavalVessel, Rudder, lateral_model, linearize
+from plant.container import ContainerRudder, ContainerShip
 from plant.units import DEG
 
 L, U = 175.0, 7.0
@@ -51,8 +50,7 @@ def rudder_to_roll_roots(A, B) -> tuple[np.ndarray, np.ndarray]:
 def linear():
     ship = ContainerShip()
     n = ship.trim(U)
-    f = ship.lateral(U, n)
-    A, B = numerical_jacobians(lambda x, u: f(x, u[0]), np.zeros(5), [0.0])
+    A, B, _ = lateral_model(ship, ContainerRudder(), U)
     return n, A, B
 
 
@@ -101,23 +99,38 @@ def test_rudder_and_shaft_limits_are_the_machinery_s():
         ship.trim(30.0)
 
 
+def analytic_naval_matrices(vessel: NavalVessel, rudder: Rudder, U: float):
+    """``(A, B, E)`` of thesis eq. 2.9 from the first-order terms of the naval vessel's equations (DESIGN.md
+    section 1): ``A = [M^-1 F; rows phi' = p, psi' = r]``, ``B = M^-1 G``, ``E = [M^-1; 0; 0]``."""
+    a, m = abs(U), vessel.m
+    F = np.array([
+        [vessel.Yuv * a, 0.0, vessel.Yur * U - m * U, vessel.Yphiuu * U * U],
+        [vessel.Kuv * a, vessel.Kup * a + vessel.Kp, vessel.Kur * U + m * vessel.zG * U,
+         vessel.Kphiuu * U * U - vessel.restoring],
+        [vessel.Nuv * a, 0.0, vessel.Nur * a - m * vessel.xG * U, vessel.Nphiuu * U * a],
+    ])
+    Minv = np.linalg.inv(vessel.mass_matrix)
+    G = rudder.lift_gradient(U) * np.array([1.0, -rudder.roll_arm, -rudder.yaw_arm])
+    A = np.zeros((5, 5))
+    A[:3, :4] = Minv @ F
+    A[3, 1] = A[4, 2] = 1.0
+    B = np.zeros((5, 1))
+    B[:3, 0] = Minv @ G
+    E = np.zeros((5, 3))
+    E[:3] = Minv
+    return A, B, E
+
+
 @pytest.mark.parametrize("speed", [4.0, 7.717, 8.0])
 def test_numerical_linearisation_of_the_naval_vessel_equals_the_analytic_one(speed):
-    """Central differences of the simulator's own right-hand side (rudder and load inputs) against thesis
-    eq. 2.9 (``linear_matrices``) and the load matrix, at 1e-6 of each matrix's largest entry."""
-    from plant.simulation import hull_rhs
-
+    """The package's linearisation (central differences of the hull's own right-hand side, rudder and load
+    inputs) against thesis eq. 2.9 written out, at 1e-6 of each matrix's largest entry."""
     vessel, rudder = NavalVessel(), Rudder()
-    rhs = hull_rhs(vessel, rudder, 0.0)
-
-    def f(x, u):
-        v, p, r, phi, psi = x
-        _, vd, pd, rd = rhs(speed, v, p, r, phi, u[0], u[1], u[2], u[3])
-        return np.array([vd, pd, rd, p, r])
-
-    A_num, BE = numerical_jacobians(f, np.zeros(5), np.zeros(4))
-    A, B = linear_matrices(vessel, rudder, speed)
+    A_num, B_num, E_num = lateral_model(vessel, rudder, speed)
+    A, B, E = analytic_naval_matrices(vessel, rudder, speed)
     np.testing.assert_allclose(A_num, A, rtol=0, atol=1e-6 * np.abs(A).max())
-    np.testing.assert_allclose(BE[:, :1], B, rtol=0, atol=1e-6 * np.abs(B).max())
-    E = load_matrix(vessel)
-    np.testing.assert_allclose(BE[:, 1:], E, rtol=0, atol=1e-6 * np.abs(E).max())
+    np.testing.assert_allclose(B_num, B, rtol=0, atol=1e-6 * np.abs(B).max())
+    np.testing.assert_allclose(E_num, E, rtol=0, atol=1e-6 * np.abs(E).max())
+    ss = linearize(vessel, rudder, speed)
+    assert ss.ninputs == 1 and ss.noutputs == 4
+    np.testing.assert_allclose(ss.A, A_num)

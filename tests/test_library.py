@@ -10,11 +10,12 @@ import pytest
 from rhc import Controller, RHCController, Telemetry
 from rhc.controller import FAULT_KINDS
 
-HEAVY = ("matplotlib", "control", "plant.simulation", "plant.seaway", "plant.wave_loads", "plant.wave_response",
+HEAVY = ("matplotlib", "control", "plant.vessel", "plant.container",
+         "plant.simulation", "plant.seaway", "plant.wave_loads", "plant.wave_response",
          "plant.scenarios", "rhc.studies", "rhc.comparators")
 
 
-def test_import_rhc_loads_no_plotting_simulation_or_seaway():
+def test_import_rhc_loads_no_plotting_simulation_seaway_or_hull():
     code = ("import json, sys; import rhc, estimation; "
             "from rhc import RHCController, AugmentedModel, stage_weights, terminal_weight, condense, constraints; "
             "print(json.dumps(sorted(sys.modules)))")

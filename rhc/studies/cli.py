@@ -33,7 +33,9 @@ import time
 from dataclasses import replace
 from importlib import metadata
 
-from plant.scenarios import SCENARIOS, scenario
+from plant.hull import BUILT_IN, load_vessel
+from plant.linearize import roll_mode
+from plant.scenarios import SCENARIOS, default_scenario, scenario
 from plant.units import DEG, KNOT
 from rhc.controller import HEADING_MARGIN
 from rhc.model import DISTURBANCE_MODELS
@@ -272,9 +274,31 @@ def _prepare_outputs(args) -> None:
             raise ValueError(f"--json {args.json!r} cannot be written: {exc.strerror or exc}") from None
 
 
+def _vessel(text: str) -> str:
+    """``--vessel``: a built-in hull's name or ``module:Class`` (imported and checked when the run starts)."""
+    if text in BUILT_IN or (":" in text and all(text.split(":", 1))):
+        return text
+    raise argparse.ArgumentTypeError(f"{text!r}: choose one of {', '.join(BUILT_IN)} or give module:Class")
+
+
+def _rudder_limits(text: str) -> tuple[float, float]:
+    """``--rudder-limits DEG,DEG_PER_S``: two positive numbers, the angle below 90 deg."""
+    parts = text.split(",")
+    try:
+        angle, rate = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give two numbers, DEG,DEG_PER_S (e.g. 20,20)") from None
+    if not (0 < angle < 90 and math.isfinite(rate) and rate > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: the angle must be in (0, 90) deg and the rate positive")
+    return angle, rate
+
+
 def _base_config(args) -> ExperimentConfig:
-    cfg = replace(ExperimentConfig(), duration=args.duration, identification_time=args.identification,
-                  disturbance=args.disturbance[0])
+    vessel, rudder = load_vessel(args.vessel)
+    limits = None if args.rudder_limits is None else (args.rudder_limits[0] * DEG, args.rudder_limits[1] * DEG)
+    cfg = ExperimentConfig(scenario=scenario(_scenario_names(args)[0]), vessel=vessel, rudder=rudder,
+                           duration=args.duration, identification_time=args.identification,
+                           disturbance=args.disturbance[0], rudder_limits=limits)
     if args.wave_input:
         cfg = replace(cfg, wave_input=args.wave_input)
     if getattr(args, "no_yaw_load", False):
@@ -300,8 +324,11 @@ def _base_config(args) -> ExperimentConfig:
 def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dict:
     """What was run: the ``config`` block of every JSON output."""
     return {"package_version": version(), "command_line": ["rrs", *argv], "subcommand": args.command,
+            "vessel": args.vessel, "vessel_parameters": vessel_parameters(base.vessel, base.rudder,
+                                                                        base.scenario.speed),
+            "servo_s": base.servo_time_constant, "servo_in_model": base.model_servo_time_constant > 0,
             "seed": args.seed, "realisations": args.realisations, "duration_s": base.duration,
-            "identification_s": base.identification_time, "wave_input": base.wave_input,
+            "identification_s": base.identification, "wave_input": base.wave_input,
             "disturbance_models": list(args.disturbance), "rudder_area_m2": args.rudder_area or base.rudder.area,
             "u_max_deg": base.u_max / DEG, "rate_deg_s": base.rate / DEG, "Ts_s": base.Ts,
             "bound": bool(getattr(args, "bound", False)),
@@ -311,6 +338,57 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "yaw_load": base.yaw_load if base.disturbance == "load" else False,
             "change_to": None if base.change_to is None else base.change_to.name,
             "change_at_s": base.change_at, "reidentify": base.reidentify, **extra}
+
+
+def vessel_parameters(vessel, rudder, speed: float) -> dict:
+    """A hull's facts as ``rrs vessels`` lists them (SI, degrees at the edge): dimensions, GM, roll period and
+    damping at ``speed``, rudder area, limits and servo, speed range, source."""
+    mach = vessel.machinery()
+    wn, zeta = roll_mode(vessel, rudder, speed)
+    return {"name": vessel.name, "length_m": vessel.length, "beam_m": vessel.beam, "draught_m": vessel.draught,
+            "displacement_m3": vessel.displacement, "GM_m": vessel.GM, "roll_period_s": 2 * math.pi / wn,
+            "roll_damping": zeta, "at_speed_m_s": speed, "rudder_area_m2": getattr(rudder, "area", None),
+            "max_rudder_deg": mach["max_angle"] / DEG, "max_rudder_rate_deg_s": mach["max_rate"] / DEG,
+            "servo_s": mach["time_constant"], "speed_range_m_s": list(vessel.speed_range), "source": vessel.source}
+
+
+def _scenario_names(args) -> list[str]:
+    """The scenarios of a subcommand: as given, or those chosen for the hull (``plant.scenarios``)."""
+    given = getattr(args, "scenarios", None) or ([args.scenario] if getattr(args, "scenario", None) else None)
+    if given:
+        return list(given)
+    vessel = args.vessel if args.vessel in BUILT_IN else "naval"
+    named = [n for n, sc in SCENARIOS.items() if sc.vessel == vessel and n != "M"]
+    if getattr(args, "command", None) == "run" or not hasattr(args, "scenarios"):
+        return [default_scenario(vessel)]
+    return named
+
+
+def cmd_vessels(args, argv) -> int:
+    """``rrs vessels``: the built-in hulls, or the checks of one (``--check NAME``)."""
+    from plant.vessel_checks import check_vessel
+
+    if args.check:
+        vessel, rudder = load_vessel(args.check)
+        speed = args.speed if args.speed is not None else 0.5 * sum(vessel.speed_range)
+        out = check_vessel(vessel, rudder, speed)
+        print(f"{vessel.name} at {speed:g} m/s: every check passed")
+        for k, v in out.items():
+            print(f"  {k:<26} {v:.6g}")
+        return 0
+    print(f"{'name':<10} {'L [m]':>6} {'GM [m]':>6} {'roll T [s]':>10} {'rudder [deg, deg/s, s]':>24} "
+          f"{'speeds [m/s]':>13}  source")
+    for name in BUILT_IN:
+        vessel, rudder = load_vessel(name)
+        speed = SCENARIOS[default_scenario(name)].speed
+        p = vessel_parameters(vessel, rudder, speed)
+        lim = f"{p['max_rudder_deg']:g}, {p['max_rudder_rate_deg_s']:g}, {p['servo_s']:g}"
+        rng = f"{vessel.speed_range[0]:g}-{vessel.speed_range[1]:g}"
+        print(f"{name:<10} {p['length_m']:>6g} {p['GM_m']:>6g} {p['roll_period_s']:>10.1f} {lim:>24} {rng:>13}  "
+              f"{vessel.source}")
+    print("roll period at each hull's first scenario speed (7.717 m/s naval, 7.0 m/s container); a user's hull is "
+          "--vessel module:Class")
+    return 0
 
 
 def nest_summary(flat: dict) -> dict:
@@ -443,7 +521,7 @@ def cmd_run(args, argv) -> int:
     names = [n for n in controllers if n in summary]
     limit = f", {base.heading_constraint} heading limit {base.heading_limit / DEG:g} deg" if base.heading_limit else ""
     print(f"Scenario {_describe(sc)}: {args.realisations} realisation(s) of {args.duration:g} s after "
-          f"{base.identification_time:g} s of open-loop identification; RHC horizon N = {args.horizon}, "
+          f"{base.identification:g} s of open-loop identification; RHC horizon N = {args.horizon}, "
           f"{base.disturbance} disturbance model{limit}; rudder {args.rudder_area or base.rudder.area:g} m^2; "
           f"{wall:.1f} s wall")
     print(format_table(summary, names))
@@ -580,24 +658,26 @@ def cmd_compare(args, argv) -> int:
         print(format_table(summary, [n for n in CONTROLLERS if n in summary]))
         figures.reductions_bar({n: summary[n] for n in CONTROLLERS if n in summary and n != "open"},
                                os.path.join(args.out, f"compare_{sc}.png"), f"Case {sc}")
-    grid = thesis_grid_table()
-    print("\nThesis grid (8 m/s, lambda = 0.25): the thesis tables' \"RMS\" column is a variance ratio,\n"
-          "1 - var_closed / var_open (its RSR column is 1 - (1 - RMS)^2 and its figures 5.5, 5.13, 6.16 agree).\n"
-          "The thesis designs: variance reduction [%] through eq. 2.13 | through our hull (15 kn) | thesis [%]")
-    print("  T [s] heading     we    |     cheap      |     notch      |  double notch")
-    for row in grid:
-        cells = []
-        for name in ("cheap", "notch", "double-notch"):
-            c = row[name]
-            cells.append(f"{c['var_pct']:4.0f} {c['hull_var_pct']:4.0f} {c['thesis_rms_pct']:4.0f}")
-        print(f"  {row['period_s']:5.0f} {row['heading']:<10} {row['omega_e']:5.3f} | " + " | ".join(
-            f"{x:<14}" for x in cells))
-    for key, what in (("var_pct", "eq. 2.13"), ("hull_var_pct", "our hull")):
-        gaps = {name: max(abs(r[name][key] - r[name]["thesis_rms_pct"]) for r in grid)
-                for name in ("cheap", "notch", "double-notch")}
-        print(f"  largest |ours through {what} - thesis|: " + ", ".join(f"{k} {v:.0f}" for k, v in gaps.items())
-              + " points")
-    figures.thesis_grid(grid, os.path.join(args.out, "thesis_grid.png"))
+    grid = None  # the thesis grid is the naval vessel's (eq. 2.13)
+    if args.vessel == "naval":
+        grid = thesis_grid_table()
+        print("\nThesis grid (8 m/s, lambda = 0.25): the thesis tables' \"RMS\" column is a variance ratio,\n"
+              "1 - var_closed / var_open (its RSR column is 1 - (1 - RMS)^2 and its figures 5.5, 5.13, 6.16 agree).\n"
+              "The thesis designs: variance reduction [%] through eq. 2.13 | through our hull (15 kn) | thesis [%]")
+        print("  T [s] heading     we    |     cheap      |     notch      |  double notch")
+        for row in grid:
+            cells = []
+            for name in ("cheap", "notch", "double-notch"):
+                c = row[name]
+                cells.append(f"{c['var_pct']:4.0f} {c['hull_var_pct']:4.0f} {c['thesis_rms_pct']:4.0f}")
+            print(f"  {row['period_s']:5.0f} {row['heading']:<10} {row['omega_e']:5.3f} | " + " | ".join(
+                f"{x:<14}" for x in cells))
+        for key, what in (("var_pct", "eq. 2.13"), ("hull_var_pct", "our hull")):
+            gaps = {name: max(abs(r[name][key] - r[name]["thesis_rms_pct"]) for r in grid)
+                    for name in ("cheap", "notch", "double-notch")}
+            print(f"  largest |ours through {what} - thesis|: " + ", ".join(f"{k} {v:.0f}" for k, v in gaps.items())
+                  + " points")
+        figures.thesis_grid(grid, os.path.join(args.out, "thesis_grid.png"))
     print(f"Figures in {os.path.abspath(args.out)}")
     per = nest_summary(summarise(study["runs"], ("scenario", "controller", "disturbance", "horizon")))
     _write_json(args.json, {"config": _config_block(args, base, argv, scenarios=scenarios,
@@ -678,16 +758,25 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                             "rrs means 'rrs run' with its defaults.",
                 epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.")
     p.add_argument("--version", action="version", version=f"rrs (rudder-rhc) {version()}")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="{run,horizon-study,compare,operability}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser,
+                           metavar="{run,horizon-study,compare,operability,vessels}")
 
     def common(q, realisations):
         q.add_argument("--realisations", type=_int_at_least(1, 1000), default=realisations,
                        help="realisations per scenario")
         q.add_argument("--seed", type=_int_at_least(0), default=0, help="seed of realisation 0 (i uses seed + i)")
         q.add_argument("--duration", type=_window(0.25), default=300.0, help="evaluation window in s")
-        q.add_argument("--identification", type=_window(IDENTIFICATION_MIN), default=200.0,
-                       help="open-loop identification before the evaluation, in s")
-        q.add_argument("--rudder-area", type=_positive, default=None, help="rudder area in m^2 (default 2)")
+        q.add_argument("--identification", type=_window(IDENTIFICATION_MIN), default=None,
+                       help="open-loop identification before the evaluation, in s (default: 36 roll periods of "
+                            "the hull, rounded to 100 s: 200 s naval, 1000 s container)")
+        q.add_argument("--vessel", type=_vessel, default="naval",
+                       help="the hull: naval (51.5 m naval vessel), container (Son & Nomoto 175 m container ship) "
+                            "or module:Class (your own plant.hull.Vessel); see 'rrs vessels'")
+        q.add_argument("--rudder-limits", type=_rudder_limits, default=None, metavar="DEG,DEG_PER_S",
+                       help="rudder magnitude and rate limits instead of the hull's own (naval 25,20; container "
+                            "10,5)")
+        q.add_argument("--rudder-area", type=_positive, default=None,
+                       help="rudder area in m^2 (default the hull's: naval 2, container 33.04)")
         q.add_argument("--wave-input", choices=("force", "motion"), default=None,
                        help="wave loads on the hull (force, default) or roll added at the output (motion)")
         q.add_argument("--scheduler", type=_scheduler, default="local",
@@ -708,8 +797,9 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     own = {} if prog == "rrs" else {"prog": prog}
     run = sub.add_parser("run", help="one scenario, chosen controllers (the default)", formatter_class=_Formatter,
                          epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.", **own)
-    run.add_argument("--scenario", type=lambda s: _choices_list(scenario_names, upper=True)(s)[0], default="A",
-                     help="A, B, C or M (see below)")
+    run.add_argument("--scenario", type=lambda s: _choices_list(scenario_names, upper=True)(s)[0], default=None,
+                     help="A, B, C, M (naval vessel) or S1, S2 (container ship), see below; default the hull's "
+                          "first (A, S1)")
     run.add_argument("--controllers", type=_choices_list(CONTROLLERS), default=list(CONTROLLERS),
                      help="comma list of " + ", ".join(CONTROLLERS))
     run.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=None,
@@ -746,16 +836,16 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     disturbance(run, False)
     hs = sub.add_parser("horizon-study", help="RHC roll reduction versus horizon N", formatter_class=_Formatter,
                         epilog=f"{SCENARIO_HELP}.", **own)
-    hs.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=["A", "B", "C"],
-                    help="comma list of A, B, C, M")
+    hs.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=None,
+                    help="comma list of A, B, C, M, S1, S2 (default: the hull's, A,B,C or S1,S2)")
     hs.add_argument("--horizons", type=_horizons, default=[1, 2, 5, 10, 15, 20], help="comma list of N")
     hs.add_argument("--bound", action="store_true", help="also compute each realisation's clairvoyant bound")
     common(hs, 20)
     disturbance(hs, True)
     cp = sub.add_parser("compare", help="RHC against the thesis comparators, and the thesis grid",
                         formatter_class=_Formatter, epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.", **own)
-    cp.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=["A", "B", "C"],
-                    help="comma list of A, B, C, M")
+    cp.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=None,
+                    help="comma list of A, B, C, M, S1, S2 (default: the hull's, A,B,C or S1,S2)")
     cp.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=None,
                      help="RHC horizon N (samples); default 10")
     common(cp, 20)
@@ -776,6 +866,12 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     op.add_argument("--mii-limit", type=_positive, default=1.0, help="MII criterion per minute")
     common(op, 3)
     disturbance(op, False)
+    vs = sub.add_parser("vessels", help="the built-in hulls (length, GM, roll period, rudder limits, speeds)",
+                        formatter_class=_Formatter, **own)
+    vs.add_argument("--check", type=_vessel, default=None, metavar="NAME",
+                    help="run the loading checks of plant.check_vessel on this hull (naval, container or "
+                         "module:Class) and print what they measure")
+    vs.add_argument("--speed", type=_positive, default=None, help="speed of the checks in m/s (default mid-range)")
     return p
 
 
@@ -786,6 +882,12 @@ def main(argv=None, prog: str = "rrs") -> int:
         argv = ["run", *argv]
     args = parser.parse_args(argv)
     try:
+        if args.command == "vessels":
+            return cmd_vessels(args, argv)
+        if getattr(args, "scenarios", "absent") is None:
+            args.scenarios = _scenario_names(args)
+        if getattr(args, "scenario", "absent") is None:
+            args.scenario = _scenario_names(args)[0]
         if args.command != "horizon-study" and len(args.disturbance) > 1:
             raise ValueError("--disturbance takes one model here (a comma list only for horizon-study)")
         _prepare_outputs(args)

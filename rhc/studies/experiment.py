@@ -1,6 +1,7 @@
 """The seeds' simulation procedure for one realisation (slides pages 15-23 and 39-44).
 
-1. Open-loop identification: the ship sails the realisation for ``identification_time`` (default 200 s)
+1. Open-loop identification: the ship sails the realisation for ``identification_time`` (default 36 roll
+   periods of the hull: 200 s for the naval vessel)
    with the stabiliser off and only the PD course autopilot on the rudder; the measured roll angle and rate
    of every 0.25 s feed the ``ShapingFilterEstimator`` (slides eq. (5)), and the whole record (measurements
    and commands) the ``LoadFilterEstimator`` of the load-disturbance model (each on first use).
@@ -31,8 +32,8 @@ from estimation.forecast import roll_forecast_error
 from estimation.load_filter import SELECTION_STEPS, LoadFilterEstimator
 from estimation.shaping_filter import ShapingFilterEstimator
 from plant import seakeeping as sk
-from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
-from plant.rudder import Rudder
+from plant.hull import Vessel, check_protocol, check_speed
+from plant.linearize import roll_mode, rudder_authority, rudder_to_roll, thesis_rudder_to_roll
 from plant.scenarios import Scenario, scenario
 from plant.seaway import WaveRealisation
 from plant.sensors import DEFAULT_NOISE_STD, FaultySensors, Sensors
@@ -53,8 +54,18 @@ CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
 # for the wave forces on sway and yaw and for the linear model's error on the nonlinear hull.
 SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
-# Warm-up of the augmented filter over the end of the identification record before the hand-over (s).
-WARM_UP = 60.0
+# Open-loop identification and the augmented filter's warm-up before the hand-over, in natural roll periods of
+# the hull (``ExperimentConfig.identification``, ``warm_up``): 200 s and 60 s for the naval vessel (roll period
+# 5.5 s at 15 kn), where they were chosen (identification 100 / 200 / 400 s, case A seeds 0-5: 37.6 / 39.1 /
+# 39.4 % roll RMS reduction), 1000 s and 320 s for the container ship (29 s).
+IDENTIFICATION_PERIODS = 36
+# model_servo="auto" models the steering machinery's servo when its time constant is at least this many control
+# periods. Container ship (1 s servo, S1, seeds 0-1): 53.4 / 48.0 % roll RMS reduction with the servo in the
+# model, 28.4 / -45.8 % without. Naval vessel (0.1 s servo), 20 realisations: A / B / C 38.9 / 49.6 / 39.7 %
+# without, 39.5 / 51.6 / 40.5 % with; the default keeps it out there, so that the naval vessel's published
+# results stay as they are (``model_servo=True`` gives the gain).
+SERVO_MODEL_MIN = 0.5
+WARM_UP_PERIODS = 11
 # Shortest open-loop identification: the shaping filters need a few wave periods of data (30 s = 120 samples).
 IDENTIFICATION_MIN = 30.0
 # yaw_load="auto" keeps the wave yaw moment in the load model unless its 1-12 sample roll forecasts of the
@@ -75,6 +86,41 @@ AFTER_CHANGE_WINDOW = 200.0
 # was no better than 30. Without a limit N = 30 gives 50.6 % roll RMS reduction against 49.6 % at N = 10.
 DEFAULT_HORIZON = 10
 HEADING_HORIZON = 30
+
+
+def hull_weights(vessel: Vessel, rudder, speed: float) -> RHCWeights:
+    """The default ``RHCWeights`` carried over to a hull from the one they were tuned on (slides eq. (11)).
+
+    The defaults were tuned on the naval vessel (``RHCWeights``); another hull keeps their balance: with
+    ``s = omega_n / omega_ref`` (roll natural frequencies, ``plant.linearize.roll_mode``) and
+    ``a = g / g_ref`` (rudder-to-roll gains at the roll resonance, ``rudder_authority``) of the hull and of the
+    naval vessel at the same speed (clipped to the naval vessel's range),
+    ``Qp -> Qp / s^2`` (a roll rate is ``omega_n`` times a roll angle), ``Sp -> Sp / s^4`` (a roll-rate step
+    per sample is ``omega_n^2 Ts`` times one), ``R -> R a^2`` (a radian of rudder buys ``a`` radians of roll),
+    ``Qphi`` and ``Qpsi`` unchanged. For the naval vessel ``s = a = 1``: the defaults themselves.
+    """
+    base = RHCWeights()
+    ref, U_ref = _reference_hull(speed)
+    s = hull_frequency_scale(vessel, rudder, speed)
+    a = rudder_authority(vessel, rudder, speed) / rudder_authority(ref, ref.default_rudder(), U_ref)
+    return replace(base, Qp=base.Qp / s**2, Sp=base.Sp / s**4, R=base.R * a**2)
+
+
+def _reference_hull(speed: float):
+    """The naval vessel, on which the seeds' and this package's defaults were chosen, and ``speed`` clipped to
+    its range."""
+    from plant.vessel import NavalVessel
+
+    ref = NavalVessel()
+    lo, hi = ref.speed_range
+    return ref, min(max(speed, lo), hi)
+
+
+def hull_frequency_scale(vessel: Vessel, rudder, speed: float) -> float:
+    """``omega_n / omega_ref``: the hull's roll natural frequency over the naval vessel's at the same speed
+    (``hull_weights``); 1 for the naval vessel."""
+    ref, U_ref = _reference_hull(speed)
+    return roll_mode(vessel, rudder, speed)[0] / roll_mode(ref, ref.default_rudder(), U_ref)[0]
 
 
 def check_window(name: str, value, Ts: float, minimum: float = 0.0) -> float:
@@ -99,19 +145,28 @@ class ExperimentConfig:
     or ``HEADING_HORIZON`` with a ``heading_limit`` (``rhc_horizon``). ``iteration_budget`` None is the
     RHC's default budget (``RHCController``); a study has no wall-clock budget, so that it stays reproducible.
     ``heading_margin`` is the tightening of the heading limit (``RHCController.heading_margin``).
+
+    ``vessel`` is any hull of the ``plant.hull.Vessel`` interface (default the naval vessel) and ``rudder`` its
+    rudder (None: ``vessel.default_rudder()``). ``rudder_limits = (max angle rad, max rate rad/s)`` overrides the
+    hull's steering-machinery limits and ``servo`` its servo time constant (s); ``u_max``, ``rate`` and
+    ``servo_time_constant`` are the values in force. ``model_servo`` puts the servo's lag into the model the RHC
+    predicts with (``rhc.model.ship_load_model``): True, False, or ``"auto"`` (default), when the time constant
+    is at least half a control period (``SERVO_MODEL_MIN``): the container ship's 1 s servo, not the naval
+    vessel's 0.1 s one.
     """
 
     scenario: Scenario = field(default_factory=lambda: scenario("A"))
-    vessel: NavalVessel = field(default_factory=NavalVessel)
-    rudder: Rudder = field(default_factory=Rudder)
+    vessel: Vessel = field(default_factory=NavalVessel)
+    rudder: object = None
     horizon: int | None = None
-    weights: RHCWeights = field(default_factory=RHCWeights)
-    identification_time: float = 200.0
+    weights: RHCWeights | None = None
+    identification_time: float | None = None
     duration: float = 300.0
     Ts: float = 0.25
     dt: float = 0.125
-    u_max: float = 25 * DEG
-    rate: float = 20 * DEG
+    rudder_limits: tuple[float, float] | None = None
+    servo: float | None = None
+    model_servo: bool | str = "auto"
     wave_input: str = "force"
     n_components: int = 1000
     sensor_noise: tuple = DEFAULT_NOISE_STD
@@ -138,12 +193,82 @@ class ExperimentConfig:
             return int(self.horizon)
         return DEFAULT_HORIZON if self.heading_limit is None else HEADING_HORIZON
 
+    @property
+    def roll_period(self) -> float:
+        """The hull's natural roll period at the scenario speed (s; ``plant.linearize.roll_mode``)."""
+        return 2 * math.pi / roll_mode(self.vessel, self.rudder, self.scenario.speed)[0]
+
+    @property
+    def identification(self) -> float:
+        """The open-loop identification time in force (s): ``identification_time``, or ``IDENTIFICATION_PERIODS``
+        roll periods of the hull rounded to 100 s (200 s for the naval vessel, 1000 s for the container ship)."""
+        if self.identification_time is not None:
+            return float(self.identification_time)
+        return max(100.0, 100.0 * round(IDENTIFICATION_PERIODS * self.roll_period / 100.0))
+
+    @property
+    def warm_up(self) -> float:
+        """The augmented filter's warm-up over the end of the identification record (s): ``WARM_UP_PERIODS``
+        roll periods rounded to 10 s (60 s for the naval vessel), at most the identification time."""
+        return min(self.identification, max(10.0, 10.0 * round(WARM_UP_PERIODS * self.roll_period / 10.0)))
+
+    @property
+    def rhc_weights(self) -> RHCWeights:
+        """The RHC's weights in force: ``weights``, or the defaults scaled to the hull (``hull_weights``)."""
+        return self.weights if self.weights is not None else hull_weights(self.vessel, self.rudder,
+                                                                          self.scenario.speed)
+
+    @property
+    def u_max(self) -> float:
+        """The rudder's magnitude limit in force (rad): ``rudder_limits[0]`` or the hull's own."""
+        return float(self.rudder_limits[0]) if self.rudder_limits is not None else self.vessel.machinery()["max_angle"]
+
+    @property
+    def rate(self) -> float:
+        """The rudder's rate limit in force (rad/s): ``rudder_limits[1]`` or the hull's own."""
+        return float(self.rudder_limits[1]) if self.rudder_limits is not None else self.vessel.machinery()["max_rate"]
+
+    @property
+    def servo_time_constant(self) -> float:
+        """The steering machinery's servo time constant in force (s): ``servo`` or the hull's own."""
+        return float(self.servo) if self.servo is not None else float(self.vessel.machinery()["time_constant"])
+
+    @property
+    def machinery(self) -> dict:
+        """Keyword arguments of ``plant.rudder.RudderMachinery`` for the simulated steering machinery."""
+        return {"max_angle": self.u_max, "max_rate": self.rate, "time_constant": self.servo_time_constant}
+
+    @property
+    def model_servo_time_constant(self) -> float:
+        """The servo time constant of the RHC's prediction model (0: none), by ``model_servo``."""
+        T = self.servo_time_constant
+        on = T >= SERVO_MODEL_MIN * self.Ts if self.model_servo == "auto" else bool(self.model_servo)
+        return T if on else 0.0
+
     def __post_init__(self) -> None:
+        check_protocol(self.vessel)
+        if self.rudder is None:
+            object.__setattr__(self, "rudder", self.vessel.default_rudder())
+        elif type(self.rudder) is not type(self.vessel.default_rudder()):
+            raise ValueError(f"rudder is a {type(self.rudder).__name__}, not a rudder of the {self.vessel.name} "
+                             f"({type(self.vessel.default_rudder()).__name__}); give rudder=None for its own")
+        check_speed(self.vessel, self.scenario.speed)
+        if self.rudder_limits is not None:
+            if len(self.rudder_limits) != 2:
+                raise ValueError(f"rudder_limits must be (max angle rad, max rate rad/s), got {self.rudder_limits}")
+            angle = check_positive("rudder_limits[0]", self.rudder_limits[0], "rad")
+            check_positive("rudder_limits[1]", self.rudder_limits[1], "rad/s")
+            if angle >= math.pi / 2:
+                raise ValueError(f"rudder_limits[0] = {angle} rad is not below pi/2: give the angle in rad")
+        if self.model_servo not in (True, False, "auto"):
+            raise ValueError(f"model_servo must be True, False or 'auto', got {self.model_servo!r}")
+        if self.servo is not None and not (math.isfinite(self.servo) and self.servo >= 0):
+            raise ValueError(f"servo must be a time constant >= 0 in s, got {self.servo}")
         check_disturbance(self.disturbance)
         if self.heading_limit is not None and not (0 < self.heading_limit <= math.pi / 2):
             raise ValueError(f"heading_limit must be in (0, pi/2] rad, got {self.heading_limit}")
         check_window("duration", self.duration, self.Ts)
-        check_window("identification_time", self.identification_time, self.Ts, minimum=IDENTIFICATION_MIN)
+        check_window("identification_time", self.identification, self.Ts, minimum=IDENTIFICATION_MIN)
         if self.comparator_plant not in ("hull", "thesis"):
             raise ValueError(f"comparator_plant must be 'hull' or 'thesis', got {self.comparator_plant!r}")
         if self.horizon is not None:
@@ -171,7 +296,7 @@ class ExperimentConfig:
     @property
     def change_time(self) -> float | None:
         """Absolute time of the sea change (s), or None."""
-        return None if self.change_at is None else self.identification_time + self.change_at
+        return None if self.change_at is None else self.identification + self.change_at
 
 
 @dataclass
@@ -238,8 +363,11 @@ def comparator_plant(config: ExperimentConfig):
 
 
 def make_comparator(name: str, config: ExperimentConfig, autopilot: CourseAutopilot) -> DiscreteController:
-    """Discrete comparator ``name`` with the thesis design parameters (eq. 5.29, 6.10, 6.19)."""
-    C, w = thesis_design(name, comparator_plant(config))
+    """Discrete comparator ``name`` with the thesis design parameters (eq. 5.29, 6.10, 6.19), their frequencies
+    carried over to the hull's roll (``hull_frequency_scale``)."""
+    scale = 1.0 if config.comparator_plant == "thesis" else hull_frequency_scale(config.vessel, config.rudder,
+                                                                                 config.scenario.speed)
+    C, w = thesis_design(name, comparator_plant(config), scale)
     check_on_plant(C, rudder_to_roll(config.vessel, config.rudder, config.scenario.speed), name)
     return DiscreteController(C, config.Ts, prewarp=w, autopilot=autopilot)
 
@@ -260,13 +388,17 @@ def augmented_model(config: ExperimentConfig, estimator) -> tuple[AugmentedModel
         if rho_q >= 1.0:
             block[0] *= (0.995 / rho_q) ** np.arange(1, q + 1)
         start += q
-    model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts, estimator.orders)
+    if estimator.n_hull == 6:
+        model = AugmentedModel.build_load(estimator.Ac, estimator.Bc, estimator.Ec, Ad, config.Ts, estimator.orders)
+    else:
+        model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts, estimator.orders)
     return model, estimator.augmented_process_noise()
 
 
 def fit_load_estimator(config: ExperimentConfig, record: SimulationResult, order, yaw: bool) -> LoadFilterEstimator:
     """The load filter (with the wave yaw moment if ``yaw``) identified on an open-loop ``record``."""
-    Ac, Bc, Ec = ship_load_model(config.vessel, config.rudder, config.scenario.speed, config.Ts, yaw)
+    Ac, Bc, Ec = ship_load_model(config.vessel, config.rudder, config.scenario.speed, config.Ts, yaw,
+                                 servo=config.model_servo_time_constant)
     est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(config.sensor_noise).covariance, order=order)
     return est.fit(record.y, record.command)
 
@@ -294,7 +426,7 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     a stable model.
     """
     model, Q = augmented_model(config, estimator)
-    return RHCController(model, Q, sensors_cov, config.weights, config.rhc_horizon, config.u_max, config.rate,
+    return RHCController(model, Q, sensors_cov, config.rhc_weights, config.rhc_horizon, config.u_max, config.rate,
                          solver=config.solver, heading_limit=config.heading_limit,
                          heading_constraint=config.heading_constraint, heading_margin=config.heading_margin,
                          iteration_budget=config.iteration_budget)
@@ -335,7 +467,7 @@ def _change_measures(res: SimulationResult, open_res: SimulationResult, config: 
     """The sea-change figures of a run: roll over the last window and the switches of a re-identifying RHC."""
     out: dict = {}
     if config.change_at is not None:
-        end = config.identification_time + config.duration
+        end = config.identification + config.duration
         start = max(config.change_time, end - AFTER_CHANGE_WINDOW)
         after, after_open = res.t >= start - 1e-9, open_res.t >= start - 1e-9
         out["roll_rms_after_change"] = sk.rms(res.roll[after])
@@ -361,21 +493,20 @@ class Realisation:
         sc = config.scenario
         realisation = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(waves_seed),
                                              config.n_components)
-        loads = WaveLoads.from_realisation(realisation)
+        loads = WaveLoads.for_vessel(config.vessel, config.rudder, realisation)
         self.loads_after: WaveLoads | None = None
         if config.change_to is not None:
             after = config.change_to
-            self.loads_after = WaveLoads.from_realisation(WaveRealisation.sample(
+            self.loads_after = WaveLoads.for_vessel(config.vessel, config.rudder, WaveRealisation.sample(
                 after.sea, after.speed, np.random.default_rng(after_seed), config.n_components))
             # Before the change (the identification included) the loads are the first sea's.
             loads = SeaChange(loads, self.loads_after, config.change_time)
-        machinery = {"max_angle": config.u_max, "max_rate": config.rate}
         self.sim = ShipSimulator(config.vessel, config.rudder, sc.speed, loads, config.wave_input, config.dt,
-                                 machinery)
+                                 config.machinery)
         self._ident_noise_seed = ident_noise_seed
         self.autopilot = CourseAutopilot.design(config.vessel, config.rudder, sc.speed)
         sensors = Sensors(config.sensor_noise, np.random.default_rng(ident_noise_seed))
-        self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification_time, 0.0, None, 0.0,
+        self.ident, self.x_id, self.d_id = self.sim.run(self.autopilot, config.identification, 0.0, None, 0.0,
                                                         sensors, config.Ts)
         self._shaping_estimator: ShapingFilterEstimator | None = None
         self._load_estimators: dict[tuple, LoadFilterEstimator] = {}
@@ -451,7 +582,7 @@ class Realisation:
             raise ValueError("this realisation has no sea change (config.change_to is None)")
         sim = replace(self.sim, loads=self.loads_after)
         sensors = Sensors(cfg.sensor_noise, np.random.default_rng(self._ident_noise_seed))
-        ident, _, _ = sim.run(self.autopilot, cfg.identification_time, 0.0, None, 0.0, sensors, cfg.Ts)
+        ident, _, _ = sim.run(self.autopilot, cfg.identification, 0.0, None, 0.0, sensors, cfg.Ts)
         if cfg.yaw_load == "auto":
             both, roll = (fit_load_estimator(cfg, ident, cfg.load_order, yaw) for yaw in (True, False))
             return choose_load_model(cfg, both, roll, ident)[0]
@@ -470,7 +601,7 @@ class Realisation:
         """Start a load-model RHC where the open loop ends: its filter run over the last ``WARM_UP`` s of the
         identification record, the previous command the autopilot's last (clipped to the rudder's range)."""
         cfg = self.config
-        n = int(round(min(WARM_UP, cfg.identification_time) / cfg.Ts))
+        n = int(round(cfg.warm_up / cfg.Ts))
         ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
         ctrl.u_prev = float(np.clip(self.ident.command[-1], -cfg.u_max, cfg.u_max))
 
@@ -498,7 +629,7 @@ class Realisation:
         sensors = (Sensors(config.sensor_noise, noise) if sensor_faults is None
                    else FaultySensors(sensor_faults, config.sensor_noise, noise))
         t0 = time.perf_counter()
-        res, _, _ = self.sim.run(ctrl, config.duration, config.identification_time, self.x_id, self.d_id,
+        res, _, _ = self.sim.run(ctrl, config.duration, config.identification, self.x_id, self.d_id,
                                  sensors, config.Ts, observer)
         self.wall_time[label] = time.perf_counter() - t0
         res.meta = {"scenario": config.scenario.name, "controller": label, "seed": self.seed, **(meta or {})}

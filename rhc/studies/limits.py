@@ -113,7 +113,7 @@ def servo_model(vessel, rudder, speed: float, time_constant: float, dt: float):
     rudder follows the command at once and ``delta`` is the command itself.
     """
     A5, B5 = linear_matrices(vessel, rudder, speed)
-    E5 = load_matrix(vessel)
+    E5 = load_matrix(vessel, rudder, speed)
     A = np.zeros((6, 6))
     A[:5, :5] = A5
     A[:5, 5:] = B5
@@ -184,10 +184,10 @@ class ClairvoyantBound:
 
     def _linearise(self) -> None:
         real, cfg = self.real, self.real.config
-        T = real.sim.machinery.get("time_constant", 0.1)
+        T = real.sim.machinery_settings["time_constant"]
         A, B, E = servo_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, T, cfg.dt)
         ng = self.n * self.sub
-        t = cfg.identification_time + cfg.dt * np.arange(ng)
+        t = cfg.identification + cfg.dt * np.arange(ng)
         loads = np.column_stack(real.sim.loads.forces(t)) if real.sim.loads is not None else np.zeros((ng, 3))
         x0 = np.concatenate([real.x_id[1:6], [real.d_id]])
         self.phi_free = _simulate_linear(A, B, E, x0, np.zeros(ng), loads)
@@ -261,7 +261,7 @@ class ClairvoyantBound:
     def play(self, c):
         """Simulate plan ``c`` on the nonlinear hull from the hand-over state; returns the ``SimulationResult``."""
         real, cfg = self.real, self.real.config
-        res, _, _ = self.sim.run(Plan(c), cfg.duration, cfg.identification_time, real.x_id, real.d_id, None, cfg.Ts)
+        res, _, _ = self.sim.run(Plan(c), cfg.duration, cfg.identification, real.x_id, real.d_id, None, cfg.Ts)
         return res
 
     def solve(self, iterations: int = 6, radius: float = 0.05) -> BoundResult:

@@ -32,9 +32,9 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from plant.linearize import linear_matrices, load_matrix
+from plant.linearize import lateral_model
 from rhc.controller import RHCController
-from rhc.model import SHIP_STATES, AugmentedModel, discretize
+from rhc.model import SERVO_STATE, SHIP_STATES, AugmentedModel, discretize
 
 
 class _Oracle(ABC):
@@ -48,12 +48,15 @@ class _Oracle(ABC):
         self.scale = cfg.vessel.restoring
         self.sub = int(round(cfg.Ts / cfg.dt))
         self.hull = np.zeros(5)
-        self.t = cfg.identification_time
+        self.delta = 0.0
+        self.t = cfg.identification
 
     def observe(self, t: float, x, delta: float) -> None:
-        """``ShipSimulator.run`` observer: keep the true hull state ``[v, p, r, phi, psi]`` and the time."""
+        """``ShipSimulator.run`` observer: keep the true hull state ``[v, p, r, phi, psi]``, the rudder angle and
+        the time."""
         self.t = float(t)
         self.hull = np.asarray(x[1:6], dtype=float)
+        self.delta = float(delta)
 
     @property
     def telemetry(self):
@@ -90,25 +93,34 @@ class TrueStateRHC(_Oracle):
         Ts = self.real.config.Ts
         _, K, _ = self.real.sim.loads.forces(self.t - Ts * np.arange(self.q))
         _, _, N = self.real.sim.loads.forces(self.t - Ts * np.arange(self.q_yaw))
-        return np.concatenate([self.hull, K / self.scale, N / self.scale])
+        hull = self.hull if self.ctrl.model.hull_size == 5 else np.append(self.hull, self.delta)
+        return np.concatenate([hull, K / self.scale, N / self.scale])
 
 
-def preview_model(vessel, rudder, speed: float, horizon: int, Ts: float = 0.25) -> AugmentedModel:
-    """The hull with a shift register of the next ``horizon`` samples of ``[Y, K, N] / (rho g disp GM)``."""
-    A, B = linear_matrices(vessel, rudder, speed)
-    E = load_matrix(vessel) * vessel.restoring
+def preview_model(vessel, rudder, speed: float, horizon: int, Ts: float = 0.25, servo: float = 0.0) -> AugmentedModel:
+    """The hull with a shift register of the next ``horizon`` samples of ``[Y, K, N] / (rho g disp GM)``; with a
+    servo time constant ``servo`` > 0 (s) the rudder angle is a hull state as in ``rhc.model.ship_load_model``."""
+    A, B, E = lateral_model(vessel, rudder, speed)
+    E = E * vessel.restoring
+    nh = 5
+    if servo > 0:
+        A = np.block([[A, B], [np.zeros((1, 5)), -np.ones((1, 1)) / servo]])
+        B = np.vstack([np.zeros((5, 1)), [[1.0 / servo]]])
+        E = np.vstack([E, np.zeros((1, 3))])
+        nh = 6
     Ad, BE = discretize(A, np.hstack([B, E]), Ts)
-    n = 5 + 3 * horizon
+    n = nh + 3 * horizon
     Af = np.zeros((n, n))
-    Af[:5, :5] = Ad
-    Af[:5, 5:8] = BE[:, 1:]
-    Af[5:n - 3, 8:] = np.eye(3 * (horizon - 1))
+    Af[:nh, :nh] = Ad
+    Af[:nh, nh:nh + 3] = BE[:, 1:]
+    Af[nh:n - 3, nh + 3:] = np.eye(3 * (horizon - 1))
     Bf = np.zeros((n, 1))
-    Bf[:5] = BE[:, :1]
+    Bf[:nh] = BE[:, :1]
     C = np.zeros((4, n))
     for i, name in enumerate(("p", "r", "phi", "psi")):
         C[i, SHIP_STATES.index(name)] = 1.0
-    states = SHIP_STATES + tuple(f"{f}_{j}" for j in range(horizon) for f in ("Y", "K", "N"))
+    hull = SHIP_STATES + ((SERVO_STATE,) if nh == 6 else ())
+    states = hull + tuple(f"{f}_{j}" for j in range(horizon) for f in ("Y", "K", "N"))
     return AugmentedModel(Af, Bf, C, float(Ts), states, "load")
 
 
@@ -122,17 +134,18 @@ class PreviewRHC(_Oracle):
         super().__init__(real)
         cfg = real.config
         self.N = cfg.rhc_horizon if horizon is None else int(horizon)
-        model = preview_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, self.N, cfg.Ts)
+        model = preview_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, self.N, cfg.Ts,
+                              cfg.model_servo_time_constant)
         # The filter of RHCController is not used (the state is given); its noise only has to be valid.
         Q = np.eye(model.n) * 1e-8
         R = np.eye(4) * 1e-8
         # A reference, not a real-time loop: its QP (with 3 N load states) is solved to the end, under a budget
         # no step reaches, so that what it shows is the preview's worth and not the budget's.
-        self.ctrl = RHCController(model, Q, R, cfg.weights, self.N, cfg.u_max, cfg.rate, solver=cfg.solver,
+        self.ctrl = RHCController(model, Q, R, cfg.rhc_weights, self.N, cfg.u_max, cfg.rate, solver=cfg.solver,
                                   heading_limit=cfg.heading_limit, heading_constraint=cfg.heading_constraint,
                                   iteration_budget=ORACLE_ITERATION_BUDGET)
         # Loads held over each sample: the mean over the integration steps of that sample (midpoints).
-        t0 = cfg.identification_time
+        t0 = cfg.identification
         n = int(round(cfg.duration / cfg.Ts)) + self.N
         t = t0 + cfg.dt * (np.arange(n * self.sub) + 0.5)
         self.held = np.column_stack(real.sim.loads.forces(t)).reshape(n, self.sub, 3).mean(axis=1) / self.scale
@@ -141,4 +154,5 @@ class PreviewRHC(_Oracle):
 
     def state(self) -> np.ndarray:
         k = int(round((self.t - self.t0) / self.real.config.Ts))
-        return np.concatenate([self.hull, self.held[k:k + self.N].ravel()])
+        hull = self.hull if self.ctrl.model.hull_size == 5 else np.append(self.hull, self.delta)
+        return np.concatenate([hull, self.held[k:k + self.N].ravel()])

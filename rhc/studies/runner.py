@@ -17,7 +17,6 @@ import numpy as np
 from scipy import linalg
 
 from plant.linearize import rudder_to_roll, thesis_rudder_to_roll
-from plant.rudder import Rudder
 from plant.scenarios import SERVICE_SPEED, Scenario, scenario, thesis_grid
 from plant.units import to_deg
 from plant.vessel import NavalVessel
@@ -256,7 +255,7 @@ def _h2_squared(tf: control.TransferFunction) -> float:
     return float((ss.C @ P @ ss.C.T)[0, 0])
 
 
-def thesis_grid_table(vessel: NavalVessel | None = None, rudder: Rudder | None = None,
+def thesis_grid_table(vessel=None, rudder=None,
                       speed: float = SERVICE_SPEED) -> list[dict]:
     """The thesis grid: ours beside tables 5.1-6.6 for each cell.
 
@@ -269,7 +268,8 @@ def thesis_grid_table(vessel: NavalVessel | None = None, rudder: Rudder | None =
     sinusoidal disturbance at ``w0``, ``100 (1 - |S(j w0)|)``.
     """
     G = thesis_rudder_to_roll()
-    ours = rudder_to_roll(vessel or NavalVessel(), rudder or Rudder(), speed)
+    vessel = vessel or NavalVessel()
+    ours = rudder_to_roll(vessel, rudder or vessel.default_rudder(), speed)
     designs = {k: thesis_design(k, G)[0] for k in THESIS_DESIGN_NAMES}
     sens = {k: sensitivity(C, G) for k, C in designs.items()}
     sens_hull = {k: sensitivity(C, ours) for k, C in designs.items()}

@@ -1,0 +1,119 @@
+"""Checks of a hull on loading: is it a ship that rolls, steers and answers the rudder as ships do?
+
+``check_vessel`` runs every check of DESIGN.md section 9 on a ``plant.hull.Vessel`` at a speed and raises a
+``ValueError`` naming the quantity, its value and the range expected when one fails; it returns the measured
+values otherwise (``rrs vessels --check NAME`` prints them). The ranges are those of displacement ships, wide
+enough for both built-in hulls (whose values are in the ``Returns`` section):
+
+1. trim: in calm water with the rudder amidships the simulated ship holds the speed (surge acceleration at the
+   trim state below 0.01 m/s^2 - the naval vessel's thrust balances the bare hull, so its rudder's drag
+   decelerates it by 0.001 m/s^2 - and the speed after 100 s within 1 %);
+2. roll mode (``plant.linearize.roll_mode``): natural period 2-60 s, damping ratio 0.005-0.5;
+3. rudder-to-roll step: the inverse response of a rudder below the centre of gravity - the first heel
+   (after 2 s) is opposite to the heel of the steady turn (after a tenth of the yaw time constant, or 60 s);
+4. the linearisation is stabilisable by the rudder (PBH test on every eigenvalue with ``Re >= 0``);
+5. long waves: the roll in beam waves at a quarter of the roll natural frequency, divided by the wave slope
+   ``k zeta``, lies in 0.5-3 (a ship follows the slope of a long wave: 1 / (1 - 1/16) for a perfect follower;
+   the naval vessel's 2.2 comes from its RAO table's sway force acting through the manoeuvring model's
+   sway-roll coupling, DESIGN.md section 9).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import linalg
+
+from plant.hull import Vessel, check_protocol, check_speed
+from plant.linearize import lateral_model, roll_mode
+
+ROLL_PERIOD_RANGE = (2.0, 60.0)
+ROLL_DAMPING_RANGE = (0.005, 0.5)
+SLOPE_RATIO_RANGE = (0.5, 3.0)
+
+
+def _fail(quantity: str, value: float, expected: str, vessel: Vessel, speed: float) -> None:
+    raise ValueError(f"check_vessel({vessel.name}, {speed:g} m/s): {quantity} is {value:.6g}, expected {expected}")
+
+
+def check_vessel(vessel: Vessel, rudder=None, speed: float | None = None) -> dict:
+    """Run the checks of the module docstring on ``vessel`` at ``speed`` (m/s; default mid-range).
+
+    Returns
+    -------
+    dict
+        ``trim_acceleration`` (m/s^2), ``trim_speed_error`` (fraction), ``roll_period`` (s), ``roll_damping``,
+        ``first_heel_deg_per_deg`` and ``steady_heel_deg_per_deg`` of the rudder step (roll per rudder angle
+        after 2 s and in the turn), ``slope_ratio``. Naval vessel at 7.717 m/s: roll period 5.5 s, damping
+        0.094, first and steady heel -0.15 and 0.24, slope ratio 2.2; container ship at 7 m/s: 29.0 s, 0.041,
+        0.007 and -0.83, 0.84.
+
+    Raises
+    ------
+    ValueError
+        The first check that fails, with the quantity, its value and the expected range; or a ``vessel`` that
+        does not implement ``plant.hull.Vessel``, or a speed outside its range.
+    """
+    check_protocol(vessel)
+    rudder = vessel.default_rudder() if rudder is None else rudder
+    speed = check_speed(vessel, 0.5 * sum(vessel.speed_range) if speed is None else speed)
+    out: dict = {}
+
+    x0, f = vessel.simulation_rhs(rudder, speed)
+    acc = abs(f(tuple(x0), 0.0, 0.0, 0.0, 0.0)[0])
+    out["trim_acceleration"] = float(acc)
+    if not acc < 1e-2:
+        _fail("the surge acceleration at the trim state (m/s^2)", acc, "below 0.01", vessel, speed)
+    state, h = tuple(x0.tolist()), 0.25
+    for _ in range(400):  # 100 s of RK4 in calm water, rudder amidships
+        k1 = f(state, 0.0, 0.0, 0.0, 0.0)
+        k2 = f(tuple(a + 0.5 * h * b for a, b in zip(state, k1, strict=True)), 0.0, 0.0, 0.0, 0.0)
+        k3 = f(tuple(a + 0.5 * h * b for a, b in zip(state, k2, strict=True)), 0.0, 0.0, 0.0, 0.0)
+        k4 = f(tuple(a + h * b for a, b in zip(state, k3, strict=True)), 0.0, 0.0, 0.0, 0.0)
+        state = tuple(a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
+                      for a, b1, b2, b3, b4 in zip(state, k1, k2, k3, k4, strict=True))
+    err = abs(state[0] - speed) / speed
+    out["trim_speed_error"] = float(err)
+    if not err < 0.01:
+        _fail("the relative speed change over 100 s of calm-water trim", err, "below 0.01", vessel, speed)
+
+    wn, zeta = roll_mode(vessel, rudder, speed)
+    out["roll_period"], out["roll_damping"] = 2 * math.pi / wn, zeta
+    lo, hi = ROLL_PERIOD_RANGE
+    if not lo <= 2 * math.pi / wn <= hi:
+        _fail("the natural roll period (s)", 2 * math.pi / wn, f"in [{lo:g}, {hi:g}]", vessel, speed)
+    lo, hi = ROLL_DAMPING_RANGE
+    if not lo <= zeta <= hi:
+        _fail("the roll damping ratio", zeta, f"in [{lo:g}, {hi:g}]", vessel, speed)
+
+    A, B, E = lateral_model(vessel, rudder, speed)
+    A4, B4 = A[:4, :4], B[:4]
+    ev = np.linalg.eigvals(A4)
+    slow = [abs(e.real) for e in ev if abs(e.imag) < 1e-9 and e.real < 0]
+    t_turn = min(60.0, 0.1 / min(slow)) if slow else 60.0
+    first = float(linalg.expm(np.block([[A4, B4], [np.zeros((1, 5))]]) * 2.0)[3, 4])
+    steady = float(linalg.expm(np.block([[A4, B4], [np.zeros((1, 5))]]) * max(t_turn, 4 * 2 * math.pi / wn))[3, 4])
+    out["first_heel_deg_per_deg"], out["steady_heel_deg_per_deg"] = first, steady
+    if not first * steady < 0:
+        _fail("the product of the first (2 s) and the steady heel per rudder angle", first * steady,
+              "negative: a rudder below the centre of gravity heels the ship first one way, then the other in the "
+              "turn", vessel, speed)
+
+    for lam in np.linalg.eigvals(A):
+        if lam.real >= -1e-12:
+            rank = np.linalg.matrix_rank(np.hstack([lam * np.eye(5) - A, B]), tol=1e-9 * max(1.0, np.abs(A).max()))
+            if rank < 5:
+                _fail("the PBH rank of (A, B) at an eigenvalue with Re >= 0", rank, "5 (stabilisable by the rudder)",
+                      vessel, speed)
+
+    w = 0.25 * wn
+    g = vessel.g
+    gain = np.asarray(vessel.wave_gain(rudder, speed, math.pi / 2, np.array([w])))[:, 0]
+    x = np.linalg.solve(1j * w * np.eye(5) - A, E @ gain)
+    ratio = float(abs(x[3]) / (w * w / g))
+    out["slope_ratio"] = ratio
+    lo, hi = SLOPE_RATIO_RANGE
+    if not lo <= ratio <= hi:
+        _fail(f"the beam-sea roll per wave slope at {w:.3g} rad/s", ratio, f"in [{lo:g}, {hi:g}]", vessel, speed)
+    return out
