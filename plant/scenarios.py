@@ -6,10 +6,11 @@
 - Container-ship cases (DESIGN.md section 9). With a 29 s roll period only long swell met from the stern
   quarter rolls this hull: the encounter frequency ``w - w^2 U cos(chi) / g`` of a 22-24 s swell falls on its
   roll resonance (0.22 rad/s), and the long wave's slope is hardly averaged over the 175 m hull
-  (``sinc(k L cos(chi) / 2)`` about 0.97). Beam seas of T1 8-12 s roll it by a few tenths of a degree. Both
-  have an open-loop roll of 1.6-1.7 deg RMS (linear, ``plant.wave_response.roll_variance``):
-  S1 old swell, JONSWAP Hs 5 m, Tp 24 s, gamma 5, 45 deg from the stern, at 7.0 m/s (its MSS design speed);
-  S2 a younger swell, JONSWAP Hs 6 m, Tp 22 s, gamma 3.3, 50 deg, at 9.0 m/s.
+  (``sinc(k L cos(chi) / 2)`` about 0.97). Beam seas of T1 8-12 s roll it by a few tenths of a degree, and
+  even in these heavy swells its open loop rolls 1.5-2 deg RMS (the nonlinear hull over 300 s rolls about 0.8
+  times the linear prediction of ``plant.wave_response.roll_variance``, 1.96 and 2.0 deg):
+  S1 old swell, JONSWAP Hs 6 m, Tp 24 s, gamma 5, 45 deg from the stern, at 7.0 m/s (its MSS design speed);
+  S2 a younger swell, JONSWAP Hs 7 m, Tp 22 s, gamma 3.3, 50 deg, at 9.0 m/s.
 - The thesis grid (tables 5.1-6.6): 8 m/s, wave periods 6, 8, 10 s, quartering / beam / bow / head,
   with the wave-induced roll modelled as the second-order output disturbance of thesis eq. 3.13,
   ``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s + w0^2)``, ``lambda = 0.25``, ``w0`` the encounter
@@ -41,8 +42,8 @@ class Scenario:
 
 
 # JONSWAP swells: T1 from the peak period by the ITTC ratio (SeaState uses tp itself).
-_S1 = SeaState(5.0, 24.0 / ITTC_TP_OVER_T1, 45 * DEG, "jonswap", 5.0, 24.0)
-_S2 = SeaState(6.0, 22.0 / ITTC_TP_OVER_T1, 50 * DEG, "jonswap", 3.3, 22.0)
+_S1 = SeaState(6.0, 24.0 / ITTC_TP_OVER_T1, 45 * DEG, "jonswap", 5.0, 24.0)
+_S2 = SeaState(7.0, 22.0 / ITTC_TP_OVER_T1, 50 * DEG, "jonswap", 3.3, 22.0)
 
 SCENARIOS: dict[str, Scenario] = {
     "A": Scenario("A", SeaState(2.5, 7.5, 90 * DEG), SERVICE_SPEED),

@@ -134,3 +134,43 @@ def test_numerical_linearisation_of_the_naval_vessel_equals_the_analytic_one(spe
     ss = linearize(vessel, rudder, speed)
     assert ss.ninputs == 1 and ss.noutputs == 4
     np.testing.assert_allclose(ss.A, A_num)
+
+
+def test_container_pipeline_needs_the_servo_in_its_model():
+    """On S1 (seed 0) the RHC with the 1 s servo in its prediction model reduces the roll within the container's
+    own 10 deg / 5 deg/s bounds, and by more than the same controller predicting with the command as the rudder
+    angle (59.6 vs 57.5 % measured), which is why ``model_servo="auto"`` models it here."""
+    from dataclasses import replace
+
+    from plant import load_vessel
+    from plant.scenarios import scenario
+    from rhc.studies.experiment import ExperimentConfig, Realisation
+
+    vessel, rudder = load_vessel("container")
+    cfg = ExperimentConfig(scenario=scenario("S1"), vessel=vessel, rudder=rudder, duration=300.0)
+    assert cfg.identification == 1000.0 and cfg.warm_up == 320.0
+    assert cfg.model_servo_time_constant == 1.0 and (cfg.u_max, cfg.rate) == (10 * DEG, 5 * DEG)
+    out = {}
+    for servo in (True, False):
+        real = Realisation(replace(cfg, model_servo=servo), 0)
+        real.evaluate("open")
+        real.evaluate("rhc")
+        m = real.measures("rhc")
+        assert m.bound_violations == 0
+        assert np.max(np.abs(real.results["rhc"].delta)) <= 10 * DEG + 1e-12
+        out[servo] = m.roll_rms_reduction_pct
+    assert out[True] > 50.0 and out[True] > out[False] + 1.0
+
+
+def test_vessel_checks_name_the_failing_quantity():
+    from dataclasses import replace
+
+    from plant import check_vessel
+
+    ship = ContainerShip()
+    out = check_vessel(ship, ContainerRudder(), 7.0)
+    assert out["roll_period"] == pytest.approx(29.0, abs=0.5) and out["first_heel_deg_per_deg"] > 0
+    assert out["steady_heel_deg_per_deg"] < 0 and 0.8 < out["slope_ratio"] < 0.9
+    # A GM of 0.003 m gives a 290 s roll period: outside what a displacement ship has.
+    with pytest.raises(ValueError, match="natural roll period"):
+        check_vessel(replace(ship, GM=0.003), ContainerRudder(), 7.0)

@@ -60,10 +60,11 @@ SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
 # 39.4 % roll RMS reduction), 1000 s and 320 s for the container ship (29 s).
 IDENTIFICATION_PERIODS = 36
 # model_servo="auto" models the steering machinery's servo when its time constant is at least this many control
-# periods. Container ship (1 s servo, S1, seeds 0-1): 53.4 / 48.0 % roll RMS reduction with the servo in the
-# model, 28.4 / -45.8 % without. Naval vessel (0.1 s servo), 20 realisations: A / B / C 38.9 / 49.6 / 39.7 %
-# without, 39.5 / 51.6 / 40.5 % with; the default keeps it out there, so that the naval vessel's published
-# results stay as they are (``model_servo=True`` gives the gain).
+# periods. Container ship (1 s servo), seeds 0-3, mean roll RMS reduction with / without the servo in the model:
+# S1 63.2 / 60.7 %, S2 53.9 / 48.0 % (with the naval vessel's unscaled weights it was the difference between
+# 53 and 28 % on S1 seed 0). Naval vessel (0.1 s servo), seeds 0-19: A / B / C 38.9 / 49.6 / 39.7 % without,
+# 39.5 / 51.6 / 40.5 % with; the default keeps it out there so that the naval vessel's published results stay
+# as they are (``model_servo=True`` gives the gain).
 SERVO_MODEL_MIN = 0.5
 WARM_UP_PERIODS = 11
 # Shortest open-loop identification: the shaping filters need a few wave periods of data (30 s = 120 samples).
