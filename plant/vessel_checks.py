@@ -65,15 +65,10 @@ def check_vessel(vessel: Vessel, rudder=None, speed: float | None = None) -> dic
     out["trim_acceleration"] = float(acc)
     if not acc < 1e-2:
         _fail("the surge acceleration at the trim state (m/s^2)", acc, "below 0.01", vessel, speed)
-    state, h = tuple(x0.tolist()), 0.25
-    for _ in range(400):  # 100 s of RK4 in calm water, rudder amidships
-        k1 = f(state, 0.0, 0.0, 0.0, 0.0)
-        k2 = f(tuple(a + 0.5 * h * b for a, b in zip(state, k1, strict=True)), 0.0, 0.0, 0.0, 0.0)
-        k3 = f(tuple(a + 0.5 * h * b for a, b in zip(state, k2, strict=True)), 0.0, 0.0, 0.0, 0.0)
-        k4 = f(tuple(a + h * b for a, b in zip(state, k3, strict=True)), 0.0, 0.0, 0.0, 0.0)
-        state = tuple(a + h / 6 * (b1 + 2 * b2 + 2 * b3 + b4)
-                      for a, b1, b2, b3, b4 in zip(state, k1, k2, k3, k4, strict=True))
-    err = abs(state[0] - speed) / speed
+    from plant.simulation import ShipSimulator
+
+    _, final, _ = ShipSimulator(vessel, rudder, speed).run(None, 100.0)  # calm water, rudder amidships
+    err = abs(final[0] - speed) / speed
     out["trim_speed_error"] = float(err)
     if not err < 0.01:
         _fail("the relative speed change over 100 s of calm-water trim", err, "below 0.01", vessel, speed)

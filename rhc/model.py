@@ -108,15 +108,25 @@ def ship_load_model(vessel, rudder, speed: float, Ts: float = 0.25, yaw: bool = 
     receives (6 hull states, ``SERVO_STATE`` last); with ``servo = 0`` the rudder angle is the command (5).
     """
     A, B, E = lateral_model(vessel, rudder, speed)
-    E = E[:, 1:3 if yaw else 2] * vessel.restoring
     if not (np.isfinite(servo) and servo >= 0):
         raise ValueError(f"servo must be a time constant >= 0 in s, got {servo}")
-    if servo > 0:
-        A = np.block([[A, B], [np.zeros((1, 5)), -np.ones((1, 1)) / servo]])
-        B = np.vstack([np.zeros((5, 1)), [[1.0 / servo]]])
-        E = np.vstack([E, np.zeros((1, E.shape[1]))])
+    A, B, E = with_servo(A, B, E[:, 1:3 if yaw else 2] * vessel.restoring, servo)
     Ad, BE = discretize(A, np.hstack([B, E]), Ts)
     return Ad, BE[:, :1], BE[:, 1:]
+
+
+def with_servo(A: np.ndarray, B: np.ndarray, E: np.ndarray, servo: float):
+    """Continuous ``(A, B, E)`` of a hull driven through a first-order servo ``delta' = (u - delta) / servo``.
+
+    The rudder angle ``delta`` becomes the last state and ``u`` (the command the machinery receives) the input;
+    ``servo = 0`` returns the hull as it is (the rudder angle is the command).
+    """
+    if servo <= 0:
+        return A, B, E
+    n = A.shape[0]
+    A = np.block([[A, B], [np.zeros((1, n)), -np.ones((1, 1)) / servo]])
+    B = np.vstack([np.zeros((n, 1)), [[1.0 / servo]]])
+    return A, B, np.vstack([E, np.zeros((1, E.shape[1]))])
 
 
 def _stable(name: str, M: np.ndarray) -> np.ndarray:

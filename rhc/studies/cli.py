@@ -358,10 +358,9 @@ def _scenario_names(args) -> list[str]:
     if given:
         return list(given)
     vessel = args.vessel if args.vessel in BUILT_IN else "naval"
-    named = [n for n, sc in SCENARIOS.items() if sc.vessel == vessel and n != "M"]
-    if getattr(args, "command", None) == "run" or not hasattr(args, "scenarios"):
-        return [default_scenario(vessel)]
-    return named
+    if hasattr(args, "scenarios"):  # horizon-study, compare: every scenario of the hull but the moderate M
+        return [n for n, sc in SCENARIOS.items() if sc.vessel == vessel and n != "M"]
+    return [default_scenario(vessel)]
 
 
 def cmd_vessels(args, argv) -> int:

@@ -389,10 +389,8 @@ def augmented_model(config: ExperimentConfig, estimator) -> tuple[AugmentedModel
         if rho_q >= 1.0:
             block[0] *= (0.995 / rho_q) ** np.arange(1, q + 1)
         start += q
-    if estimator.n_hull == 6:
-        model = AugmentedModel.build_load(estimator.Ac, estimator.Bc, estimator.Ec, Ad, config.Ts, estimator.orders)
-    else:
-        model = AugmentedModel.for_ship_load(v, r, config.scenario.speed, Ad, config.Ts, estimator.orders)
+    # The hull the filter was identified through (``fit_load_estimator``: with the servo if the model has one).
+    model = AugmentedModel.build_load(estimator.Ac, estimator.Bc, estimator.Ec, Ad, config.Ts, estimator.orders)
     return model, estimator.augmented_process_noise()
 
 

@@ -37,9 +37,9 @@ import osqp
 from scipy import sparse
 
 from plant import seakeeping as sk
-from plant.linearize import linear_matrices, load_matrix
+from plant.linearize import lateral_model
 from rhc.interface import Telemetry
-from rhc.model import discretize
+from rhc.model import discretize, with_servo
 
 VARIANTS = ("both", "magnitude", "rate", "none")
 # Weight of the mean square command against the mean square roll: small, it only makes the optimum unique.
@@ -112,17 +112,9 @@ def servo_model(vessel, rudder, speed: float, time_constant: float, dt: float):
     ``B`` maps the held command, ``E`` (6x3) the held loads ``[Y, K, N]``. With ``time_constant = 0`` the
     rudder follows the command at once and ``delta`` is the command itself.
     """
-    A5, B5 = linear_matrices(vessel, rudder, speed)
-    E5 = load_matrix(vessel, rudder, speed)
-    A = np.zeros((6, 6))
-    A[:5, :5] = A5
-    A[:5, 5:] = B5
-    B = np.zeros((6, 1))
-    E = np.zeros((6, 3))
-    E[:5] = E5
+    A5, B5, E5 = lateral_model(vessel, rudder, speed)
     if time_constant > 0:
-        A[5, 5] = -1.0 / time_constant
-        B[5, 0] = 1.0 / time_constant
+        A, B, E = with_servo(A5, B5, E5, time_constant)
         Ad, BE = discretize(A, np.hstack([B, E]), dt)
         return Ad, BE[:, :1], BE[:, 1:]
     Ad, BE = discretize(A5, np.hstack([B5, E5]), dt)

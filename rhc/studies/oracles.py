@@ -34,7 +34,7 @@ import numpy as np
 
 from plant.linearize import lateral_model
 from rhc.controller import RHCController
-from rhc.model import SERVO_STATE, SHIP_STATES, AugmentedModel, discretize
+from rhc.model import SERVO_STATE, SHIP_STATES, AugmentedModel, discretize, with_servo
 
 
 class _Oracle(ABC):
@@ -101,13 +101,8 @@ def preview_model(vessel, rudder, speed: float, horizon: int, Ts: float = 0.25, 
     """The hull with a shift register of the next ``horizon`` samples of ``[Y, K, N] / (rho g disp GM)``; with a
     servo time constant ``servo`` > 0 (s) the rudder angle is a hull state as in ``rhc.model.ship_load_model``."""
     A, B, E = lateral_model(vessel, rudder, speed)
-    E = E * vessel.restoring
-    nh = 5
-    if servo > 0:
-        A = np.block([[A, B], [np.zeros((1, 5)), -np.ones((1, 1)) / servo]])
-        B = np.vstack([np.zeros((5, 1)), [[1.0 / servo]]])
-        E = np.vstack([E, np.zeros((1, 3))])
-        nh = 6
+    A, B, E = with_servo(A, B, E * vessel.restoring, servo)
+    nh = A.shape[0]
     Ad, BE = discretize(A, np.hstack([B, E]), Ts)
     n = nh + 3 * horizon
     Af = np.zeros((n, n))
