@@ -168,9 +168,10 @@ class ReidentifyingRHC:
         self.controller.reset(x0)
         self._reset_record()
 
-    def step(self, y, u_prev: float | None = None, psi_ref: float | None = None) -> float:
-        """``RHCController.step`` of the controller in use, then the record and, every ``every`` s, a check."""
-        u = self.controller.step(y, u_prev, psi_ref)
+    def step(self, y, u_prev: float | None = None, psi_ref: float | None = None, preview=None) -> float:
+        """``RHCController.step`` of the controller in use (with the wave ``preview``, if any), then the record
+        and, every ``every`` s, a check."""
+        u = self.controller.step(y, u_prev, psi_ref, preview)
         if u_prev is not None and self._u and math.isfinite(float(u_prev)):
             # The previous period's command was overridden: the record keeps what the rudder was given.
             u_max = self.controller.u_max
@@ -215,7 +216,7 @@ class ReidentifyingRHC:
                                                                      ref.q_ship).fit(y, u)
             if model.is_stable:
                 aug = AugmentedModel.build_load(model.Ac, model.Bc, model.Ec, model.stable_A_d(), old.Ts,
-                                                model.orders)
+                                                model.orders, old.model.load_input)
                 ctrl = RHCController(aug, model.augmented_process_noise(), old.measurement_noise, old.weights,
                                      old.N, old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver,
                                      old.heading_limit, old.heading_constraint, old.heading_margin,

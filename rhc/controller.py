@@ -43,6 +43,7 @@ from rhc.backends import BUDGET_STATUS, make_backend
 from rhc.cost import RHCWeights, stage_weights, terminal_weight
 from rhc.interface import Telemetry
 from rhc.model import AugmentedModel
+from rhc.preview import PREVIEW_FAULT_KINDS, PreviewFusion
 from rhc.qp import check_horizon, condense, output_prediction, rudder_bounds, slack_rows
 
 # Bounds larger than these are almost certainly degrees passed as radians.
@@ -54,7 +55,7 @@ MAX_RATE = 2.0
 MEASUREMENT_LIMITS = (2.0, 0.5, 1.4, 1e4)
 FAULT_KINDS = ("measurement_nonfinite", "measurement_out_of_range", "measurement_gated", "filter_reinitialised",
                "filter_exception", "solver_exception", "solver_not_solved", "solver_nonfinite", "budget_exceeded",
-               "u_prev_ignored", "u_prev_clipped")
+               "u_prev_ignored", "u_prev_clipped") + PREVIEW_FAULT_KINDS
 _OSQP_POSITIVE = ("rho", "sigma", "eps_abs", "eps_rel", "eps_prim_inf", "eps_dual_inf",
                   "adaptive_rho_tolerance", "adaptive_rho_fraction", "delta")
 _OSQP_COUNTS = ("check_termination", "adaptive_rho_interval", "polish_refine_iter", "scaling")
@@ -93,6 +94,8 @@ HEADING_SLACK_SCALE = 1e-2
 # of the steps at 0.3 point of roll at most, 2000 stops 0.2-16 % at up to 0.75 point.
 OSQP_ITERATION_BUDGET = 500
 OSQP_HEADING_ITERATION_BUDGET = 4000
+# The longest horizon "auto" solves with OSQP (the design's solver); beyond it, DAQP (``solver``).
+OSQP_MAX_AUTO_HORIZON = 20
 DAQP_ITERATIONS_PER_VARIABLE = 5
 DAQP_MIN_ITERATION_BUDGET = 100
 # OSQP's sigma with a heading bound (default 1e-6): case B, N = 30, 5 deg, 1200 steps, seeds 2 and 15: largest
@@ -141,10 +144,12 @@ class RHCController:
         QP backend (``rhc.backends``): OSQP (as the design calls for), a persistent ``daqp.Model`` (dual
         active-set, exact on these small QPs and faster; ``benchmarks/solver_timing.py``), or any installed
         qpsolvers solver (one fresh solve per step: for comparisons, not for speed). ``"auto"`` (default) is
-        OSQP without a heading limit and DAQP with one: with the 5 deg limit OSQP needs a median of 150-800
-        iterations and up to its budget, DAQP at most 120, and DAQP's p99.9 step is 20-90x shorter in CPU time
-        (``benchmarks/step_latency.py``). The attribute ``solver`` holds the backend in force and
-        ``backend`` the object (``solve(q, lower, upper, warm)``), which a fault-injection test may replace.
+        OSQP up to ``OSQP_MAX_AUTO_HORIZON`` without a heading limit, DAQP beyond it or with one: with the 5 deg
+        limit OSQP needs a median of 150-800 iterations and up to its budget, DAQP at most 120, and DAQP's p99.9
+        step is 20-90x shorter in CPU time (``benchmarks/step_latency.py``); at N = 40 OSQP's budget stopped
+        3-14 of 1200 steps (case A, seeds 0-2), DAQP none, with the same roll to 0.03 point. The attribute
+        ``solver`` holds the backend in force and ``backend`` the object (``solve(q, lower, upper, warm)``),
+        which a fault-injection test may replace.
     heading_limit : float, optional
         Bound ``psi_max`` (rad, > 0) on the predicted heading deviation ``|psi_{k+j} - psi_ref|``,
         ``j = 1..N`` (``rhc.qp``); none by default.
@@ -197,7 +202,7 @@ class RHCController:
         if heading_limit is not None:
             heading_limit = _check_bound("heading_limit", heading_limit, MAX_ANGLE, "rad", "5 deg = 0.0873 rad")
         if solver == "auto":
-            solver = "osqp" if heading_limit is None else "daqp"
+            solver = "osqp" if heading_limit is None and self.N <= OSQP_MAX_AUTO_HORIZON else "daqp"
         if heading_constraint not in HEADING_CONSTRAINTS:
             raise ValueError(f"heading_constraint must be one of {HEADING_CONSTRAINTS}, got {heading_constraint!r}")
         heading_margin = _real("heading_margin", heading_margin)
@@ -233,6 +238,11 @@ class RHCController:
         self.heading_margin = heading_margin
         self._i_psi = model.index("psi")
         self.heading_bounds = None if heading_limit is None else self._heading_bounds()
+        self._fusion = None
+        if model.load_input is not None and model.disturbance == "load":
+            prior, L = self.kalman.steady_state_prior_covariance, self.kalman.steady_state_gain()
+            self._fusion = PreviewFusion(model, self.Qbar, self.Tbar, self.P, self.N,
+                                         prior - L @ model.C @ prior, self.process_noise)
         self._build_qp()
         self.osqp_settings = dict(DEFAULT_OSQP_SETTINGS)
         if heading_limit is not None:
@@ -283,6 +293,10 @@ class RHCController:
                 self._H_qp = np.block([[self.H, z], [z.T, np.full((1, 1), HEADING_SLACK_WEIGHT * sigma**2)]])
                 self._FO = np.vstack([self.F, O, O])
                 self._q = np.concatenate([np.zeros(N), [HEADING_PENALTY * sigma]])
+        self._FO_w = None
+        if self._fusion is not None:
+            F_w, G_w = self._fusion.F_w, self._fusion.G_w
+            self._FO_w = np.vstack([F_w] + [G_w] * ((self._FO.shape[0] - N) // N))
         self._nvar = self._H_qp.shape[0]
         self._rate_row = self._nvar
         self._heading_rows = slice(self._nvar + N, A.shape[0])
@@ -313,6 +327,8 @@ class RHCController:
         self.last_iterations = 0
         self.last_solve_time = 0.0
         self.last_used_fallback = False
+        self.last_preview_used = False
+        self.preview_steps = 0
 
     @property
     def predicted_inputs(self) -> np.ndarray:
@@ -387,8 +403,9 @@ class RHCController:
             raise ValueError(f"u_prev must be finite and within +-u_max = {self.u_max:.4g} rad, got {u_prev}")
         return self._solve(x0, u_prev)
 
-    def _solve(self, x0: np.ndarray, u_prev: float) -> np.ndarray:
-        # step() calls this directly: its x0 is the filter's (always finite) estimate, its u_prev is clipped.
+    def _solve(self, x0: np.ndarray, u_prev: float, w: np.ndarray | None = None) -> np.ndarray:
+        # step() calls this directly: its x0 is the filter's (always finite) estimate, its u_prev is clipped;
+        # w is the preview's correction of the forecast loads (rhc.preview), already checked.
         N, i = self.N, self._i_psi
         d = float(x0[i]) - self.psi_ref
         if not -math.pi <= d < math.pi:  # the heading deviation, wrapped into [-pi, pi)
@@ -397,6 +414,8 @@ class RHCController:
         r = self._rate_row
         self._l[r], self._u[r] = u_prev - self.du_max, u_prev + self.du_max
         q = self._FO @ x0
+        if w is not None:
+            q += self._FO_w @ w.ravel()
         if self.heading_limit is not None:
             z, rows = q[N:], self._heading_rows
             np.subtract(self._zl, z, out=self._l[rows])
@@ -473,7 +492,7 @@ class RHCController:
         out["filter_reinitialised"] = rej["reinitialised"]
         return out
 
-    def step(self, y, u_prev: float | None = None, psi_ref: float | None = None) -> float:
+    def step(self, y, u_prev: float | None = None, psi_ref: float | None = None, preview=None) -> float:
         """One control period: measurement in, rudder command (rad) out.
 
         Parameters
@@ -489,12 +508,19 @@ class RHCController:
             New heading reference (rad, same convention as the measured ``psi``); kept as ``psi_ref`` for
             the following steps. The cost's heading term and the heading constraint act on the deviation
             from it, wrapped into ``[-pi, pi)``.
+        preview : plant.preview.Preview, optional
+            The newest wave-load forecast (leads relative to this measurement), fused with the filter's own
+            load forecast and entering the QP's linear term only (``rhc.preview``). One that is late
+            (``age > latency + update_period``), malformed, non-finite or absurd is ignored and counted in
+            ``fault_counts``; the step is then the one without preview. ``preview_steps`` counts the steps
+            that used one, ``last_preview_used`` says whether this one did.
 
         Raises
         ------
         TypeError, ValueError
             If ``y`` is not 4 real numbers (or None), ``u_prev`` is not a real number or ``psi_ref`` is not
-            a finite one: a programming error, not a sensor fault.
+            a finite one, or a preview is given to a controller whose model takes none (``model.load_input``
+            None): a programming error, not a sensor fault.
 
         Returns
         -------
@@ -515,7 +541,19 @@ class RHCController:
         except (FloatingPointError, np.linalg.LinAlgError, ValueError):
             self._faults["filter_exception"] += 1
             self.kalman.reinitialise(None if y is None else np.where(np.isfinite(y), y, np.nan))
-        plan = self._solve(self.kalman.x, self.u_prev)
+        w = None
+        if preview is not None:
+            if self._fusion is None:
+                raise ValueError("this controller's model takes no preview: build it on the load-disturbance "
+                                 "model with load_input (rhc.model.load_columns)")
+            kind = self._fusion.fault(preview)
+            if kind is None:
+                w = self._fusion.correction(preview, self.kalman.x)
+                self.preview_steps += 1
+            else:
+                self._faults[kind] += 1
+        self.last_preview_used = w is not None
+        plan = self._solve(self.kalman.x, self.u_prev, w)
         u = float(plan[0])
         self._plan = plan
         self.u_prev = u

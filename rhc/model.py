@@ -115,6 +115,14 @@ def ship_load_model(vessel, rudder, speed: float, Ts: float = 0.25, yaw: bool = 
     return Ad, BE[:, :1], BE[:, 1:]
 
 
+def load_columns(vessel, rudder, speed: float, Ts: float = 0.25, servo: float = 0.0) -> np.ndarray:
+    """The ZOH hull's columns of the held roll, yaw and sway loads, each on the scale ``load / (rho g disp GM)``
+    (``(hull states, 3)``, the columns of ``ship_load_model`` and the sway force's): what a wave preview drives."""
+    A, B, E = lateral_model(vessel, rudder, speed)
+    A, B, E = with_servo(A, B, E[:, [1, 2, 0]] * vessel.restoring, servo)
+    return discretize(A, np.hstack([B, E]), Ts)[1][:, 1:]
+
+
 def with_servo(A: np.ndarray, B: np.ndarray, E: np.ndarray, servo: float):
     """Continuous ``(A, B, E)`` of a hull driven through a first-order servo ``delta' = (u - delta) / servo``.
 
@@ -152,6 +160,9 @@ class AugmentedModel:
     states : tuple of str
         Name of each state (``SLIDES_STATES`` or ``load_states(q)``).
     disturbance : {"slides", "load"}
+    load_input : ndarray (hull states, 3) or None
+        The hull's ZOH columns of the held roll, yaw and sway loads (``load_columns``), which a wave preview
+        drives (``rhc.preview``); None: the model takes no preview.
     """
 
     A: np.ndarray
@@ -160,6 +171,7 @@ class AugmentedModel:
     Ts: float
     states: tuple = SLIDES_STATES
     disturbance: str = "slides"
+    load_input: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = np.shape(self.A)[0] if np.ndim(self.A) == 2 and not isinstance(self.A, str) else -1
@@ -173,6 +185,8 @@ class AugmentedModel:
         if len(self.states) != n:
             raise ValueError(f"states must name all {n} states, got {len(self.states)} names")
         check_disturbance(self.disturbance)
+        if self.load_input is not None:
+            check_matrix("load_input", self.load_input, (self.hull_size, 3))
 
     @property
     def n(self) -> int:
@@ -233,13 +247,15 @@ class AugmentedModel:
 
     @classmethod
     def build_load(cls, Ac: np.ndarray, Bc: np.ndarray, Ec: np.ndarray, Ad: np.ndarray,
-                   Ts: float = 0.25, orders: tuple[int, ...] | None = None) -> AugmentedModel:
+                   Ts: float = 0.25, orders: tuple[int, ...] | None = None,
+                   load_input: np.ndarray | None = None) -> AugmentedModel:
         """Stack the ship model ``(Ac, Bc)``, its load inputs ``Ec`` and the load filters ``Ad``.
 
         One load (``Ec`` 5x1): ``Ad`` is its q x q companion. Roll and yaw loads (``Ec`` 5x2, see
         ``ship_load_model(yaw=True)``): ``Ad`` is block-diagonal with blocks of ``orders = (q, q')``, and load
         ``j`` enters the hull through ``Ec[:, j]`` from the first state of its block. A 6-state hull (``Ac``
-        6x6, ``ship_load_model(servo=T)``) carries the servo's rudder angle as its last state.
+        6x6, ``ship_load_model(servo=T)``) carries the servo's rudder angle as its last state. ``load_input``
+        (``load_columns``) lets the model take a wave preview.
         """
         nh = np.shape(Ac)[0] if np.ndim(Ac) == 2 else 0
         if nh not in (5, 6):
@@ -272,7 +288,8 @@ class AugmentedModel:
         C = np.zeros((4, n))
         for i, name in enumerate(MEASUREMENTS):
             C[i, SHIP_STATES.index(name)] = 1.0
-        return cls(A, B, C, float(Ts), load_states(orders, servo=nh == 6), "load")
+        return cls(A, B, C, float(Ts), load_states(orders, servo=nh == 6), "load",
+                   None if load_input is None else np.asarray(load_input, dtype=float))
 
     @classmethod
     def for_ship(cls, vessel, rudder, speed: float, Aw: np.ndarray,
@@ -289,7 +306,7 @@ class AugmentedModel:
         (``ship_load_model``)."""
         Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, Ts, yaw=orders is not None and len(orders) == 2,
                                      servo=servo)
-        return cls.build_load(Ac, Bc, Ec, Ad, Ts, orders)
+        return cls.build_load(Ac, Bc, Ec, Ad, Ts, orders, load_columns(vessel, rudder, speed, Ts, servo))
 
 
 def roll_spectrum(model: AugmentedModel, Qd, omega) -> np.ndarray:

@@ -84,26 +84,44 @@ def condense(A, B, Qbar, Rbar, Tbar, P, N: int) -> tuple[np.ndarray, np.ndarray]
     H : ndarray (N m, N m), symmetric positive definite
     F : ndarray (N m, n)
     """
+    A, B, Gamma, Omega, Gammabar, Omegabar, Qblk, Tblk = _prediction_blocks(A, B, Qbar, Tbar, P, N)
+    m = B.shape[1]
+    Rblk = np.kron(np.eye(N), np.atleast_2d(Rbar).astype(float).reshape(m, m))
+    H = Gamma.T @ Qblk @ Gamma + Rblk + Tblk @ Gammabar + Gammabar.T @ Tblk.T
+    return 0.5 * (H + H.T), Gamma.T @ Qblk @ Omega + Tblk @ Omegabar
+
+
+def disturbance_gain(A, B, E, Qbar, Tbar, P, N: int) -> np.ndarray:
+    """``F_w`` with which a known input sequence ``w = [w_0; ..; w_{N-1}]`` through ``E`` (``x_{k+1} = A x_k +
+    B u_k + E w_k``) enters the cost of slides eq. (13): ``1/2 U'HU + U'(F x0 + F_w w)`` (+ const).
+
+    With ``X = Omega x0 + Gamma U + Lambda w`` and ``Xbar = Omegabar x0 + Gammabar U + Lambdabar w`` (the
+    prediction matrices of ``E``), ``F_w = Gamma' Q Lambda + T Lambdabar``, the ``F`` of eq. (16) with
+    ``Omega`` replaced by ``Lambda``. ``E`` must not feed the input ``u``: ``w`` is a disturbance.
+
+    Returns
+    -------
+    ndarray (N m, N p), columns ordered step by step (``w_0``'s ``p`` entries first).
+    """
+    A, B, Gamma, _, _, _, Qblk, Tblk = _prediction_blocks(A, B, Qbar, Tbar, P, N)
+    Lam, _, Lambar, _ = prediction_matrices(A, np.asarray(E, dtype=float).reshape(A.shape[0], -1), N)
+    return Gamma.T @ Qblk @ Lam + Tblk @ Lambar
+
+
+def _prediction_blocks(A, B, Qbar, Tbar, P, N: int):
     N = check_horizon(N)
     A = np.atleast_2d(np.asarray(A, dtype=float))
     n = A.shape[0]
     B = np.asarray(B, dtype=float).reshape(n, -1)
     m = B.shape[1]
     Qbar, P = np.asarray(Qbar, float), np.asarray(P, float)
-    Rbar, Tbar = np.atleast_2d(Rbar).astype(float), np.asarray(Tbar, float).reshape(m, n)
+    Tbar = np.asarray(Tbar, float).reshape(m, n)
     Gamma, Omega, Gammabar, Omegabar = prediction_matrices(A, B, N)
     Qblk = np.zeros((N * n, N * n))
     for i in range(N - 1):
         Qblk[i * n:(i + 1) * n, i * n:(i + 1) * n] = Qbar
     Qblk[(N - 1) * n:, (N - 1) * n:] = P
-    Rblk = np.kron(np.eye(N), Rbar)
-    Tblk = np.kron(np.eye(N), Tbar)
-    H1 = Gamma.T @ Qblk @ Gamma + Rblk
-    H2 = Tblk @ Gammabar + Gammabar.T @ Tblk.T
-    F1 = Gamma.T @ Qblk @ Omega
-    F2 = Tblk @ Omegabar
-    H = H1 + H2
-    return 0.5 * (H + H.T), F1 + F2
+    return A, B, Gamma, Omega, Gammabar, Omegabar, Qblk, np.kron(np.eye(N), Tbar)
 
 
 def difference_matrix(N: int) -> np.ndarray:

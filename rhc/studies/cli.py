@@ -35,13 +35,18 @@ from importlib import metadata
 
 from plant.hull import BUILT_IN, load_vessel
 from plant.linearize import roll_mode
+from plant.preview import PREVIEW_KINDS
+from plant.preview_sensors import ASSIMILATION_WINDOW
 from plant.scenarios import SCENARIOS, default_scenario, scenario
 from plant.units import DEG, KNOT
+from plant.wave_radar import NOISE as RADAR_NOISE
+from plant.wave_radar import RANGE as RADAR_RANGE
 from rhc.controller import HEADING_MARGIN
 from rhc.model import DISTURBANCE_MODELS
 from rhc.qp import MAX_HORIZON
 from rhc.studies.engine import Engine, check_scheduler
 from rhc.studies.experiment import AFTER_CHANGE_WINDOW, CONTROLLERS, IDENTIFICATION_MIN, WINDOW_MAX, ExperimentConfig
+from rhc.studies.preview_feed import CORRELATION_LEADS
 from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise, thesis_grid_table
 
 TABLE_COLUMNS = (
@@ -121,6 +126,23 @@ def _number(text: str) -> float:
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def _fraction(text: str) -> float:
+    value = _number(text)
+    if not 0 < value <= 1:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1], got {text!r}")
+    return value
+
+
+def _range_pair(text: str) -> tuple[float, float]:
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"must be NEAR,FAR in m, got {text!r}")
+    near, far = (_number(p) for p in parts)
+    if not 0 <= near < far:
+        raise argparse.ArgumentTypeError(f"needs 0 <= NEAR < FAR (m), got {text!r}")
+    return near, far
 
 
 def _positive(text: str) -> float:
@@ -316,6 +338,10 @@ def _base_config(args) -> ExperimentConfig:
         cfg = replace(cfg, change_to=scenario(change_to), change_at=change_at, reidentify=not args.no_reidentify)
     elif getattr(args, "no_reidentify", False):
         raise ValueError("--no-reidentify needs a sea change (--change-to, --change-at)")
+    if getattr(args, "preview", "none") != "none":
+        cfg = replace(cfg, preview=args.preview, preview_correlation=args.preview_correlation,
+                      preview_range=tuple(args.preview_range), preview_noise=args.preview_noise,
+                      preview_window=args.preview_window)
     if getattr(args, "horizon", 0) is None:
         args.horizon = cfg.rhc_horizon  # --horizon's default: 10, or 30 with a heading limit
     return cfg
@@ -337,7 +363,17 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "heading_margin": None if base.heading_limit is None else base.heading_margin,
             "yaw_load": base.yaw_load if base.disturbance == "load" else False,
             "change_to": None if base.change_to is None else base.change_to.name,
-            "change_at_s": base.change_at, "reidentify": base.reidentify, **extra}
+            "change_at_s": base.change_at, "reidentify": base.reidentify, **_preview_block(base), **extra}
+
+
+def _preview_block(base: ExperimentConfig) -> dict:
+    """The wave preview of a run, as its ``config`` block records it."""
+    kind = base.preview
+    return {"preview": kind,
+            "preview_correlation": base.preview_correlation if kind == "surrogate" else None,
+            "preview_range_m": list(base.preview_range) if kind == "radar" else None,
+            "preview_noise": base.preview_noise if kind == "radar" else None,
+            "preview_window_s": base.preview_window if kind in ("surrogate", "radar") else None}
 
 
 def vessel_parameters(vessel, rudder, speed: float) -> dict:
@@ -469,6 +505,17 @@ def _describe(sc) -> str:
             f"{b['speed_kn']:.3g} kn)")
 
 
+def _describe_preview(base: ExperimentConfig) -> str:
+    kind = base.preview
+    if kind == "surrogate":
+        return f"surrogate, correlation {base.preview_correlation:g}, window {base.preview_window:g} s"
+    if kind == "radar":
+        lo, hi = base.preview_range
+        return (f"radar, cells {lo:g}-{hi:g} m, noise {base.preview_noise:g} of the elevation SD, window "
+                f"{base.preview_window:g} s")
+    return kind
+
+
 def _report_failures(failures: list[dict]) -> None:
     for f in failures:
         where = ", ".join(f"{k} {v}" for k, v in f.items() if k != "error")
@@ -534,6 +581,12 @@ def cmd_run(args, argv) -> int:
               f"{cheap_limit['bound']:.1f} %")
     else:
         print(f"Cheap-control limit (thesis eq. 5.8): not defined here ({cheap_limit['error']})")
+    if base.preview != "none" and "rhc" in summary:
+        e = summary["rhc"]
+        corr = ", ".join(f"{_fmt('{:.3f}', e.get(f'preview_correlation_{lead:g}s'))} at {lead:g} s"
+                         for lead in CORRELATION_LEADS)
+        print(f"RHC wave preview: {_describe_preview(base)}; its roll-moment forecast's correlation with the true "
+              f"moment: {corr}")
     if base.change_to is not None:
         window = min(AFTER_CHANGE_WINDOW, base.duration - base.change_at)
         parts = []
@@ -786,6 +839,20 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
         q.add_argument("--json", default=None, help="write config, runs and summary as JSON to this file")
         q.add_argument("--out", default="rrs-results", help="folder for the figures (created if missing)")
 
+    def preview(q):
+        q.add_argument("--preview", choices=PREVIEW_KINDS, default="none",
+                       help="wave-load preview for the RHC: none (default), surrogate (a forecast of correlation "
+                            "--preview-correlation with the true loads), radar (a virtual wave radar and linear "
+                            "sea reconstruction) or exact (the true future loads, a reference)")
+        q.add_argument("--preview-correlation", type=_fraction, default=0.93,
+                       help="correlation of the surrogate preview with the true loads, in (0, 1] (default 0.93)")
+        q.add_argument("--preview-range", type=_range_pair, default=RADAR_RANGE, metavar="NEAR,FAR",
+                       help="radar range cells from NEAR to FAR m (default 200,1000)")
+        q.add_argument("--preview-noise", type=_positive, default=RADAR_NOISE,
+                       help="radar elevation noise SD as a fraction of the sea's elevation SD (default 0.15)")
+        q.add_argument("--preview-window", type=_positive, default=ASSIMILATION_WINDOW,
+                       help="assimilation window of the radar reconstruction and the surrogate, in s (default 60)")
+
     def disturbance(q, many: bool):
         q.add_argument("--disturbance", type=_choices_list(DISTURBANCE_MODELS), default=["load"],
                        help="RHC disturbance model: load (wave loads through the hull) or slides (the slides' "
@@ -833,6 +900,7 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     run.add_argument("--speed", type=float, default=None, help="ship speed in kn (0 < speed <= 17)")
     common(run, 5)
     disturbance(run, False)
+    preview(run)
     hs = sub.add_parser("horizon-study", help="RHC roll reduction versus horizon N", formatter_class=_Formatter,
                         epilog=f"{SCENARIO_HELP}.", **own)
     hs.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=None,
@@ -841,6 +909,7 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     hs.add_argument("--bound", action="store_true", help="also compute each realisation's clairvoyant bound")
     common(hs, 20)
     disturbance(hs, True)
+    preview(hs)
     cp = sub.add_parser("compare", help="RHC against the thesis comparators, and the thesis grid",
                         formatter_class=_Formatter, epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.", **own)
     cp.add_argument("--scenarios", type=_choices_list(scenario_names, upper=True), default=None,
@@ -865,6 +934,7 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     op.add_argument("--mii-limit", type=_positive, default=1.0, help="MII criterion per minute")
     common(op, 3)
     disturbance(op, False)
+    preview(op)
     vs = sub.add_parser("vessels", help="the built-in hulls (length, GM, roll period, rudder limits, speeds)",
                         formatter_class=_Formatter, **own)
     vs.add_argument("--check", type=_vessel, default=None, metavar="NAME",

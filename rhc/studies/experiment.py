@@ -34,6 +34,8 @@ from estimation.shaping_filter import ShapingFilterEstimator
 from plant import seakeeping as sk
 from plant.hull import Vessel, check_protocol, check_speed
 from plant.linearize import roll_mode, rudder_authority, rudder_to_roll, thesis_rudder_to_roll
+from plant.preview import PREVIEW_KINDS
+from plant.preview_sensors import ASSIMILATION_WINDOW
 from plant.scenarios import Scenario, scenario
 from plant.seaway import WaveRealisation
 from plant.sensors import DEFAULT_NOISE_STD, FaultySensors, Sensors
@@ -41,14 +43,17 @@ from plant.simulation import ShipSimulator, SimulationResult
 from plant.units import DEG, check_positive
 from plant.vessel import NavalVessel
 from plant.wave_loads import SeaChange, WaveLoads
+from plant.wave_radar import NOISE as RADAR_NOISE
+from plant.wave_radar import RANGE as RADAR_RANGE
 from plant.wave_response import encounter_roll_spectrum
 from rhc.adaptive import ReidentifyingRHC
 from rhc.autopilot import CourseAutopilot
 from rhc.comparators import DiscreteController, check_on_plant, thesis_design
 from rhc.controller import HEADING_MARGIN, MEASUREMENT_LIMITS, RHCController
 from rhc.cost import RHCWeights
-from rhc.model import MEASUREMENTS, AugmentedModel, check_disturbance, ship_load_model
+from rhc.model import MEASUREMENTS, AugmentedModel, check_disturbance, load_columns, ship_load_model
 from rhc.qp import check_horizon
+from rhc.studies.preview_feed import PreviewFeed, make_preview_sensor
 
 CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
@@ -147,6 +152,13 @@ class ExperimentConfig:
     RHC's default budget (``RHCController``); a study has no wall-clock budget, so that it stays reproducible.
     ``heading_margin`` is the tightening of the heading limit (``RHCController.heading_margin``).
 
+    ``preview`` gives the RHC a wave-load forecast (``rhc.studies.preview_feed``): ``"none"`` (default),
+    ``"surrogate"`` (correlation ``preview_correlation``, ``plant.preview_sensors.SurrogatePreview``),
+    ``"radar"`` (range cells ``preview_range`` m, elevation noise ``preview_noise`` of its SD,
+    ``plant.wave_radar.RadarPreview``) or ``"exact"``; ``preview_window`` is the assimilation window (s) of
+    the surrogate and the radar. ``preview_faults`` ``((kind, start, end), ...)`` fails the sensor over those
+    seconds of the evaluation window (``plant.preview_sensors.PreviewFaults``).
+
     ``vessel`` is any hull of the ``plant.hull.Vessel`` interface (default the naval vessel) and ``rudder`` its
     rudder (None: ``vessel.default_rudder()``). ``rudder_limits = (max angle rad, max rate rad/s)`` overrides the
     hull's steering-machinery limits and ``servo`` its servo time constant (s); ``u_max``, ``rate`` and
@@ -185,6 +197,12 @@ class ExperimentConfig:
     yaw_load: bool | str = "auto"
     iteration_budget: int | None = None
     heading_margin: float = HEADING_MARGIN
+    preview: str = "none"
+    preview_correlation: float = 0.93
+    preview_range: tuple[float, float] = RADAR_RANGE
+    preview_noise: float = RADAR_NOISE
+    preview_window: float = ASSIMILATION_WINDOW
+    preview_faults: tuple = ()
 
     @property
     def rhc_horizon(self) -> int:
@@ -293,6 +311,26 @@ class ExperimentConfig:
             raise ValueError(f"yaw_load must be True, False or 'auto', got {self.yaw_load!r}")
         if self.reidentify and self.disturbance != "load":
             raise ValueError("reidentify needs the load-disturbance model (disturbance='load')")
+        self._check_preview()
+
+    def _check_preview(self) -> None:
+        if self.preview not in PREVIEW_KINDS:
+            raise ValueError(f"preview must be one of {PREVIEW_KINDS}, got {self.preview!r}")
+        if self.preview == "none":
+            return
+        if self.disturbance != "load":
+            raise ValueError("a wave preview needs the load-disturbance model (disturbance='load')")
+        if self.preview in ("surrogate", "radar") and self.change_to is not None:
+            raise ValueError(f"the {self.preview} preview reads one sea realisation: it does not run with a sea "
+                             "change (use preview='exact')")
+        if not (math.isfinite(self.preview_correlation) and 0 < self.preview_correlation <= 1):
+            raise ValueError(f"preview_correlation must be in (0, 1], got {self.preview_correlation}")
+        lo, hi = self.preview_range
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+            raise ValueError(f"preview_range must be (nearest, farthest) range in m with 0 <= nearest < farthest, "
+                             f"got {self.preview_range}")
+        check_positive("preview_noise", self.preview_noise, "(fraction of the elevation SD)")
+        check_positive("preview_window", self.preview_window, "s")
 
     @property
     def change_time(self) -> float | None:
@@ -327,6 +365,7 @@ class RunMeasures:
     roll_rms_open_after_change: float | None = None
     reidentifications: int | None = None
     reidentification_time: float | None = None
+    preview_correlation: dict | None = None
 
     @property
     def roll_rms_reduction_pct(self) -> float:
@@ -390,7 +429,9 @@ def augmented_model(config: ExperimentConfig, estimator) -> tuple[AugmentedModel
             block[0] *= (0.995 / rho_q) ** np.arange(1, q + 1)
         start += q
     # The hull the filter was identified through (``fit_load_estimator``: with the servo if the model has one).
-    model = AugmentedModel.build_load(estimator.Ac, estimator.Bc, estimator.Ec, Ad, config.Ts, estimator.orders)
+    model = AugmentedModel.build_load(estimator.Ac, estimator.Bc, estimator.Ec, Ad, config.Ts, estimator.orders,
+                                      load_columns(v, r, config.scenario.speed, config.Ts,
+                                                   config.model_servo_time_constant))
     return model, estimator.augmented_process_noise()
 
 
@@ -458,6 +499,7 @@ def measure(res: SimulationResult, open_res: SimulationResult, name: str, config
         fallbacks=res.fallbacks,
         faults=int(sum(res.faults.values())),
         rro_5deg_pct=sk.rro(5 * DEG, roll**2, roll_open**2),
+        preview_correlation=res.meta.get("preview_correlation"),
         **_change_measures(res, open_res, config),
     )
 
@@ -488,7 +530,8 @@ class Realisation:
 
     def __init__(self, config: ExperimentConfig, seed: int) -> None:
         self.config, self.seed = config, int(seed)
-        waves_seed, ident_noise_seed, eval_noise_seed, after_seed = np.random.SeedSequence(self.seed).spawn(4)
+        (waves_seed, ident_noise_seed, eval_noise_seed, after_seed,
+         self._preview_seed) = np.random.SeedSequence(self.seed).spawn(5)
         sc = config.scenario
         realisation = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(waves_seed),
                                              config.n_components)
@@ -568,8 +611,9 @@ class Realisation:
             else:
                 self._hand_over(ctrl)
             if config.reidentify:
-                return ReidentifyingRHC(ctrl, self.estimator(config.disturbance))
-            return ctrl
+                ctrl = ReidentifyingRHC(ctrl, self.estimator(config.disturbance))
+            sensor = make_preview_sensor(config, self.sim.loads, np.random.default_rng(self._preview_seed))
+            return ctrl if sensor is None else PreviewFeed(ctrl, sensor, config.identification, config.Ts)
         return make_comparator(name, config, self.autopilot)
 
     def estimator_after_change(self) -> LoadFilterEstimator:
@@ -632,6 +676,9 @@ class Realisation:
                                  sensors, config.Ts, observer)
         self.wall_time[label] = time.perf_counter() - t0
         res.meta = {"scenario": config.scenario.name, "controller": label, "seed": self.seed, **(meta or {})}
+        if isinstance(ctrl, PreviewFeed):
+            res.meta["preview_correlation"] = ctrl.correlation(self.sim.loads, config.vessel.restoring)
+            ctrl = ctrl.controller
         if isinstance(ctrl, ReidentifyingRHC):
             res.meta["switch_times"] = list(ctrl.switch_times)
         self.results[label] = res

@@ -25,6 +25,7 @@ from rhc.model import roll_spectrum
 from rhc.studies.engine import Engine, TaskFailure
 from rhc.studies.experiment import CONTROLLERS, ExperimentConfig, Realisation, RunMeasures, cheap_control_bound
 from rhc.studies.limits import clairvoyant_bound
+from rhc.studies.preview_feed import CORRELATION_LEADS
 
 RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rms_deg", "roll_rms_open_deg",
                  "roll_rms_reduction_pct", "mii_per_min", "mii_open_per_min", "mii_reduction_pct", "yaw_rms_deg",
@@ -32,7 +33,8 @@ RECORD_FIELDS = ("controller", "disturbance", "horizon", "realisation", "roll_rm
                  "bound_violations", "fallbacks", "faults")
 EXTRA_FIELDS = ("roll_var_reduction_pct", "mii_rice_per_min", "fraction_at_angle_limit", "fraction_at_rate_limit",
                 "rro_5deg_pct", "roll_acc_rms_deg_s2", "bound_roll_rms_reduction_pct", "fraction_of_bound",
-                "roll_rms_reduction_after_change_pct", "reidentifications", "reidentification_time_s")
+                "roll_rms_reduction_after_change_pct", "reidentifications", "reidentification_time_s") + tuple(
+                    f"preview_correlation_{lead:g}s" for lead in CORRELATION_LEADS)
 SLIDES_CASE_A = {"roll_rms_reduction_pct": (55.0, 60.0), "mii_reduction_pct": (80.0, 90.0), "n10_over_n1_pct": 10.0}
 
 
@@ -42,12 +44,15 @@ def _finite_or_none(x):
 
 def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name: str,
            disturbance: str | None = None, seed: int | None = None,
-           identification_stable: bool | None = None, load_model: str | None = None) -> dict:
+           identification_stable: bool | None = None, load_model: str | None = None,
+           preview: str | None = None) -> dict:
     """One run as a flat dict in display units (the ``rrs --json`` record).
 
     ``identification_stable`` says whether the identified disturbance filter of an RHC run was stable (an
     unstable one is scaled to spectral radius 0.995 before use); ``load_model`` which loads the RHC's load
-    model carries (``"roll"`` or ``"roll+yaw"``).
+    model carries (``"roll"`` or ``"roll+yaw"``); ``preview`` the RHC's wave-preview sensor
+    (``ExperimentConfig.preview``), whose forecast's measured correlation with the true roll moment at each of
+    ``CORRELATION_LEADS`` the record carries (``preview_correlation_<lead>s``).
     """
     rhc = m.controller == "rhc"
     rec = {
@@ -59,6 +64,7 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "realisation_seed": seed,
         "identification_stable": identification_stable if rhc else None,
         "load_model": load_model if rhc else None,
+        "preview": preview if rhc else None,
         "roll_rms_deg": float(to_deg(m.roll_rms)),
         "roll_rms_open_deg": float(to_deg(m.roll_rms_open)),
         "roll_rms_reduction_pct": m.roll_rms_reduction_pct,
@@ -86,6 +92,9 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
         "reidentifications": m.reidentifications,
         "reidentification_time_s": m.reidentification_time,
     }
+    corr = m.preview_correlation or {}
+    for lead in CORRELATION_LEADS:
+        rec[f"preview_correlation_{lead:g}s"] = corr.get(lead)
     return {k: _finite_or_none(v) for k, v in rec.items()}
 
 
@@ -152,7 +161,7 @@ def _realisation_task(args) -> tuple[list[dict], dict]:
                     est = real.estimator(d)
                     kind = None if d == "slides" else ("roll+yaw" if est.n_loads == 2 else "roll")
                     recs.append(record(real.measures(label), N, index, scenario_name, d, seed,
-                                       bool(est.is_stable), kind))
+                                       bool(est.is_stable), kind, cfg.preview))
         else:
             real.evaluate(name)
             recs.append(record(real.measures(name), None, index, scenario_name, seed=seed))

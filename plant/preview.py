@@ -1,0 +1,67 @@
+"""The wave-load preview a controller receives from a wave radar / deterministic sea-wave prediction.
+
+A preview is a forecast of the wave loads on the hull over the coming seconds, issued every
+``update_period`` from observations that are ``latency`` old when it arrives (DESIGN.md section 10).
+``Preview`` holds the leads (s after the present measurement) and the predicted loads as the controller's
+load model scales them,
+
+.. math::  d = K_w / (\\rho g \\nabla GM), \\qquad n = N_w / (\\rho g \\nabla GM), \\qquad
+           s = Y_w / (\\rho g \\nabla GM),
+
+(rad of equivalent static heel; the sway force on the same scale, for the hull's sway column), their error
+variances if the sensor knows them, and its age. ``rhc.controller.RHCController.step(preview=...)`` takes it;
+``plant.preview_sensors`` and ``plant.wave_radar`` make it from the simulated sea. This module holds only the
+record, so that a control loop importing ``rhc`` loads no simulation code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+PREVIEW_KINDS = ("none", "surrogate", "radar", "exact")
+
+
+@dataclass(frozen=True)
+class Preview:
+    """A forecast of the wave loads, relative to the present sample (module docstring).
+
+    Attributes
+    ----------
+    lead : ndarray (m,)
+        Seconds after the present measurement, increasing.
+    roll : ndarray (m,)
+        Roll moment ``K_w / (rho g disp GM)`` (rad) at each lead.
+    yaw, sway : ndarray (m,) or None
+        Yaw moment and sway force on the same scale, if the sensor gives them.
+    roll_variance, yaw_variance, sway_variance : ndarray (m,) or None
+        Error variance of each (rad^2); None: the sensor does not know it.
+    age : float
+        Seconds from the newest observation behind the forecast to the present sample.
+    latency : float
+        The sensor's stated latency (s): a forecast is at least this old when it arrives.
+    update_period : float
+        Seconds between the sensor's forecasts. A preview older than ``latency + update_period`` is late.
+    """
+
+    lead: np.ndarray
+    roll: np.ndarray
+    yaw: np.ndarray | None = None
+    sway: np.ndarray | None = None
+    roll_variance: np.ndarray | None = None
+    yaw_variance: np.ndarray | None = None
+    sway_variance: np.ndarray | None = None
+    age: float = 0.0
+    latency: float = 0.0
+    update_period: float = 0.25
+
+    def at(self, lead) -> dict[str, np.ndarray]:
+        """The loads interpolated linearly at ``lead`` (s), NaN outside the forecast's leads."""
+        lead = np.asarray(lead, dtype=float)
+        out = {}
+        for name in ("roll", "yaw", "sway"):
+            v = getattr(self, name)
+            if v is not None:
+                out[name] = np.interp(lead, self.lead, v, left=np.nan, right=np.nan)
+        return out

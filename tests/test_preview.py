@@ -1,0 +1,205 @@
+"""Wave preview: the QP's disturbance term, the fusion, fault handling, and the sensors' stated quality."""
+
+import numpy as np
+import pytest
+
+from estimation import ar_companion
+from plant import NavalVessel, Rudder
+from plant.preview import Preview
+from plant.preview_sensors import ExactPreview, PreviewFaults, SurrogatePreview
+from plant.scenarios import scenario
+from plant.seaway import WaveRealisation
+from plant.units import DEG
+from plant.wave_loads import WaveLoads
+from plant.wave_radar import RadarPreview
+from rhc import AugmentedModel, RHCController
+from rhc.qp import condense, disturbance_gain
+
+AR_BEAM = np.array([1.68, -0.78])
+
+
+def test_disturbance_gain_is_the_gradient_of_the_simulated_cost():
+    """``H U + F x0 + F_w w`` is the gradient of the cost (13) summed along an explicit simulation."""
+    rng = np.random.default_rng(3)
+    n, m, p, N = 5, 1, 3, 6
+    A = rng.normal(size=(n, n)) * 0.3 + np.eye(n) * 0.5
+    B, E = rng.normal(size=(n, m)), rng.normal(size=(n, p))
+    Qbar = np.diag(rng.uniform(0.5, 2, n))
+    P = np.diag(rng.uniform(0.5, 2, n))
+    Rbar = np.array([[0.7]])
+    Tbar = rng.normal(size=(m, n)) * 0.1
+    x0, w = rng.normal(size=n), rng.normal(size=(N, p))
+
+    def cost(U):
+        x, J = x0.copy(), 0.0
+        for j in range(N):
+            J += 0.5 * Rbar[0, 0] * U[j] ** 2 + U[j] * (Tbar @ x)[0]
+            x = A @ x + B[:, 0] * U[j] + E @ w[j]
+            J += 0.5 * x @ (P if j == N - 1 else Qbar) @ x
+        return J
+
+    H, F = condense(A, B, Qbar, Rbar, Tbar, P, N)
+    F_w = disturbance_gain(A, B, E, Qbar, Tbar, P, N)
+    U = rng.normal(size=N)
+    h = 1e-4
+    grad = np.array([(cost(U + h * e) - cost(U - h * e)) / (2 * h) for e in np.eye(N)])
+    np.testing.assert_allclose(H @ U + F @ x0 + F_w @ w.ravel(), grad, rtol=1e-7, atol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def load_model():
+    return AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
+
+
+@pytest.fixture(scope="module")
+def noise():
+    Q = np.diag([1e-6, 1e-7, 1e-8, 1e-7, 1e-8, 1e-5, 1e-4])
+    R = np.diag(np.array([0.05, 0.05, 0.05, 0.1]) * DEG) ** 2
+    return Q, R
+
+
+def _preview(lead, roll, **kw):
+    return Preview(np.asarray(lead, float), np.asarray(roll, float), **kw)
+
+
+def _twins(load_model, noise, N=20):
+    a = RHCController(load_model, *noise, horizon=N, solver="daqp")
+    b = RHCController(load_model, *noise, horizon=N, solver="daqp")
+    return a, b
+
+
+def test_preview_of_the_filters_own_forecast_changes_nothing(load_model, noise):
+    """A preview equal to the AR forecast (w = 0) gives the command without preview, and a different one
+    moves it (steps without a measurement, so the filter's state is known before the step)."""
+    a, b = _twins(load_model, noise)
+    y = np.array([0.002, 0.0001, 0.005, 0.001])
+    a.step(y)
+    b.step(y)
+    fusion = b._fusion
+    x = b.kalman.x.copy()
+    ar = fusion.ar_rows[0] @ x
+    same = _preview(fusion.lead, ar, age=0.0, latency=0.0, update_period=0.25)
+    u_a, u_b = a.step(None), b.step(None, preview=same)
+    assert b.last_preview_used and b.preview_steps == 1
+    assert abs(u_a) < 0.5 * a.u_max and abs(u_a - a.u_prev) < a.du_max  # an interior plan, free to move
+    assert abs(u_a - u_b) < 1e-9
+    other = _preview(fusion.lead, ar + 0.002, age=0.0, latency=0.0, update_period=0.25)
+    assert abs(a.step(None) - b.step(None, preview=other)) > 1e-4
+
+
+@pytest.mark.parametrize("bad, kind", [
+    (dict(age=5.0, latency=1.0, update_period=2.5), "preview_late"),
+    (dict(roll=np.full(40, np.nan)), "preview_nonfinite"),
+    (dict(roll=np.full(40, 3.0)), "preview_absurd"),
+    (dict(roll=np.zeros(39)), "preview_malformed"),
+    (dict(lead=np.zeros(40)), "preview_malformed"),
+    (dict(roll_variance=-np.ones(40)), "preview_absurd"),
+])
+def test_a_bad_preview_is_ignored_and_counted(load_model, noise, bad, kind):
+    a, b = _twins(load_model, noise)
+    y = np.array([0.02, 0.001, 0.05, 0.01])
+    good = dict(lead=np.linspace(0, 10, 40), roll=np.full(40, 0.01), age=1.0, latency=1.0, update_period=2.5)
+    preview = Preview(**{**good, **bad})
+    assert a.step(y) == b.step(y, preview=preview)
+    assert b.fault_counts[kind] == 1 and not b.last_preview_used
+    assert sum(b.fault_counts.values()) == 1
+
+
+def test_not_a_preview_is_counted_and_a_model_without_load_columns_refuses(load_model, noise):
+    ctrl = RHCController(load_model, *noise, horizon=10)
+    ctrl.step(np.zeros(4), preview="waves")
+    assert ctrl.fault_counts["preview_malformed"] == 1
+    bare = AugmentedModel(load_model.A, load_model.B, load_model.C, load_model.Ts, load_model.states, "load")
+    with pytest.raises(ValueError, match="takes no preview"):
+        RHCController(bare, *noise, horizon=10).step(np.zeros(4), preview=_preview([0, 1], [0, 0]))
+
+
+def test_bounds_hold_whatever_the_preview(load_model, noise):
+    ctrl = RHCController(load_model, *noise, horizon=30)
+    rng = np.random.default_rng(0)
+    u_prev = 0.0
+    for _ in range(150):
+        p = _preview(np.linspace(0, 12, 49), rng.normal(0, 0.3, 49), yaw=rng.normal(0, 0.3, 49),
+                     sway=rng.normal(0, 0.3, 49), age=0.0, latency=0.0, update_period=0.25)
+        u = ctrl.step(rng.normal(0, 0.05, 4), preview=p)
+        assert abs(u) <= ctrl.u_max and abs(u - u_prev) <= ctrl.du_max
+        u_prev = u
+
+
+@pytest.fixture(scope="module")
+def sea_a():
+    sc = scenario("A")
+    real = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(7))
+    vessel = NavalVessel()
+    return real, WaveLoads.for_vessel(vessel, Rudder(), real), vessel
+
+
+def _correlation(sensor, loads, restoring, leads, times):
+    pred, true = [], []
+    for t in times:
+        p = sensor.preview(t)
+        pred.append(np.interp(leads, p.lead, p.roll, left=np.nan, right=np.nan))
+        true.append(np.asarray(loads.forces(t + leads))[1] / restoring)
+    pred, true = np.array(pred), np.array(true)
+    return np.array([np.corrcoef(pred[:, j], true[:, j])[0, 1] for j in range(len(leads))])
+
+
+@pytest.mark.parametrize("rho", [0.93, 0.7])
+def test_surrogate_has_its_stated_correlation_and_error_variance(sea_a, rho):
+    """corr(M^, M) = rho and E[(M - M^)^2] = (1 - rho^2) var M (the construction's algebra), over 600 s."""
+    real, loads, vessel = sea_a
+    s = SurrogatePreview(loads, vessel.restoring, rho, seed=1)
+    leads = np.array([1.0, 5.0, 10.0])
+    corr = _correlation(s, loads, vessel.restoring, leads, np.arange(100.0, 700.0, 0.5))
+    np.testing.assert_allclose(corr, rho, atol=0.03)
+    var = 0.5 * np.sum(np.abs(loads.gain[1] / vessel.restoring * real.amplitude) ** 2)
+    np.testing.assert_allclose(s.preview(300.0).roll_variance, (1 - rho**2) * var)
+
+
+def test_surrogate_forecasts_are_consistent_and_arrive_late(sea_a):
+    _, loads, vessel = sea_a
+    s = SurrogatePreview(loads, vessel.restoring, 0.85, seed=2)
+    assert s.preview(100.5).age == pytest.approx(3.0)  # still the forecast observed at 97.5 s
+    p = s.preview(101.0)
+    assert p.age == pytest.approx(1.0) and p.latency == 1.0 and p.update_period == 2.5
+    q = s.preview(103.5)  # the next forecast, 2.5 s later: the same sea 2.5 s on, nearly the same forecast
+    common = np.linspace(0, 10, 21)
+    a, b = np.interp(common + 2.5, p.lead, p.roll), np.interp(common, q.lead, q.roll)
+    assert np.corrcoef(a, b)[0, 1] > 0.97
+
+
+def test_exact_preview_is_the_true_load(sea_a):
+    _, loads, vessel = sea_a
+    p = ExactPreview(loads, vessel.restoring).preview(250.0)
+    np.testing.assert_allclose(p.roll, np.asarray(loads.forces(250.0 + p.lead))[1] / vessel.restoring,
+                               rtol=1e-9, atol=1e-12)
+
+
+def test_radar_reconstruction_matches_design_anchors(sea_a):
+    """DESIGN.md section 10: about 0.98 roll-moment correlation with good coverage (ours: 0.95 over 0-15 s,
+    its wave model being independent of the simulation's components); a 500 m blind zone with a 30 s window
+    leaves the first seconds unforecast and the rest worse."""
+    real, loads, vessel = sea_a
+    r = RadarPreview(real, vessel, Rudder(), seed=3)
+    leads = np.array([0.5, 5.0, 15.0])
+    corr = _correlation(r, loads, vessel.restoring, leads, np.arange(200.0, 320.0, 2.5))
+    assert np.all(corr > 0.9)
+    blind = RadarPreview(real, vessel, Rudder(), seed=3, range_min=500.0, window=30.0)
+    assert blind.zone[0] > 0.5
+    p = blind.preview(300.0)
+    assert p is None or p.lead[0] > 0.0
+
+
+def test_preview_faults_schedule(sea_a):
+    _, loads, vessel = sea_a
+    s = PreviewFaults(ExactPreview(loads, vessel.restoring), [("lost", 10, 20), ("late", 20, 30),
+                                                              ("nonfinite", 30, 40), ("shape", 40, 50)])
+    assert s.preview(15.0) is None
+    late = s.preview(25.0)
+    assert late.age > late.latency + late.update_period
+    assert np.all(np.isnan(s.preview(35.0).roll))
+    p = s.preview(45.0)
+    assert p.roll.size == p.lead.size - 1
+    assert s.preview(55.0).age == 0.0
+    with pytest.raises(ValueError, match="fault kind"):
+        PreviewFaults(s, [("melted", 0, 1)])
