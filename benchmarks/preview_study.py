@@ -136,10 +136,11 @@ def main(argv=None) -> int:
     p.add_argument("--identification", type=float, default=None)
     p.add_argument("--scheduler", type=check_scheduler, default="local")
     p.add_argument("--workers", type=int, default=None)
-    p.add_argument("--json", default=os.path.join(RESULTS, "preview_study.json"))
+    p.add_argument("--json", default=None, help="JSON output (default: preview_study.json in --out)")
     p.add_argument("--out", default=RESULTS)
     p.add_argument("--quick", action="store_true", help="case A, N 10 and 40, three sensors, one 60 s realisation")
     a = p.parse_args(argv)
+    a.json = a.json or os.path.join(a.out, "preview_study.json")
     if a.quick:
         a.scenarios, a.horizons, a.sensors = "A", "10,40", "none,surrogate:0.85,exact"
         a.realisations, a.duration, a.identification, a.workers = 1, 60.0, 100.0, 1

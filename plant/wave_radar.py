@@ -53,8 +53,9 @@ CELL = 7.5
 NOISE = 0.15
 DROPOUT = (0.1, 0.5)
 # Frequencies of the reconstruction's wave model: their spacing repeats the field only after 2 pi / dw
-# (over 300 s for case A's band), far beyond the window and the forecast.
-N_BASIS = 100
+# (over 300 s for case A's band), far beyond the window and the forecast. Case A, 300 s: 80 give the roll
+# moment's correlation of 100 (0.953 against 0.954 over leads 0.5-15 s) at two thirds of the time; 60 give 0.93.
+N_BASIS = 80
 # The reconstruction's band: where the spectrum holds at least this fraction of its peak. Beyond it lie waves
 # shorter than two range cells (case A's spectrum reaches 4.5 rad/s, 3 m waves), which the cells alias.
 BAND_FLOOR = 0.02
@@ -63,6 +64,9 @@ BAND_FLOOR = 0.02
 ZONE_SHARE = 0.5
 # Half-width of the scanned sector about the wave direction, upwave and downwave (rad): +-60 deg.
 SECTOR = math.pi / 3
+# Bearings each side of the wave direction: 1 scans 0 and +-60 deg. In a long-crested sea more bearings only
+# repeat along-wave distances (case A: 5 bearings 0.954, 3 bearings 0.956 correlation, 12 % less time).
+BEARINGS_PER_SIDE = 1
 
 
 def _basis_band(sea) -> tuple[float, float]:
@@ -95,17 +99,17 @@ class RadarPreview(_ForecastSensor):
         Seconds between scans (and forecasts, 2.5), the forecast's latency (1), the assimilation window
         ``T_a`` (60) and the longest lead forecast from the observation time (25).
     n_basis : int
-        Frequencies of the reconstruction's wave model (100).
+        Frequencies of the reconstruction's wave model (80).
     sector, bearings_per_side : float, int
         The scanned sector, +-``sector`` about the wave direction upwave and downwave (60 deg), on
-        ``2 bearings_per_side + 1`` bearings each way (2: 0, +-30, +-60 deg).
+        ``2 bearings_per_side + 1`` bearings each way (1: 0 and +-60 deg).
     """
 
     def __init__(self, realisation, vessel, rudder, seed=None, range_min: float = RANGE[0],
                  range_max: float = RANGE[1], cell: float = CELL, noise: float = NOISE,
                  dropout: tuple[float, float] = DROPOUT, scan_period: float = UPDATE_PERIOD,
                  latency: float = LATENCY, window: float = ASSIMILATION_WINDOW, span: float = PREVIEW_SPAN,
-                 n_basis: int = N_BASIS, sector: float = SECTOR, bearings_per_side: int = 2) -> None:
+                 n_basis: int = N_BASIS, sector: float = SECTOR, bearings_per_side: int = BEARINGS_PER_SIDE) -> None:
         super().__init__(vessel.restoring, scan_period, latency, span)
         self.range_min = _check_nonnegative("range_min", range_min, "m")
         self.range_max = _check_positive("range_max", range_max, "m")

@@ -546,9 +546,8 @@ class RHCController:
             if self._fusion is None:
                 raise ValueError("this controller's model takes no preview: build it on the load-disturbance "
                                  "model with load_input (rhc.model.load_columns)")
-            kind = self._fusion.fault(preview)
+            kind, w = self._fusion.fuse(preview, self.kalman.x)
             if kind is None:
-                w = self._fusion.correction(preview, self.kalman.x)
                 self.preview_steps += 1
             else:
                 self._faults[kind] += 1

@@ -69,80 +69,78 @@ class PreviewFusion:
         self.G_w = output_prediction(model.A, E, model.C[MEASUREMENTS.index("psi")], N)[1]
         self.lead = (np.arange(N) + 0.5) * model.Ts
         # The AR forecast of each load over the horizon and its error variance (inf: no AR state).
-        self.ar_rows = np.zeros((3, N, n))
+        ar_rows = np.zeros((3, N, n))
         self.ar_variance = np.full((3, N), np.inf)
         first = {"roll": "d_0", "yaw": "n_0"}
         S = np.asarray(covariance, dtype=float)
-        powers = [np.eye(n)]
-        covs = [S]
+        powers, covs = [np.eye(n)], [S]
         for _ in range(N - 1):
             powers.append(model.A @ powers[-1])
             covs.append(model.A @ covs[-1] @ model.A.T + process_noise)
         for i, name in enumerate(LOAD_NAMES):
             if first.get(name) in model.states:
                 e = model.states.index(first[name])
-                self.ar_rows[i] = np.array([Ak[e] for Ak in powers])
+                ar_rows[i] = np.array([Ak[e] for Ak in powers])
                 self.ar_variance[i] = [max(float(C[e, e]), 0.0) for C in covs]
+        self.ar_rows = ar_rows
+        self._ar = ar_rows.reshape(3 * N, n)
         self.has_ar = np.isfinite(self.ar_variance[:, 0])
+        # The gain's numerator without the infinities (rows without an AR state take g = 1).
+        self._with_ar = self.has_ar[:, None]
+        self._v_ar = np.where(self._with_ar, np.maximum(self.ar_variance, 1e-300), 1.0)
 
-    def fault(self, preview) -> str | None:
-        """The fault kind (``PREVIEW_FAULT_KINDS``) of ``preview`` if it must be ignored, else None."""
+    def fuse(self, preview, x0: np.ndarray) -> tuple[str | None, np.ndarray | None]:
+        """``(None, w)`` with ``w`` (``(N, 3)``: roll, yaw, sway per step) the fused loads minus the filter's
+        forecast from state ``x0``; or ``(kind, None)`` if ``preview`` must be ignored, ``kind`` one of
+        ``PREVIEW_FAULT_KINDS``."""
         if not isinstance(preview, Preview):
-            return "preview_malformed"
+            return "preview_malformed", None
+        names = [k for k in LOAD_NAMES if getattr(preview, k, None) is not None]
+        var_names = [k for k in names if getattr(preview, k + "_variance", None) is not None]
         try:
-            lead = np.asarray(preview.lead, dtype=float)
-            loads = [None if getattr(preview, k) is None else np.asarray(getattr(preview, k), dtype=float)
-                     for k in LOAD_NAMES]
-            variances = [None if getattr(preview, k + "_variance") is None
-                         else np.asarray(getattr(preview, k + "_variance"), dtype=float) for k in LOAD_NAMES]
+            # One array of the leads, the loads and their variances: a ragged preview cannot form it.
+            block = np.array([preview.lead, *(getattr(preview, k) for k in names),
+                              *(getattr(preview, k + "_variance") for k in var_names)], dtype=float)
             age, latency, period = float(preview.age), float(preview.latency), float(preview.update_period)
         except (TypeError, ValueError):
-            return "preview_malformed"
-        m = lead.shape[0] if lead.ndim == 1 else -1
-        if m < 2 or loads[0] is None or any(a is not None and a.shape != (m,) for a in loads + variances):
-            return "preview_malformed"
+            return "preview_malformed", None
+        if block.ndim != 2 or block.shape[1] < 2 or "roll" not in names:
+            return "preview_malformed", None
         if not (math.isfinite(age) and math.isfinite(latency) and math.isfinite(period)) or period <= 0:
-            return "preview_malformed"
+            return "preview_malformed", None
         if age > latency + period + AGE_TOLERANCE:
-            return "preview_late"
-        values = [a for a in loads + variances if a is not None]
-        if not (np.all(np.isfinite(lead)) and all(np.all(np.isfinite(a)) for a in values)):
-            return "preview_nonfinite"
-        if np.any(np.diff(lead) <= 0):
-            return "preview_malformed"
-        if any(np.max(np.abs(a)) > PREVIEW_LIMIT for a in loads if a is not None) or any(
-                np.min(v) < 0 or np.max(v) > PREVIEW_LIMIT**2 for v in variances if v is not None):
-            return "preview_absurd"
-        return None
-
-    def correction(self, preview: Preview, x0: np.ndarray) -> np.ndarray:
-        """``w`` (``(N, 3)``: roll, yaw, sway per step): the fused loads minus the filter's forecast."""
-        w = np.zeros((self.N, 3))
-        g_roll = None
-        for i, name in enumerate(LOAD_NAMES):
-            values = getattr(preview, name)
-            if values is None:
-                continue
-            p = np.interp(self.lead, preview.lead, values, left=np.nan, right=np.nan)
-            have = np.isfinite(p)
-            if not np.any(have):
-                continue
-            var = getattr(preview, name + "_variance")
-            v_p = np.zeros(self.N) if var is None else np.interp(self.lead, preview.lead, var)
-            if name == "sway":
-                g = g_roll if g_roll is not None else np.ones(self.N)
-                w[have, i] = (g * p)[have]
-                continue
-            if self.has_ar[i]:
-                ar = self.ar_rows[i] @ x0
-                v_ar = self.ar_variance[i]
-                total = v_ar + v_p
-                g = np.divide(v_ar, total, out=np.ones(self.N), where=total > 0)
-                w[have, i] = (g * (p - ar))[have]
-            else:
-                g = np.ones(self.N)
-                w[have, i] = p[have]
-            g = np.where(have, g, 0.0)
-            if name == "roll":
-                g_roll = g
-        return w
+            return "preview_late", None
+        if not np.isfinite(block).all():
+            return "preview_nonfinite", None
+        lead = block[0]
+        if not (lead[1:] > lead[:-1]).all():
+            return "preview_malformed", None
+        nl = len(names)
+        loads, variances = block[1:1 + nl], block[1 + nl:]
+        if np.abs(loads).max() > PREVIEW_LIMIT or (var_names and (variances.min() < 0
+                                                                   or variances.max() > PREVIEW_LIMIT**2)):
+            return "preview_absurd", None
+        m = lead.shape[0]
+        P, V = np.zeros((3, m)), np.zeros((3, m))
+        present = np.zeros((3, 1))
+        for j, k in enumerate(names):
+            i = LOAD_NAMES.index(k)
+            P[i], present[i] = loads[j], 1.0
+        for j, k in enumerate(var_names):
+            V[LOAD_NAMES.index(k)] = variances[j]
+        # Linear interpolation at the samples' middles (bracketing indices and weights once for every load);
+        # no preview outside its leads.
+        i1 = np.searchsorted(lead, self.lead)
+        have = (i1 > 0) & (i1 < m)
+        i1 = np.clip(i1, 1, m - 1)
+        i0 = i1 - 1
+        t = (self.lead - lead[i0]) / (lead[i1] - lead[i0])
+        p = P[:, i0] * (1.0 - t) + P[:, i1] * t
+        v = V[:, i0] * (1.0 - t) + V[:, i1] * t
+        g = np.where(self._with_ar, self._v_ar / (self._v_ar + v), 1.0)
+        w = g * (p - (self._ar @ x0).reshape(3, self.N))
+        # The filter's roll load holds the sway force's effect: the sway preview enters as much as the roll
+        # preview does.
+        w[2] = g[0] * p[2]
+        w *= present * have
+        return None, w.T

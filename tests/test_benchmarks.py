@@ -30,6 +30,9 @@ QUICK = {
     "load_models.py": "load_models.json",
     "step_latency.py": "step_latency.json",
     "mutation_score.py": "mutation_score.json",
+    "preview_study.py": "preview_study.json",
+    "preview_error.py": "preview_error.json",
+    "preview_timing.py": "preview_timing.json",
 }
 
 
@@ -116,6 +119,35 @@ def _step_latency(d):
 def _mutation_score(d):
     assert d["killed"] + len(d["survivors"]) == d["mutations"] and d["unapplied"] == []
     assert math.isclose(d["score_pct"], 100 * d["killed"] / d["mutations"])
+
+
+def _preview_study(d):
+    a = d["summary"]["A"]
+    rows = a["rows"]
+    assert all(r["violations"] == 0 and r["fallbacks"] == 0 for r in rows.values())
+    # The clairvoyant optimum knows the loads over the whole window: no horizon of exact preview beats it.
+    assert a["bound"] >= rows["exact|40"]["roll_pct"] > rows["none|40"]["roll_pct"]
+
+
+def _preview_error(d):
+    a = d["summary"]["A"]
+    assert all(e is not None and e < 1e-9 for e in a["exact"]["normalised_error"])
+    assert all(c is None or c > 0.9 for c in a["radar"]["correlation"])
+    # A sensor never claims a forecast outside its zone: the blind radar forecasts no lead before its zone's
+    # start (counted from the observation time; a forecast is up to latency + update period = 3.5 s old).
+    zone = a["radar blind 500 m, 30 s"]["zone_s"]
+    leads = d["config"]["leads_s"]
+    assert all(c is None for lead, c in zip(leads, a["radar blind 500 m, 30 s"]["correlation"], strict=True)
+               if lead < zone[0] - 3.5)
+
+
+def _preview_timing(d):
+    s = d["summary"]
+    for solver in ("daqp", "osqp"):
+        assert s[f"{solver} radar"]["loop_ratio"] == s[f"{solver} radar"]["loop_wall_s"] / s[f"{solver} none"][
+            "loop_wall_s"]
+        assert d["goals"][solver]["step_ratio_max"] == max(s[f"{solver} {k}"]["step_cpu_ratio"]
+                                                           for k in ("exact", "surrogate", "radar"))
 
 
 CHECKS = {name: globals()["_" + name[:-3]] for name in QUICK}
