@@ -33,11 +33,26 @@ RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 SENSORS = ("none", "surrogate:0.98", "surrogate:0.93", "surrogate:0.85", "surrogate:0.7", "radar", "exact")
 
 
+# "<sensor>+faults": the sensor fails in turn over these fractions of the window (lost, late, NaN, absurd,
+# ragged), 75 % of it in all.
+FAULTS = (("lost", 0.15, 0.3), ("late", 0.3, 0.45), ("nonfinite", 0.45, 0.6), ("absurd", 0.6, 0.75),
+          ("shape", 0.75, 0.9))
+
+
 def sensor_config(base: ExperimentConfig, sensor: str) -> ExperimentConfig:
-    """``base`` with the preview ``sensor`` (``"surrogate:RHO"`` gives the correlation)."""
-    kind, _, rho = sensor.partition(":")
+    """``base`` with the preview ``sensor``: ``"surrogate:RHO"`` gives the correlation, a ``"+faults"`` suffix
+    fails the sensor over ``FAULTS``."""
+    name, plus, faults = sensor.partition("+")
+    if plus and faults != "faults":
+        raise ValueError(f"unknown sensor suffix {faults!r} in {sensor!r} (only +faults)")
+    kind, _, rho = name.partition(":")
     cfg = replace(base, preview=kind)
-    return replace(cfg, preview_correlation=float(rho)) if rho else cfg
+    if rho:
+        cfg = replace(cfg, preview_correlation=float(rho))
+    if plus:
+        d = base.duration
+        cfg = replace(cfg, preview_faults=tuple((k, a * d, b * d) for k, a, b in FAULTS))
+    return cfg
 
 
 def realisation_task(args) -> dict:
@@ -57,6 +72,7 @@ def realisation_task(args) -> dict:
             m = real.measures(label)
             rows[f"{sensor}|{N}"] = {"roll": m.roll_rms_reduction_pct, "mii": m.mii_reduction_pct,
                                      "fallbacks": m.fallbacks, "violations": m.bound_violations,
+                                     "faults": m.faults,
                                      "correlation": m.preview_correlation}
             del real.results[label]
     real.config = base
@@ -78,6 +94,7 @@ def summarise(outs: list[dict], scenarios, sensors, horizons) -> dict:
                     "roll_sd": float(np.std([v["roll"] for v in vals])),
                     "mii_pct": float(np.nanmean([v["mii"] for v in vals])),
                     "fallbacks": int(sum(v["fallbacks"] for v in vals)),
+                    "faults": int(sum(v["faults"] for v in vals)),
                     "violations": int(sum(v["violations"] for v in vals)),
                     "correlation": ({k: float(np.mean([c[k] for c in corr if c[k] is not None]))
                                      for k in corr[0]} if corr else None)}
@@ -129,7 +146,7 @@ def main(argv=None) -> int:
     p.add_argument("--scenarios", default="A,B,C")
     p.add_argument("--horizons", default="10,20,40,60")
     p.add_argument("--sensors", default=",".join(SENSORS),
-                   help="comma list of none, surrogate:RHO, radar, exact")
+                   help="comma list of none, surrogate:RHO, radar, exact, each optionally with +faults")
     p.add_argument("--realisations", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--duration", type=float, default=300.0)

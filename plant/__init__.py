@@ -17,6 +17,7 @@ from plant.linearize import (
     rudder_to_roll,
     thesis_rudder_to_roll,
 )
+from plant.preview import Preview
 from plant.rudder import Rudder, RudderMachinery
 from plant.sensors import Sensors
 
@@ -37,6 +38,10 @@ _NAMES = {
     "WaveLoads": "plant.wave_loads",
     "WaveRealisation": "plant.seaway",
     "encounter_frequency": "plant.seaway",
+    "ExactPreview": "plant.preview_sensors",
+    "PreviewFaults": "plant.preview_sensors",
+    "SurrogatePreview": "plant.preview_sensors",
+    "RadarPreview": "plant.wave_radar",
     "encounter_roll_spectrum": "plant.wave_response",
     "harmonic_sum": "plant.seaway",
     "ittc_spectrum": "plant.spectra",
@@ -54,6 +59,7 @@ _NAMES = {
 
 __all__ = [
     "check_vessel", "ContainerRudder", "ContainerShip", "encounter_frequency", "encounter_roll_spectrum",
+    "ExactPreview", "Preview", "PreviewFaults", "RadarPreview", "SurrogatePreview",
     "ForceRAO", "harmonic_sum", "ittc_spectrum", "jonswap_spectrum", "lateral_model", "linear_matrices",
     "linearize", "load_force_rao", "load_matrix", "load_vessel", "motion_gain", "NavalVessel",
     "pierson_moskowitz_spectrum", "PropellerThrust", "roll_disturbance", "roll_response_operator", "roll_variance",

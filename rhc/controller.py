@@ -144,10 +144,12 @@ class RHCController:
         QP backend (``rhc.backends``): OSQP (as the design calls for), a persistent ``daqp.Model`` (dual
         active-set, exact on these small QPs and faster; ``benchmarks/solver_timing.py``), or any installed
         qpsolvers solver (one fresh solve per step: for comparisons, not for speed). ``"auto"`` (default) is
-        OSQP up to ``OSQP_MAX_AUTO_HORIZON`` without a heading limit, DAQP beyond it or with one: with the 5 deg
-        limit OSQP needs a median of 150-800 iterations and up to its budget, DAQP at most 120, and DAQP's p99.9
-        step is 20-90x shorter in CPU time (``benchmarks/step_latency.py``); at N = 40 OSQP's budget stopped
-        3-14 of 1200 steps (case A, seeds 0-2), DAQP none, with the same roll to 0.03 point. The attribute
+        OSQP up to ``OSQP_MAX_AUTO_HORIZON`` without a heading limit on a hull model without the servo, else
+        DAQP: with the 5 deg limit OSQP needs a median of 150-800 iterations and up to its budget, DAQP at most
+        120, and DAQP's p99.9 step is 20-90x shorter in CPU time (``benchmarks/step_latency.py``); at N = 40
+        OSQP's budget stopped 3-14 of 1200 steps (case A, seeds 0-2), DAQP none, with the same roll to 0.03
+        point; with the container ship's servo in the model (S2, seeds 100-119) OSQP's stopped 16 of 24000,
+        DAQP none, with the same roll to 1e-4 point where both ran. The attribute
         ``solver`` holds the backend in force and ``backend`` the object (``solve(q, lower, upper, warm)``),
         which a fault-injection test may replace.
     heading_limit : float, optional
@@ -202,7 +204,8 @@ class RHCController:
         if heading_limit is not None:
             heading_limit = _check_bound("heading_limit", heading_limit, MAX_ANGLE, "rad", "5 deg = 0.0873 rad")
         if solver == "auto":
-            solver = "osqp" if heading_limit is None and self.N <= OSQP_MAX_AUTO_HORIZON else "daqp"
+            osqp_fits = heading_limit is None and self.N <= OSQP_MAX_AUTO_HORIZON and model.hull_size == 5
+            solver = "osqp" if osqp_fits else "daqp"
         if heading_constraint not in HEADING_CONSTRAINTS:
             raise ValueError(f"heading_constraint must be one of {HEADING_CONSTRAINTS}, got {heading_constraint!r}")
         heading_margin = _real("heading_margin", heading_margin)

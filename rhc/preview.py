@@ -1,25 +1,32 @@
 """Wave preview in the receding-horizon QP: fusion with the filter's forecast and the linear term it adds.
 
 The load model forecasts the roll load (and the yaw load, if it carries one) from its AR states,
-``d^AR_j = e_d' A^j x_{k|k}``, with error variance ``v^AR_j = e_d' S_j e_d``, ``S_0`` the filter's
-steady-state covariance after an update and ``S_{j+1} = A S_j A' + W``. A preview (``plant.preview.Preview``)
-gives ``p_j``, the load at the middle of sample ``j`` (lead ``(j + 1/2) Ts``), with error variance ``v^P_j``.
-The minimum-variance combination of the two, taken as independent, is
+``d^AR_j = e_d' A^j x_{k|k}``. Its error variance relative to the load's own variance,
+``r_j = e_d' S_j e_d / sigma_AR^2`` (``S_0`` the filter's steady-state covariance after an update,
+``S_{j+1} = A S_j A' + W``, ``sigma_AR^2`` the AR filter's stationary variance), rises from near 0 at the
+present to 1 where the AR forecast knows nothing. A preview (``plant.preview.Preview``) gives ``p_j``, the load
+at the middle of sample ``j`` (lead ``(j + 1/2) Ts``), with error variance ``v_j``. A forecast that is a
+conditional mean (the surrogate and the radar are) is a shrunk observation: ``p = c z`` with ``z = M + eta``,
+``c = 1 - v / sigma^2`` and ``var eta = v / c``, where ``sigma^2 = var p + v`` is the load's variance (estimated
+from the preview itself, over its leads). Fusing ``z`` with the AR forecast by minimum variance (the AR error
+and ``eta`` independent) gives
 
-.. math::  \\hat d_j = d^{AR}_j + g_j (p_j - d^{AR}_j), \\qquad g_j = \\frac{v^{AR}_j}{v^{AR}_j + v^P_j},
+.. math::  \\hat d_j = d^{AR}_j + G_j (p_j / c_j - d^{AR}_j), \\qquad
+           G_j = \\frac{r_j \\sigma^2}{r_j \\sigma^2 + v_j / c_j},
 
-so the filter's forecast rules near the present, where it is sharp, and the preview beyond (``g_j = 0``
-where the preview has no sample; ``g_j = 1`` for a load the model has no AR state for, and for a preview
-that states no variance). The correction ``w_j = \\hat d_j - d^{AR}_j`` is a known input to the hull,
-``x_{k+j+1} = A x_{k+j} + B u_{k+j} + E_w w_j``, with ``E_w`` the hull's columns of the loads and zero in
-the AR states (they keep forecasting the load's own evolution), so the QP (16) gains only a linear term,
+so the filter's forecast rules near the present, where it is sharp, and the preview beyond, where ``G_j = c_j``
+and ``\\hat d_j = p_j``; an exact preview (``v = 0``, or no variance stated) replaces the AR forecast wherever it
+has a sample, and ``G_j = 0`` where it has none. A load the model has no AR state for takes ``p_j`` as it is.
+The correction ``w_j = \\hat d_j - d^{AR}_j`` is a known input to the hull, ``x_{k+j+1} = A x_{k+j} + B u_{k+j} +
+E_w w_j``, with ``E_w`` the hull's columns of the loads and zero in the AR states (they keep forecasting the
+load's own evolution), so the QP (16) gains only a linear term,
 
 .. math::  \\min_U \\tfrac12 U'HU + U'(F x_{k|k} + F_w w),
 
 with ``F_w`` from ``rhc.qp.disturbance_gain``; the predicted heading shifts by ``G_w w`` (its output rows).
 The rudder bounds do not change. The sway force, which the load model folds into its roll load, enters through
-the hull's sway column with the roll load's gains ``g_j`` (near the present the filter's roll load already
-holds its effect).
+the hull's sway column weighted as the roll preview is (``G_j / c_j``: near the present the filter's roll load
+already holds its effect).
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy import linalg
 
 from plant.preview import Preview
 from rhc.model import MEASUREMENTS, AugmentedModel
@@ -37,6 +45,9 @@ from rhc.qp import disturbance_gain, output_prediction
 PREVIEW_LIMIT = 1.4
 PREVIEW_FAULT_KINDS = ("preview_late", "preview_malformed", "preview_nonfinite", "preview_absurd")
 LOAD_NAMES = ("roll", "yaw", "sway")
+# Smallest shrinkage c = 1 - v / sigma^2 of a preview taken as an observation (a forecast that knows 5 % of the
+# load's variance); below it the preview carries next to nothing and p / c would only amplify its noise.
+MIN_SHRINK = 0.05
 # Tolerance on a preview's age against latency + update period (s): clocks quantised to the control period.
 AGE_TOLERANCE = 1e-6
 
@@ -85,9 +96,16 @@ class PreviewFusion:
         self.ar_rows = ar_rows
         self._ar = ar_rows.reshape(3 * N, n)
         self.has_ar = np.isfinite(self.ar_variance[:, 0])
-        # The gain's numerator without the infinities (rows without an AR state take g = 1).
+        # r_j: the AR forecast's error variance over the AR filter's stationary variance (1 without AR state).
+        disturbance = model.disturbance_slice
+        stationary = np.diag(linalg.solve_discrete_lyapunov(model.A[disturbance, disturbance],
+                                                            np.asarray(process_noise)[disturbance, disturbance]))
+        self.relative_ar_variance = np.ones((3, N))
+        for i, name in enumerate(LOAD_NAMES):
+            if self.has_ar[i]:
+                e = model.states.index(first[name]) - disturbance.start
+                self.relative_ar_variance[i] = np.clip(self.ar_variance[i] / stationary[e], 0.0, 1.0)
         self._with_ar = self.has_ar[:, None]
-        self._v_ar = np.where(self._with_ar, np.maximum(self.ar_variance, 1e-300), 1.0)
 
     def fuse(self, preview, x0: np.ndarray) -> tuple[str | None, np.ndarray | None]:
         """``(None, w)`` with ``w`` (``(N, 3)``: roll, yaw, sway per step) the fused loads minus the filter's
@@ -137,10 +155,14 @@ class PreviewFusion:
         t = (self.lead - lead[i0]) / (lead[i1] - lead[i0])
         p = P[:, i0] * (1.0 - t) + P[:, i1] * t
         v = V[:, i0] * (1.0 - t) + V[:, i1] * t
-        g = np.where(self._with_ar, self._v_ar / (self._v_ar + v), 1.0)
-        w = g * (p - (self._ar @ x0).reshape(3, self.N))
-        # The filter's roll load holds the sway force's effect: the sway preview enters as much as the roll
-        # preview does.
-        w[2] = g[0] * p[2]
+        # The load's variance from the preview (var p + v over its leads), the shrinkage c and the noise of z.
+        sigma2 = np.maximum((P * P).mean(axis=1) + V.mean(axis=1), 1e-300)[:, None]
+        c = np.maximum(1.0 - v / sigma2, MIN_SHRINK)
+        rs = self.relative_ar_variance * sigma2
+        G = rs / (rs + v / c)
+        gain = G / c
+        w = np.where(self._with_ar, gain * p - G * (self._ar @ x0).reshape(3, self.N), p)
+        # The filter's roll load holds the sway force's effect: the sway preview enters as the roll one does.
+        w[2] = gain[0] * p[2]
         w *= present * have
         return None, w.T

@@ -82,6 +82,10 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["run", "--change-to", "X", "--change-at", "100"], "--change-to"),
     (["run", "--change-to", "C", "--change-at", "400"], "--change-at"),
     (["run", "--no-reidentify"], "--no-reidentify"),
+    (["run", "--preview", "sonar"], "--preview"),
+    (["run", "--preview", "surrogate", "--preview-correlation", "1.2"], "--preview-correlation"),
+    (["run", "--preview", "radar", "--preview-range", "1000,200"], "--preview-range"),
+    (["run", "--preview", "radar", "--preview-noise", "0"], "--preview-noise"),
 ])
 def test_bad_arguments_give_one_line_naming_the_option_and_exit_2(argv, option, capsys):
     try:
@@ -174,3 +178,26 @@ def test_heading_limit_and_sea_change_on_the_command_line(tmp_path, capsys):
     # A switch time is reported exactly when there was a switch after the change, within the window after it.
     t_switch = rhc["reidentification_time_s"]
     assert rhc["reidentifications"] >= (t_switch is not None) and (t_switch is None or 0 <= t_switch <= 100)
+
+
+def test_preview_on_the_command_line_records_its_correlation(tmp_path, capsys):
+    """The surrogate's measured correlation at each lead is what it was built with (its algebra: rho), and a
+    sea change with the exact preview re-identifies as without one."""
+    js = tmp_path / "p.json"
+    assert main(["run", "--scenario", "A", "--preview", "surrogate", "--preview-correlation", "0.85", "--horizon",
+                 "40", "--duration", "120", "--identification", "60", "--controllers", "rhc", "--realisations", "1",
+                 "--workers", "1", "--json", str(js), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "RHC wave preview: surrogate, correlation 0.85" in out
+    data = json.loads(js.read_text())
+    assert data["config"]["preview"] == "surrogate" and data["config"]["preview_correlation"] == 0.85
+    rhc = [r for r in data["runs"] if r["controller"] == "rhc"][0]
+    assert rhc["preview"] == "surrogate" and rhc["bound_violations"] == 0
+    for lead in ("1", "2.5", "5", "10"):
+        assert rhc[f"preview_correlation_{lead}s"] == pytest.approx(0.85, abs=0.08)
+    assert main(["run", "--scenario", "A", "--change-to", "C", "--change-at", "100", "--duration", "200",
+                 "--identification", "60", "--preview", "exact", "--controllers", "rhc", "--realisations", "1",
+                 "--workers", "1", "--json", str(js), "--out", str(tmp_path)]) == 0
+    rhc = [r for r in json.loads(js.read_text())["runs"] if r["controller"] == "rhc"][0]
+    assert rhc["preview_correlation_5s"] == pytest.approx(1.0, abs=1e-9) and rhc["bound_violations"] == 0
+    assert rhc["reidentifications"] is not None

@@ -1,0 +1,68 @@
+"""
+The controller in a real control loop
+=====================================
+
+The stabiliser's life on a ship: with the stabiliser off, log the motions and the autopilot's rudder for a
+few minutes; identify the sea's wave-load filters from that record through the hull model; build the
+receding-horizon controller on them; then, every 0.25 s, hand it the measurement ``y = [p, r, phi, psi]``
+(rad/s, rad) and apply the rudder command it returns. Here the simulator stands in for the ship.
+"""
+
+import os
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from estimation import LoadFilterEstimator
+from plant import NavalVessel, Rudder, Sensors
+from rhc import AugmentedModel, RHCController
+from rhc.model import ship_load_model
+from rhc.studies.experiment import ExperimentConfig, Realisation
+
+QUICK = os.environ.get("RRS_DOCS_QUICK") == "1"
+vessel, rudder, speed = NavalVessel(), Rudder(), 7.717  # m/s (15 kn)
+R = Sensors().covariance  # sensor noise of y = [p, r, phi, psi]
+
+# %%
+# 1. Stabiliser off (course autopilot only): 200 s of ``y`` every 0.25 s and the rudder commands applied.
+# Here a simulated record stands in for the ship's logger.
+real = Realisation(ExperimentConfig(duration=60.0 if QUICK else 300.0), seed=0)
+y_open, u_open = real.ident.y, real.ident.command
+
+# %%
+# 2. Identify the wave-load filters (roll and yaw moments) through the hull model, and build the controller
+# (25 deg, 20 deg/s, Ts = 0.25 s, horizon N = 10). The hand-over runs the filter over the last 60 s.
+Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, yaw=True)
+est = LoadFilterEstimator(Ac, Bc, Ec, R).fit(y_open, u_open)
+model = AugmentedModel.for_ship_load(vessel, rudder, speed, est.stable_A_d(), orders=est.orders)
+ctrl = RHCController(model, est.augmented_process_noise(), R, horizon=10)
+ctrl.reset(ctrl.kalman.run(y_open[-240:], u_open[-240:]))
+ctrl.u_prev = float(u_open[-1])
+
+# %%
+# 3. Every 0.25 s: measurement in, rudder command (rad) out. ``psi_ref`` is the course to keep; a NaN in
+# ``y`` is a dropout, which the filter skips.
+for y in y_open[:4]:
+    delta = ctrl.step(y, psi_ref=0.0)
+    print(f"{np.degrees(delta):6.2f} deg  ({ctrl.telemetry.status})")
+
+# %%
+# The same controller closing the loop on the simulated ship for the rest of the record, against the
+# autopilot alone in the same waves and sensor noise.
+ctrl.reset(ctrl.kalman.run(y_open[-240:], u_open[-240:]))
+ctrl.u_prev = float(u_open[-1])
+closed = real.run_controller(ctrl, "rhc", {"controller": "rhc"})
+open_loop = real.evaluate("open")
+m = real.measures("rhc")
+print(f"roll RMS {np.degrees(m.roll_rms):.2f} deg against {np.degrees(m.roll_rms_open):.2f} deg open loop "
+      f"({m.roll_rms_reduction_pct:.1f} % less); rudder within 25 deg and 20 deg/s: {m.bound_violations == 0}")
+
+fig, ax = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+ax[0].plot(open_loop.t, np.degrees(open_loop.roll), lw=0.8, label="autopilot only")
+ax[0].plot(closed.t, np.degrees(closed.roll), lw=0.8, label="RHC")
+ax[0].set_ylabel("roll [deg]")
+ax[0].legend(loc="upper right")
+ax[1].plot(closed.t, np.degrees(closed.delta), lw=0.8, color="C1")
+ax[1].set_ylabel("rudder [deg]")
+ax[1].set_xlabel("time [s]")
+fig.tight_layout()

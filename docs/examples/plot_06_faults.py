@@ -1,0 +1,37 @@
+"""
+Fault handling in a loop
+========================
+
+Sensors fail: a channel drops out, sticks, spikes, flips sign. ``RHCController.step`` never raises on bad
+data and never commands the rudder outside its bounds: each channel is screened before the filter update,
+a failed solve falls back to the previous plan, and every event is counted in ``fault_counts``. Here the
+sensors are corrupted on purpose (``plant.sensors.FaultySensors``) and the loop carries on.
+"""
+
+import os
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from rhc.studies.experiment import ExperimentConfig, Realisation
+
+QUICK = os.environ.get("RRS_DOCS_QUICK") == "1"
+cfg = ExperimentConfig(duration=60.0 if QUICK else 300.0)
+real = Realisation(cfg, seed=4)
+n = int(cfg.duration / cfg.Ts)
+kinds = ("nan_one", "nan_all", "none", "inf", "big_1e9", "stuck", "sign_flip", "bias_phi", "delayed")
+faults = {int(k): kinds[i % len(kinds)] for i, k in enumerate(np.linspace(20, n - 20, 3 * len(kinds)))}
+ctrl = real.controller("rhc")
+res = real.run_controller(ctrl, "rhc", {"controller": "rhc"}, sensor_faults=faults)
+m = real.measures("rhc")
+counts = {k: v for k, v in ctrl.fault_counts.items() if v}
+print(f"{len(faults)} corrupted samples; faults counted: {counts}")
+print(f"roll RMS -{m.roll_rms_reduction_pct:.1f} %, rudder bound violations: {m.bound_violations}")
+
+fig, ax = plt.subplots(figsize=(8, 3.5))
+ax.plot(res.t, np.degrees(res.delta), lw=0.8, label="rudder")
+for k in faults:
+    ax.axvline(res.t[k], color="C3", lw=0.5, alpha=0.6)
+ax.set_xlabel("time [s] (red: a corrupted measurement)")
+ax.set_ylabel("rudder [deg]")
+fig.tight_layout()

@@ -1,0 +1,37 @@
+"""
+Operability on a Dask cluster
+=============================
+
+An operability study sails a grid of speeds, headings and sea states with several controllers and says in
+how much of it the ship stays within its criteria. Each cell and realisation is an independent task, run on a
+``rhc.studies.engine.Engine``: serially, on a local Dask cluster, or on a running one
+(``Engine("tls://host:8786")``; see :doc:`/cluster`). The seeds fix everything random, so every engine gives
+the same numbers.
+"""
+
+import os
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from rhc.studies.engine import Engine
+from rhc.studies.experiment import ExperimentConfig
+from rhc.studies.operability import run_operability
+
+QUICK = os.environ.get("RRS_DOCS_QUICK") == "1"
+headings = [45.0, 90.0, 135.0] if QUICK else [0.0, 45.0, 90.0, 135.0, 180.0]
+base = ExperimentConfig(duration=40.0 if QUICK else 300.0, identification_time=100.0 if QUICK else None)
+with Engine("local", workers=2) as engine:
+    out = run_operability([15.0], headings, [2.5], 7.5, ("open", "rhc"), realisations=1, base=base,
+                          engine=engine)
+print({k: f"{v:.0f} %" for k, v in out["operability_pct"].items()}, f"over {out['tasks']} tasks")
+
+fig, ax = plt.subplots(figsize=(6, 4))
+for name in ("open", "rhc"):
+    cells = [c for c in out["cells"] if c["controller"] == name]
+    ax.plot([c["heading_deg"] for c in cells], [c["roll_rms_deg"] for c in cells], marker="o", label=name)
+ax.axhline(4.0, color="k", ls="--", lw=0.7, label="criterion")
+ax.set_xlabel("heading from the stern [deg]")
+ax.set_ylabel("roll RMS [deg]")
+ax.legend()
+fig.tight_layout()
