@@ -26,7 +26,7 @@ SHORT = ExperimentConfig(duration=20.0, identification_time=60.0)
 
 def _write_credentials(folder):
     """A CA and one certificate it signed for localhost / 127.0.0.1 (PEM files)."""
-    now = datetime.datetime.now(datetime.timezone.utc)
+    now = datetime.datetime.now(datetime.UTC)
     ca_key = ec.generate_private_key(ec.SECP256R1())
     ca_name = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "rrs test CA")])
     ca = (x509.CertificateBuilder().subject_name(ca_name).issuer_name(ca_name).public_key(ca_key.public_key())

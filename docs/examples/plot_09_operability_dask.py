@@ -12,7 +12,6 @@ the same numbers.
 import os
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 from rhc.studies.engine import Engine
 from rhc.studies.experiment import ExperimentConfig
