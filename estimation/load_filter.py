@@ -72,7 +72,7 @@ SERVO_PROCESS_NOISE = 1e-10
 
 
 def ar_companion(a) -> np.ndarray:
-    """Companion matrix ``A_d`` of the AR polynomial ``d_{k+1} = a_1 d_k + ... + a_q d_{k-q+1}``."""
+    """Companion matrix ``A_d`` of the AR recursion ``d_{k+1} = sum_i a_i d_{k+1-i}``, ``i = 1..q`` (slides eq. (3))."""
     a = np.asarray(a, dtype=float).ravel()
     if a.size < 1 or not np.all(np.isfinite(a)):
         raise ValueError(f"AR coefficients must be at least one finite number, got {a}")
@@ -288,7 +288,7 @@ class LoadFilterEstimator:
 
     @property
     def theta(self) -> np.ndarray:
-        """AR coefficients ``[a_1 .. a_q]``."""
+        """AR coefficients ``[a_1, ..., a_q]``."""
         self._fitted()
         return self._theta.copy()
 
@@ -323,10 +323,12 @@ class LoadFilterEstimator:
 
     @property
     def spectral_radius(self) -> float:
+        """Largest eigenvalue modulus of ``A_d`` (below 1: a stable filter)."""
         return float(np.max(np.abs(np.linalg.eigvals(self.A_d))))
 
     @property
     def is_stable(self) -> bool:
+        """Whether every AR pole lies inside the unit circle (``spectral_radius < 1``)."""
         return self.spectral_radius < 1.0
 
     def stable_A_d(self) -> np.ndarray:
@@ -337,7 +339,7 @@ class LoadFilterEstimator:
         return self.A_d
 
     def residuals(self, yaw: bool = False) -> np.ndarray:
-        """One-step residuals ``d_k - [d_{k-1} .. d_{k-q}] theta`` of the reconstructed roll (or yaw) loads."""
+        """One-step residuals ``d_k - [d_{k-1}, ..., d_{k-q}] theta`` of the reconstructed roll (or yaw) loads."""
         self._fitted()
         if yaw and self.yaw_theta is None:
             raise ValueError("no yaw load was fitted (Ec has one column)")

@@ -71,6 +71,9 @@ class ShapingFilterEstimator:
     measurement_noise : float or (2, 2) array
         Covariance ``R`` of ``v_k`` (rad^2, (rad/s)^2); default ``1e-4 I``.
 
+    Ts : float
+        Sampling period (s), default 0.25, used only for the continuous-time equivalents.
+
     Notes
     -----
     Only the ratio ``q / R`` shapes the estimate (with ``P0`` large the filter is recursive least squares
@@ -78,8 +81,6 @@ class ShapingFilterEstimator:
     wave-induced roll is narrow-band with poles close to the unit circle, and a shorter memory (ratio 1e-2)
     returned an unstable ``A_w`` for 7 (case A) and 4 (case C) of 20 realisations, against 0 and 1 of 20
     with the default, whose 5-step predictions are also slightly better.
-    Ts : float
-        Sampling period (s), default 0.25, used only for the continuous-time equivalents.
     """
 
     def __init__(self, theta0=None, P0=1.0, random_walk: float = 1e-9, measurement_noise=1e-4,

@@ -28,6 +28,7 @@ from plant.seaway import SeaState, encounter_frequency
 from plant.spectra import ITTC_TP_OVER_T1
 from plant.units import DEG, knots_to_ms
 
+#: The slides' service speed, 15 kn = 7.717 m/s (cases A, B, C, M).
 SERVICE_SPEED = knots_to_ms(15.0)
 
 
@@ -45,6 +46,7 @@ class Scenario:
 _S1 = SeaState(6.0, 24.0 / ITTC_TP_OVER_T1, 45 * DEG, "jonswap", 5.0, 24.0)
 _S2 = SeaState(7.0, 22.0 / ITTC_TP_OVER_T1, 50 * DEG, "jonswap", 3.3, 22.0)
 
+#: The named scenarios by name: A, B, C, M (naval vessel) and S1, S2 (container ship); module docstring.
 SCENARIOS: dict[str, Scenario] = {
     "A": Scenario("A", SeaState(2.5, 7.5, 90 * DEG), SERVICE_SPEED),
     "B": Scenario("B", SeaState(2.5, 7.5, 45 * DEG), SERVICE_SPEED),

@@ -124,12 +124,6 @@ class RHCController:
     measurement_noise : (4, 4) array
         Covariance of the sensor noise ``n_k`` (``R_v`` of eq. (18)); kept as ``measurement_noise``.
 
-    Notes
-    -----
-    Two pairs of matrices share letters in the sources: the cost weights of slides eq. (11)-(13) (``weights``
-    with ``Q``, ``S``, ``R``; here ``Qbar``, ``Rbar``, ``Tbar`` and the terminal ``P``) and the noise
-    covariances of eq. (17)-(18) (``R_w``, ``R_v``; filterpy's ``Q``, ``R`` inside ``kalman``). The
-    controller names the latter ``process_noise`` and ``measurement_noise`` and never calls them Q or R.
     weights : RHCWeights
         Output weights ``Q, S`` and input weight ``R`` (slides eq. (11)).
     horizon : int
@@ -186,6 +180,13 @@ class RHCController:
     heading_bounds : (N,) array or None
         The bound on the predicted deviations ``|psi_{k+j} - psi_ref|``, ``j = 1..N`` (rad), after the
         tightening; None without a heading limit.
+
+    Notes
+    -----
+    Two pairs of matrices share letters in the sources: the cost weights of slides eq. (11)-(13) (``weights``
+    with ``Q``, ``S``, ``R``; here ``Qbar``, ``Rbar``, ``Tbar`` and the terminal ``P``) and the noise
+    covariances of eq. (17)-(18) (``R_w``, ``R_v``; filterpy's ``Q``, ``R`` inside ``kalman``). The
+    controller names the latter ``process_noise`` and ``measurement_noise`` and never calls them Q or R.
     """
 
     def __init__(self, model: AugmentedModel, process_noise, measurement_noise,
@@ -335,7 +336,7 @@ class RHCController:
 
     @property
     def predicted_inputs(self) -> np.ndarray:
-        """The plan ``[u_0 .. u_{N-1}]`` of the last step (rad).
+        """The plan ``[u_0, ..., u_{N-1}]`` of the last step (rad).
 
         Every entry is within ``+-u_max``; ``u_0`` meets the rate bound exactly, later steps of the plan to the
         solver's tolerance.

@@ -876,7 +876,7 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                      help="the RHC's load model carries the wave roll moment only (default: the yaw moment too, a "
                           "second AR load through the hull's yaw column, unless it forecasts the roll worse)")
     run.add_argument("--heading-limit", type=_heading_limit, default=None,
-                     help="RHC bound on the predicted heading deviation |psi - psi_ref| in deg, tightened by "
+                     help="RHC bound on the predicted heading deviation from the course, in deg, tightened by "
                           "--heading-margin standard deviations of the heading forecast; the horizon is then 30 and "
                           "the solver DAQP (none by default)")
     run.add_argument("--heading-margin", type=_non_negative, default=HEADING_MARGIN,
