@@ -73,7 +73,7 @@ class _Links(HTMLParser):
             self._cell.append(data)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _parse(path: Path) -> _Links:
     p = _Links()
     p.feed(path.read_text(encoding="utf-8"))
