@@ -5,10 +5,9 @@ A preview is a forecast of the wave loads on the hull over the coming seconds, i
 ``Preview`` holds the leads (s after the present measurement) and the predicted loads as the controller's
 load model scales them,
 
-.. math::  d = K_w / (\\rho g \\nabla GM), \\qquad n = N_w / (\\rho g \\nabla GM), \\qquad
-           s = Y_w / (\\rho g \\nabla GM),
+.. math::  d = K_w / (\\rho g \\nabla GM), \\qquad n = N_w / (\\rho g \\nabla GM),
 
-(rad of equivalent static heel; the sway force on the same scale, for the hull's sway column), their error
+(rad of equivalent static heel), their error
 variances if the sensor knows them, and its age. ``rhc.controller.RHCController.step(preview=...)`` takes it;
 ``plant.preview_sensors`` and ``plant.wave_radar`` make it from the simulated sea. This module holds only the
 record, so that a control loop importing ``rhc`` loads no simulation code.
@@ -33,9 +32,9 @@ class Preview:
         Seconds after the present measurement, increasing.
     roll : ndarray (m,)
         Roll moment ``K_w / (rho g disp GM)`` (rad) at each lead.
-    yaw, sway : ndarray (m,) or None
-        Yaw moment and sway force on the same scale, if the sensor gives them.
-    roll_variance, yaw_variance, sway_variance : ndarray (m,) or None
+    yaw : ndarray (m,) or None
+        Yaw moment ``N_w / (rho g disp GM)`` (rad), if the sensor gives it.
+    roll_variance, yaw_variance : ndarray (m,) or None
         Error variance of each (rad^2); None: the sensor does not know it.
     age : float
         Seconds from the newest observation behind the forecast to the present sample.
@@ -48,10 +47,8 @@ class Preview:
     lead: np.ndarray
     roll: np.ndarray
     yaw: np.ndarray | None = None
-    sway: np.ndarray | None = None
     roll_variance: np.ndarray | None = None
     yaw_variance: np.ndarray | None = None
-    sway_variance: np.ndarray | None = None
     age: float = 0.0
     latency: float = 0.0
     update_period: float = 0.25
@@ -60,7 +57,7 @@ class Preview:
         """The loads interpolated linearly at ``lead`` (s), NaN outside the forecast's leads."""
         lead = np.asarray(lead, dtype=float)
         out = {}
-        for name in ("roll", "yaw", "sway"):
+        for name in ("roll", "yaw"):
             v = getattr(self, name)
             if v is not None:
                 out[name] = np.interp(lead, self.lead, v, left=np.nan, right=np.nan)

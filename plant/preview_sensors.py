@@ -71,7 +71,7 @@ class _ForecastSensor:
         self._cache: tuple[int, dict] | None = None
 
     def _forecast(self, n: int, t_obs: float) -> dict:
-        """``{"lead": offsets from t_obs, "roll": .., "yaw": .., "sway": .., "*_variance": ..}`` of forecast ``n``."""
+        """``{"lead": offsets from t_obs, "roll": .., "yaw": .., "*_variance": ..}`` of forecast ``n``."""
         raise NotImplementedError
 
     def preview(self, t: float) -> Preview | None:
@@ -88,7 +88,7 @@ class _ForecastSensor:
         if np.count_nonzero(keep) < 2:
             return None
         return Preview(lead[keep], *(None if f.get(k) is None else f[k][keep] for k in
-                                     ("roll", "yaw", "sway", "roll_variance", "yaw_variance", "sway_variance")),
+                                     ("roll", "yaw", "roll_variance", "yaw_variance")),
                        age=age, latency=self.latency, update_period=self.update_period)
 
 
@@ -116,10 +116,9 @@ class ExactPreview(_ForecastSensor):
                 self._block = (i0, np.asarray(self.loads.forces(h * (i0 + np.arange(count)))) / self.restoring)
             start = i0 - self._block[0]
             values = self._block[1][:, start:start + m]
-        Y, K, N = values
+        _, K, N = values
         zero = np.zeros_like(K)
-        return {"lead": self._offsets, "roll": K, "yaw": N, "sway": Y, "roll_variance": zero,
-                "yaw_variance": zero, "sway_variance": zero}
+        return {"lead": self._offsets, "roll": K, "yaw": N, "roll_variance": zero, "yaw_variance": zero}
 
 
 class SurrogatePreview(_ForecastSensor):
@@ -164,7 +163,8 @@ class SurrogatePreview(_ForecastSensor):
         self._k = np.asarray(r.omega, dtype=float) ** 2 / G
         self._current = float(current)
         bias = (1.0 + float(gain_error)) * np.exp(1j * float(phase_error))
-        gain = np.asarray(loads.gain) * bias / self.restoring
+        # The roll and yaw moments (the loads' rows 1 and 2; the load model folds the sway force into its roll load).
+        gain = np.asarray(loads.gain)[1:] * bias / self.restoring
         self._true = gain * r.complex_amplitude
         self._tilde = gain * r.amplitude
         self._phase0 = r.phase
@@ -174,7 +174,7 @@ class SurrogatePreview(_ForecastSensor):
         self._drift: dict[int, np.ndarray] = {}
         self._n_last: int | None = None
         # Error variance of each load, (1 - rho^2) var M (var M from the spectrum the sensor knows).
-        var = 0.5 * np.sum(np.abs(np.asarray(loads.gain) / self.restoring * r.amplitude) ** 2, axis=1)
+        var = 0.5 * np.sum(np.abs(gain / bias * r.amplitude) ** 2, axis=1)
         self._error_variance = (1.0 - rho * rho) * var
 
     def _phases(self, n: int) -> np.ndarray:
@@ -200,10 +200,9 @@ class SurrogatePreview(_ForecastSensor):
         shift = np.exp(-1j * self._k * self._current * t_obs)
         coeffs = rho * rho * self._true + rho * math.sqrt(1.0 - rho * rho) * self._tilde * np.exp(
             1j * self._phases(n))
-        Y, K, N = harmonic_sum(t, omega, coeffs * shift)
-        v = [np.full_like(K, e) for e in self._error_variance]
-        return {"lead": self._offsets, "roll": K, "yaw": N, "sway": Y, "roll_variance": v[1],
-                "yaw_variance": v[2], "sway_variance": v[0]}
+        K, N = harmonic_sum(t, omega, coeffs * shift)
+        return {"lead": self._offsets, "roll": K, "yaw": N, "roll_variance": np.full_like(K, self._error_variance[0]),
+                "yaw_variance": np.full_like(N, self._error_variance[1])}
 
 
 class PreviewFaults:
@@ -230,20 +229,20 @@ class PreviewFaults:
             if old is None:
                 return None
             shift = self.sensor.latency + 2 * self.sensor.update_period
-            return Preview(old.lead - shift, old.roll, old.yaw, old.sway, old.roll_variance, old.yaw_variance,
-                           old.sway_variance, old.age + shift, old.latency, old.update_period)
+            return Preview(old.lead - shift, old.roll, old.yaw, old.roll_variance, old.yaw_variance,
+                           old.age + shift, old.latency, old.update_period)
         p = self.sensor.preview(t)
         if kind is None or p is None:
             return p
         if kind == "lost":
             return None
         if kind == "nonfinite":
-            return Preview(p.lead, np.full_like(p.roll, np.nan), p.yaw, p.sway, p.roll_variance, p.yaw_variance,
-                           p.sway_variance, p.age, p.latency, p.update_period)
-        if kind == "absurd":
-            return Preview(p.lead, 1e3 * p.roll, p.yaw, p.sway, p.roll_variance, p.yaw_variance, p.sway_variance,
+            return Preview(p.lead, np.full_like(p.roll, np.nan), p.yaw, p.roll_variance, p.yaw_variance,
                            p.age, p.latency, p.update_period)
-        return Preview(p.lead, p.roll[:-1], p.yaw, p.sway, p.roll_variance, p.yaw_variance, p.sway_variance,
+        if kind == "absurd":
+            return Preview(p.lead, 1e3 * p.roll, p.yaw, p.roll_variance, p.yaw_variance,
+                           p.age, p.latency, p.update_period)
+        return Preview(p.lead, p.roll[:-1], p.yaw, p.roll_variance, p.yaw_variance,
                        p.age, p.latency, p.update_period)
 
     @property

@@ -216,9 +216,8 @@ class RadarPreview(_ForecastSensor):
         inside = self._inside(offsets)
         coeff = mean[0::2] - 1j * mean[1::2]
         out = {"lead": offsets}
-        names = ("sway", "roll", "yaw")
         e = np.exp(1j * np.outer(t, self.omega_ship))  # (leads, M)
-        for i, name in enumerate(names):
+        for i, name in ((1, "roll"), (2, "yaw")):  # the rows of wave_gain: [Y, K, N]
             # Row per lead mapping [a, b] to the load: Re(H e) for a, Im(H e) for b.
             He = self.gain[i][None, :] * e * inside
             out[name] = np.real(He @ coeff)

@@ -116,10 +116,10 @@ def ship_load_model(vessel, rudder, speed: float, Ts: float = 0.25, yaw: bool = 
 
 
 def load_columns(vessel, rudder, speed: float, Ts: float = 0.25, servo: float = 0.0) -> np.ndarray:
-    """The ZOH hull's columns of the held roll, yaw and sway loads, each on the scale ``load / (rho g disp GM)``
-    (``(hull states, 3)``, the columns of ``ship_load_model`` and the sway force's): what a wave preview drives."""
+    """The ZOH hull's columns of the held roll and yaw moments, each on the scale ``load / (rho g disp GM)``
+    (``(hull states, 2)``, the columns of ``ship_load_model(yaw=True)``): what a wave preview drives."""
     A, B, E = lateral_model(vessel, rudder, speed)
-    A, B, E = with_servo(A, B, E[:, [1, 2, 0]] * vessel.restoring, servo)
+    A, B, E = with_servo(A, B, E[:, 1:3] * vessel.restoring, servo)
     return discretize(A, np.hstack([B, E]), Ts)[1][:, 1:]
 
 
@@ -160,8 +160,8 @@ class AugmentedModel:
     states : tuple of str
         Name of each state (``SLIDES_STATES`` or ``load_states(q)``).
     disturbance : {"slides", "load"}
-    load_input : ndarray (hull states, 3) or None
-        The hull's ZOH columns of the held roll, yaw and sway loads (``load_columns``), which a wave preview
+    load_input : ndarray (hull states, 2) or None
+        The hull's ZOH columns of the held roll and yaw moments (``load_columns``), which a wave preview
         drives (``rhc.preview``); None: the model takes no preview.
     """
 
@@ -186,7 +186,7 @@ class AugmentedModel:
             raise ValueError(f"states must name all {n} states, got {len(self.states)} names")
         check_disturbance(self.disturbance)
         if self.load_input is not None:
-            check_matrix("load_input", self.load_input, (self.hull_size, 3))
+            check_matrix("load_input", self.load_input, (self.hull_size, 2))
 
     @property
     def n(self) -> int:

@@ -24,9 +24,9 @@ load's own evolution), so the QP (16) gains only a linear term,
 .. math::  \\min_U \\tfrac12 U'HU + U'(F x_{k|k} + F_w w),
 
 with ``F_w`` from ``rhc.qp.disturbance_gain``; the predicted heading shifts by ``G_w w`` (its output rows).
-The rudder bounds do not change. The sway force, which the load model folds into its roll load, enters through
-the hull's sway column weighted as the roll preview is (``G_j / c_j``: near the present the filter's roll load
-already holds its effect).
+The rudder bounds do not change. A preview carries the roll and yaw moments only: the load model's roll load
+holds the sway force's effect on the roll, and a sway-force preview through the hull's sway column counted it
+twice (exact preview, N = 40, seeds 0-3: case A 49.7 % with it, 50.2 % without; C 57.2 / 59.8 %).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ from rhc.qp import disturbance_gain, output_prediction
 # Anything beyond is corrupt, not a sea.
 PREVIEW_LIMIT = 1.4
 PREVIEW_FAULT_KINDS = ("preview_late", "preview_malformed", "preview_nonfinite", "preview_absurd")
-LOAD_NAMES = ("roll", "yaw", "sway")
+LOAD_NAMES = ("roll", "yaw")
 # Smallest shrinkage c = 1 - v / sigma^2 of a preview taken as an observation (a forecast that knows 5 % of the
 # load's variance); below it the preview carries next to nothing and p / c would only amplify its noise.
 MIN_SHRINK = 0.05
@@ -58,8 +58,8 @@ class PreviewFusion:
     Parameters
     ----------
     model : AugmentedModel
-        The controller's load-disturbance model, with ``load_input``: the hull's columns of the held roll,
-        yaw and sway loads (``rhc.model.ship_load_model``).
+        The controller's load-disturbance model, with ``load_input``: the hull's columns of the held roll
+        and yaw loads (``rhc.model.load_columns``).
     Qbar, Tbar, P : arrays
         The controller's stage and terminal weights (``rhc.cost``).
     horizon : int
@@ -74,14 +74,15 @@ class PreviewFusion:
                              "(AugmentedModel.build_load(..., load_input=...))")
         N, n, nh = horizon, model.n, model.hull_size
         self.N, self.Ts = N, model.Ts
-        E = np.zeros((n, 3))
+        nl = len(LOAD_NAMES)
+        E = np.zeros((n, nl))
         E[:nh] = model.load_input
         self.F_w = disturbance_gain(model.A, model.B, E, Qbar, Tbar, P, N)
         self.G_w = output_prediction(model.A, E, model.C[MEASUREMENTS.index("psi")], N)[1]
         self.lead = (np.arange(N) + 0.5) * model.Ts
         # The AR forecast of each load over the horizon and its error variance (inf: no AR state).
-        ar_rows = np.zeros((3, N, n))
-        self.ar_variance = np.full((3, N), np.inf)
+        ar_rows = np.zeros((nl, N, n))
+        self.ar_variance = np.full((nl, N), np.inf)
         first = {"roll": "d_0", "yaw": "n_0"}
         S = np.asarray(covariance, dtype=float)
         powers, covs = [np.eye(n)], [S]
@@ -94,13 +95,13 @@ class PreviewFusion:
                 ar_rows[i] = np.array([Ak[e] for Ak in powers])
                 self.ar_variance[i] = [max(float(C[e, e]), 0.0) for C in covs]
         self.ar_rows = ar_rows
-        self._ar = ar_rows.reshape(3 * N, n)
+        self._ar = ar_rows.reshape(nl * N, n)
         self.has_ar = np.isfinite(self.ar_variance[:, 0])
         # r_j: the AR forecast's error variance over the AR filter's stationary variance (1 without AR state).
         disturbance = model.disturbance_slice
         stationary = np.diag(linalg.solve_discrete_lyapunov(model.A[disturbance, disturbance],
                                                             np.asarray(process_noise)[disturbance, disturbance]))
-        self.relative_ar_variance = np.ones((3, N))
+        self.relative_ar_variance = np.ones((nl, N))
         for i, name in enumerate(LOAD_NAMES):
             if self.has_ar[i]:
                 e = model.states.index(first[name]) - disturbance.start
@@ -108,7 +109,7 @@ class PreviewFusion:
         self._with_ar = self.has_ar[:, None]
 
     def fuse(self, preview, x0: np.ndarray) -> tuple[str | None, np.ndarray | None]:
-        """``(None, w)`` with ``w`` (``(N, 3)``: roll, yaw, sway per step) the fused loads minus the filter's
+        """``(None, w)`` with ``w`` (``(N, 2)``: roll and yaw per step) the fused loads minus the filter's
         forecast from state ``x0``; or ``(kind, None)`` if ``preview`` must be ignored, ``kind`` one of
         ``PREVIEW_FAULT_KINDS``."""
         if not isinstance(preview, Preview):
@@ -139,8 +140,9 @@ class PreviewFusion:
                                                                    or variances.max() > PREVIEW_LIMIT**2)):
             return "preview_absurd", None
         m = lead.shape[0]
-        P, V = np.zeros((3, m)), np.zeros((3, m))
-        present = np.zeros((3, 1))
+        nl = len(LOAD_NAMES)
+        P, V = np.zeros((nl, m)), np.zeros((nl, m))
+        present = np.zeros((nl, 1))
         for j, k in enumerate(names):
             i = LOAD_NAMES.index(k)
             P[i], present[i] = loads[j], 1.0
@@ -161,8 +163,6 @@ class PreviewFusion:
         rs = self.relative_ar_variance * sigma2
         G = rs / (rs + v / c)
         gain = G / c
-        w = np.where(self._with_ar, gain * p - G * (self._ar @ x0).reshape(3, self.N), p)
-        # The filter's roll load holds the sway force's effect: the sway preview enters as the roll one does.
-        w[2] = gain[0] * p[2]
+        w = np.where(self._with_ar, gain * p - G * (self._ar @ x0).reshape(nl, self.N), p)
         w *= present * have
         return None, w.T

@@ -120,7 +120,7 @@ def test_bounds_hold_whatever_the_preview(load_model, noise):
     u_prev = 0.0
     for _ in range(150):
         p = _preview(np.linspace(0, 12, 49), rng.normal(0, 0.3, 49), yaw=rng.normal(0, 0.3, 49),
-                     sway=rng.normal(0, 0.3, 49), age=0.0, latency=0.0, update_period=0.25)
+                     age=0.0, latency=0.0, update_period=0.25)
         u = ctrl.step(rng.normal(0, 0.05, 4), preview=p)
         assert abs(u) <= ctrl.u_max and abs(u - u_prev) <= ctrl.du_max
         u_prev = u
