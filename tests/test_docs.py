@@ -154,7 +154,7 @@ def test_a_reader_finds_each_goal_within_two_clicks_in_chromium(site):
     base = f"http://127.0.0.1:{server.server_address[1]}/"
     found: dict[str, str] = {}
     try:
-        frontier, seen = [base + "index.html"], set()
+        frontier, seen, fetched = [base + "index.html"], set(), set()
         for clicks in range(3):  # the front page, then one and two clicks from it
             following = []
             for url in frontier:
@@ -172,9 +172,11 @@ def test_a_reader_finds_each_goal_within_two_clicks_in_chromium(site):
                     ".map(i => i.src)")
                 assert not broken, f"{page}: images that did not load: {broken}"
                 for href in browser.execute_script("return Array.from(document.links).map(a => a.href)"):
-                    if not href.startswith(base):
+                    target = href.split("#")[0]
+                    if not href.startswith(base) or target in fetched:
                         continue
-                    with urllib.request.urlopen(href.split("#")[0]) as resp:
+                    fetched.add(target)
+                    with urllib.request.urlopen(target) as resp:
                         assert resp.status == 200, f"{page}: broken link {href}"
                     following.append(href)
             frontier = following

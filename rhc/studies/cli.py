@@ -673,9 +673,10 @@ def cmd_horizon_study(args, argv) -> int:
                 extra.setdefault(sc, {})[d] = {"n1_pct": r1, "n10_pct": r10, "n10_minus_n1_points": r10 - r1,
                                                "n10_over_n1_relative_pct": rel}
                 rel_text = f"{rel:+.1f} % relative" if rel is not None else "N = 1 does not reduce roll"
+                slides = "; slides: about +10 %" if base.vessel.name == "naval" else ""
                 print(f"  {d} model, N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points "
-                      f"({rel_text}); slides: about +10 %")
-    if "A" in scenarios:
+                      f"({rel_text}){slides}")
+    if "A" in scenarios and base.vessel.name == "naval":
         lo, hi = SLIDES_CASE_A["roll_rms_reduction_pct"]
         mlo, mhi = SLIDES_CASE_A["mii_reduction_pct"]
         print(f"\nSlides (their vessel, case A, N = 10): {lo:g}-{hi:g} % roll RMS, {mlo:g}-{mhi:g} % MII reduction")
@@ -832,8 +833,9 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
         q.add_argument("--wave-input", choices=("force", "motion"), default=None,
                        help="wave loads on the hull (force, default) or roll added at the output (motion)")
         q.add_argument("--scheduler", type=_scheduler, default="local",
-                       help="where the runs go: local (a Dask LocalCluster), tcp://HOST:PORT (a running Dask "
-                            "scheduler) or none (serially, in this process)")
+                       help="where the runs go: local (a Dask LocalCluster), tcp://HOST:PORT or tls://HOST:PORT (a "
+                            "running Dask scheduler; tls with the certificates of Dask's configuration) or none "
+                            "(serially, in this process)")
         q.add_argument("--workers", type=_int_at_least(1, 256), default=None,
                        help="local cluster's worker processes (default: one per core; 1 = in this process)")
         q.add_argument("--json", default=None, help="write config, runs and summary as JSON to this file")
