@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import AR_BEAM
 
 from estimation import ar_companion
 from plant import NavalVessel, Rudder
@@ -9,13 +10,10 @@ from plant.preview import Preview
 from plant.preview_sensors import ExactPreview, PreviewFaults, SurrogatePreview
 from plant.scenarios import scenario
 from plant.seaway import WaveRealisation
-from plant.units import DEG
 from plant.wave_loads import WaveLoads
 from plant.wave_radar import RadarPreview
 from rhc import AugmentedModel, RHCController
 from rhc.qp import condense, disturbance_gain
-
-AR_BEAM = np.array([1.68, -0.78])
 
 
 def test_disturbance_gain_is_the_gradient_of_the_simulated_cost():
@@ -49,13 +47,6 @@ def test_disturbance_gain_is_the_gradient_of_the_simulated_cost():
 @pytest.fixture(scope="module")
 def load_model():
     return AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
-
-
-@pytest.fixture(scope="module")
-def noise():
-    Q = np.diag([1e-6, 1e-7, 1e-8, 1e-7, 1e-8, 1e-5, 1e-4])
-    R = np.diag(np.array([0.05, 0.05, 0.05, 0.1]) * DEG) ** 2
-    return Q, R
 
 
 def _preview(lead, roll, **kw):
