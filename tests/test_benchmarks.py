@@ -33,6 +33,7 @@ QUICK = {
     "preview_study.py": "preview_study.json",
     "preview_error.py": "preview_error.json",
     "preview_timing.py": "preview_timing.json",
+    "hull_constants.py": "hull_constants.json",
 }
 
 
@@ -148,6 +149,13 @@ def _preview_timing(d):
             "loop_wall_s"]
         assert d["goals"][solver]["step_ratio_max"] == max(s[f"{solver} {k}"]["step_cpu_ratio"]
                                                            for k in ("exact", "surrogate", "radar"))
+
+
+def _hull_constants(d):
+    s = d["summary"]
+    assert set(s["AR order 2"]) == {"naval A", "container S1"}
+    # Clean sensors: the fixed screens reject nothing, and no variant leaves the rudder's bounds.
+    assert all(c["violations"] == 0 and c["gated"] == 0 for row in s.values() for c in row.values())
 
 
 CHECKS = {name: globals()["_" + name[:-3]] for name in QUICK}
