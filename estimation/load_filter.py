@@ -56,9 +56,11 @@ SHIP_PROCESS_NOISE_YAW = (1e-5, 1e-6, 1e-7, 1e-7, 1e-7)
 # 1e-3 39.7 / 47.4; without a yaw load 38.8 / 38.4 on seeds 0-9).
 YAW_RANDOM_WALK = 1e-4
 # The AR residual variance of the smoothed load reconstruction understates the one-step uncertainty of the
-# load the causal filter meets; the filter's load noise is this multiple of it (case A, seeds 0-5: factor 1
-# 38.5 %, 3 39.3 %, 10 39.5 %, 30-100 39.5 % roll RMS reduction).
-LOAD_NOISE_FACTOR = 10.0
+# load the causal filter meets; the filter's load noise is this multiple of it. Measured on both hulls
+# (``benchmarks/hull_constants.py``, seeds 0-3, roll RMS reduction for factors 1 / 2 / 3 / 5 / 10 / 100): naval
+# vessel case A 37.5 / 37.7 / 37.7 / 37.7 / 37.6 / 37.0 %, container ship S1 65.0 / 64.8 / 64.5 / 64.0 / 63.1 /
+# 58.7 %. 2 is within 0.3 point of the best on both.
+LOAD_NOISE_FACTOR = 2.0
 # Candidate AR orders of order="auto", the forecast length (samples, 3 s) that scores them, and the parsimony
 # rule: the lowest order whose score is within ORDER_TOLERANCE of the best. AR(2) suffices in beam and bow seas
 # (a higher order fits the reconstruction better, by 10-35 %, and controls worse, by 1-2 points); the slow
