@@ -59,8 +59,11 @@ YAW_RANDOM_WALK = 1e-4
 # load the causal filter meets; the filter's load noise is this multiple of it. Measured on both hulls
 # (``benchmarks/hull_constants.py``, seeds 0-3, roll RMS reduction for factors 1 / 2 / 3 / 5 / 10 / 100): naval
 # vessel case A 37.5 / 37.7 / 37.7 / 37.7 / 37.6 / 37.0 %, container ship S1 65.0 / 64.8 / 64.5 / 64.0 / 63.1 /
-# 58.7 %. 2 is within 0.3 point of the best on both.
-LOAD_NOISE_FACTOR = 2.0
+# 58.7 %. Factor 2 would give on seeds 0-19 naval A / B / C 38.9 / 51.3 / 39.4 % (10: 38.9 / 49.6 / 39.7) and on
+# held-out seeds 100-119 container S1 / S2 65.1 / 57.1 % (63.4 / 55.8), but case B's 5 deg heading limit, whose
+# margin was set at 10, then holds within 5.5 deg in 19 of 20 realisations instead of 20: 10 stays until the
+# margin is set again with it.
+LOAD_NOISE_FACTOR = 10.0
 # Candidate AR orders of order="auto", the forecast length (samples, 3 s) that scores them, and the parsimony
 # rule: the lowest order whose score is within ORDER_TOLERANCE of the best. AR(2) suffices in beam and bow seas
 # (a higher order fits the reconstruction better, by 10-35 %, and controls worse, by 1-2 points); the slow
