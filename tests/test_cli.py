@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from plant.scenarios import SCENARIOS
 from rhc.studies.cli import main
 from rhc.studies.runner import RECORD_FIELDS
 
@@ -201,3 +202,14 @@ def test_preview_on_the_command_line_records_its_correlation(tmp_path, capsys):
     rhc = [r for r in json.loads(js.read_text())["runs"] if r["controller"] == "rhc"][0]
     assert rhc["preview_correlation_5s"] == pytest.approx(1.0, abs=1e-9) and rhc["bound_violations"] == 0
     assert rhc["reidentifications"] is not None
+
+
+def test_a_sea_override_keeps_the_named_scenarios_spectrum(tmp_path, capsys):
+    """--hs over the container's JONSWAP swell S1 keeps its spectrum, peak enhancement and peak period."""
+    from rhc.studies.cli import _sailing, build_parser
+
+    args = build_parser().parse_args(["run", "--vessel", "container", "--scenario", "S1", "--hs", "5"])
+    sc = _sailing(args)
+    s1 = SCENARIOS["S1"].sea
+    assert (sc.sea.spectrum, sc.sea.gamma, sc.sea.tp, sc.sea.hs) == ("jonswap", s1.gamma, s1.tp, 5.0)
+    assert sc.vessel == "container" and sc.speed == pytest.approx(SCENARIOS["S1"].speed)

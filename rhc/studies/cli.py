@@ -486,10 +486,15 @@ def _sailing(args):
     from rhc.studies.operability import sailing_condition
 
     named = SCENARIOS[args.scenario]
-    return sailing_condition(given["speed"] if given["speed"] is not None else named.speed / KNOT,
-                             given["heading"] if given["heading"] is not None else named.sea.heading / DEG,
-                             given["hs"] if given["hs"] is not None else named.sea.hs,
-                             given["period"] if given["period"] is not None else named.sea.t1)
+    sc = sailing_condition(given["speed"] if given["speed"] is not None else named.speed / KNOT,
+                           given["heading"] if given["heading"] is not None else named.sea.heading / DEG,
+                           given["hs"] if given["hs"] is not None else named.sea.hs,
+                           given["period"] if given["period"] is not None else named.sea.t1)
+    # The named scenario's spectrum stays: a JONSWAP swell keeps its peak enhancement, and its peak period
+    # unless --period gives a new T1.
+    tp = named.sea.tp if given["period"] is None else None
+    sea = replace(sc.sea, spectrum=named.sea.spectrum, gamma=named.sea.gamma, tp=tp)
+    return replace(sc, sea=sea, vessel=named.vessel)
 
 
 def _sea_block(sc) -> dict:
