@@ -52,13 +52,3 @@ class Preview:
     age: float = 0.0
     latency: float = 0.0
     update_period: float = 0.25
-
-    def at(self, lead) -> dict[str, np.ndarray]:
-        """The loads interpolated linearly at ``lead`` (s), NaN outside the forecast's leads."""
-        lead = np.asarray(lead, dtype=float)
-        out = {}
-        for name in ("roll", "yaw"):
-            v = getattr(self, name)
-            if v is not None:
-                out[name] = np.interp(lead, self.lead, v, left=np.nan, right=np.nan)
-        return out

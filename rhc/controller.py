@@ -244,9 +244,8 @@ class RHCController:
         self.heading_bounds = None if heading_limit is None else self._heading_bounds()
         self._fusion = None
         if model.load_input is not None and model.disturbance == "load":
-            prior, L = self.kalman.steady_state_prior_covariance, self.kalman.steady_state_gain()
             self._fusion = PreviewFusion(model, self.Qbar, self.Tbar, self.P, self.N,
-                                         prior - L @ model.C @ prior, self.process_noise)
+                                         self._posterior_covariance(), self.process_noise)
         self._build_qp()
         self.osqp_settings = dict(DEFAULT_OSQP_SETTINGS)
         if heading_limit is not None:
@@ -267,13 +266,17 @@ class RHCController:
         filter's steady-state covariance ``P = (I - L C) Sigma`` after an update (``Sigma`` and ``L`` the filter's
         DARE solution and gain, eq. (17)-(18); ``W`` the process noise)."""
         A, C, W = self.model.A, self.model.C, self.process_noise
-        prior, L = self.kalman.steady_state_prior_covariance, self.kalman.steady_state_gain()
-        S = prior - L @ C @ prior
+        S = self._posterior_covariance()
         c, z = C[3], np.empty(self.N)
         for j in range(self.N):
             S = A @ S @ A.T + W
             z[j] = self.heading_limit - self.heading_margin * math.sqrt(max(float(c @ S @ c), 0.0))
         return np.maximum(z, HEADING_FLOOR * self.heading_limit)
+
+    def _posterior_covariance(self) -> np.ndarray:
+        """The filter's steady-state covariance after an update, ``(I - L C) Sigma`` (eq. (17)-(18))."""
+        prior, L = self.kalman.steady_state_prior_covariance, self.kalman.steady_state_gain()
+        return prior - L @ self.model.C @ prior
 
     def _build_qp(self) -> None:
         """The QP's Hessian, rows and bound templates (``rhc.qp``: ``[U; s]``, box rows first)."""

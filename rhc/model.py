@@ -118,9 +118,7 @@ def ship_load_model(vessel, rudder, speed: float, Ts: float = 0.25, yaw: bool = 
 def load_columns(vessel, rudder, speed: float, Ts: float = 0.25, servo: float = 0.0) -> np.ndarray:
     """The ZOH hull's columns of the held roll and yaw moments, each on the scale ``load / (rho g disp GM)``
     (``(hull states, 2)``, the columns of ``ship_load_model(yaw=True)``): what a wave preview drives."""
-    A, B, E = lateral_model(vessel, rudder, speed)
-    A, B, E = with_servo(A, B, E[:, 1:3] * vessel.restoring, servo)
-    return discretize(A, np.hstack([B, E]), Ts)[1][:, 1:]
+    return ship_load_model(vessel, rudder, speed, Ts, yaw=True, servo=servo)[2]
 
 
 def with_servo(A: np.ndarray, B: np.ndarray, E: np.ndarray, servo: float):
@@ -304,9 +302,10 @@ class AugmentedModel:
         """The load-disturbance model for the hull at ``speed`` with the identified load filter ``Ad``; with
         ``orders = (q, q')`` the roll and yaw loads (``build_load``), with ``servo`` > 0 the machinery's lag
         (``ship_load_model``)."""
-        Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, Ts, yaw=orders is not None and len(orders) == 2,
-                                     servo=servo)
-        return cls.build_load(Ac, Bc, Ec, Ad, Ts, orders, load_columns(vessel, rudder, speed, Ts, servo))
+        # The roll and yaw columns serve the preview; the model's own loads are the first one or both.
+        Ac, Bc, E = ship_load_model(vessel, rudder, speed, Ts, yaw=True, servo=servo)
+        Ec = E if orders is not None and len(orders) == 2 else E[:, :1]
+        return cls.build_load(Ac, Bc, Ec, Ad, Ts, orders, E)
 
 
 def roll_spectrum(model: AugmentedModel, Qd, omega) -> np.ndarray:
