@@ -4,7 +4,7 @@ Each row varies one constant of the identification or the controller's filter ar
 the RHC on the same realisations of the naval vessel (case A, seeds 0-3 by default) and of the container ship
 (S1, the same seeds), everything else as shipped. Rows:
 
-- the load filter's driving-noise factor in the controller's filter (``LOAD_NOISE_FACTOR``: 1, 10, 100);
+- the load filter's driving-noise factor in the controller's filter (``LOAD_NOISE_FACTOR``: 1, 3, 10, 100);
 - the load's random-walk intensity in the reconstruction (``LOAD_RANDOM_WALK``: 1e-5, 1e-4, 1e-3);
 - the AR order (2, 4, 6, 8 fixed, against the ``order="auto"`` rule);
 - the yaw load (``yaw_load`` False / True / "auto", the ``YAW_TOLERANCE`` rule).
@@ -68,7 +68,7 @@ def one(hull: str, sc: str, seed: int, duration: float) -> dict:
         out[label] = {"roll": m.roll_rms_reduction_pct, "violations": m.bound_violations,
                       "gated": ctrl.fault_counts["measurement_gated"], "fallbacks": m.fallbacks}
 
-    for f in (1.0, LOAD_NOISE_FACTOR, 100.0):
+    for f in sorted({1.0, LOAD_NOISE_FACTOR, 10.0, 100.0}):
         sail(f"load noise factor {f:g}", _rhc(real, shipped, f))
     for rw in (1e-5, LOAD_RANDOM_WALK, 1e-3):
         sail(f"load random walk {rw:g}", _rhc(real, _fit(cfg, real, yaw, cfg.load_order, rw), LOAD_NOISE_FACTOR))

@@ -56,14 +56,15 @@ SHIP_PROCESS_NOISE_YAW = (1e-5, 1e-6, 1e-7, 1e-7, 1e-7)
 # 1e-3 39.7 / 47.4; without a yaw load 38.8 / 38.4 on seeds 0-9).
 YAW_RANDOM_WALK = 1e-4
 # The AR residual variance of the smoothed load reconstruction understates the one-step uncertainty of the
-# load the causal filter meets; the filter's load noise is this multiple of it. Measured on both hulls
-# (``benchmarks/hull_constants.py``, seeds 0-3, roll RMS reduction for factors 1 / 2 / 3 / 5 / 10 / 100): naval
-# vessel case A 37.5 / 37.7 / 37.7 / 37.7 / 37.6 / 37.0 %, container ship S1 65.0 / 64.8 / 64.5 / 64.0 / 63.1 /
-# 58.7 %. Factor 2 would give on seeds 0-19 naval A / B / C 38.9 / 51.3 / 39.4 % (10: 38.9 / 49.6 / 39.7) and on
-# held-out seeds 100-119 container S1 / S2 65.1 / 57.1 % (63.4 / 55.8), but case B's 5 deg heading limit, whose
-# margin was set at 10, then holds within 5.5 deg in 19 of 20 realisations instead of 20: 10 stays until the
-# margin is set again with it.
-LOAD_NOISE_FACTOR = 10.0
+# load the causal filter meets; the filter's load noise is this multiple of it. Chosen on both hulls
+# (``benchmarks/hull_constants.py``, seeds 0-3, roll RMS reduction for factors 1 / 2 / 3 / 5 / 10 / 100):
+# naval vessel case A 37.5 / 37.7 / 37.7 / 37.7 / 37.6 / 37.0 %, container ship S1 65.0 / 64.8 / 64.5 / 64.0 /
+# 63.1 / 58.7 %. The heading limit needs the larger factors (it tightens by the forecast's spread): case B,
+# 5 deg, seeds 0-19, peak within 5.5 deg in 19 / 20 / 20 / 20 realisations for 2 / 3 / 5 / 10, roll 33.9 / 32.8
+# / 29.9 / 25.2 %. With 3, seeds 0-19 give naval A / B / C 39.0 / 51.1 / 39.5 % (10: 38.9 / 49.6 / 39.7), held-out
+# seeds 100-119 container S1 / S2 64.9 / 56.9 % (63.4 / 55.8), and the held-out heading-limit seeds 5000-5039
+# 34.5 % with 36 of 40 within 5.5 deg (10: 26.7 %, 36 of 40).
+LOAD_NOISE_FACTOR = 3.0
 # Candidate AR orders of order="auto", the forecast length (samples, 3 s) that scores them, and the parsimony
 # rule: the lowest order whose score is within ORDER_TOLERANCE of the best. AR(2) suffices in beam and bow seas
 # (a higher order fits the reconstruction better, by 10-35 %, and controls worse, by 1-2 points); the slow
