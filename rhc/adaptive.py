@@ -25,7 +25,7 @@ Every step ``k`` ``ReidentifyingRHC.step``:
    one) on the record and, ``APPLY_AFTER`` steps after the record ends (the check runs in a worker thread
    meanwhile), switches to a new controller on it (same weights,
    horizon, bounds, solver and heading limit): the QP's ``H``, ``F`` and terminal weight and the augmented
-   filter are rebuilt, the filter is run over the last ``WARM_UP`` seconds of the record (as at the first
+   filter are rebuilt, the filter is run over the last ``WARM_UP_PERIODS`` roll periods of the record (as at the first
    hand-over) and the previous command is the last one applied. The switching step is an ordinary step of
    the new controller, so its command meets both rudder bounds exactly and no fallback is involved.
 
@@ -57,8 +57,13 @@ from rhc.controller import RHCController
 from rhc.interface import Telemetry
 from rhc.model import AugmentedModel
 
-# Seconds of record the new controller's filter is run over before it takes over (as at the first hand-over).
-WARM_UP = 60.0
+# The record, the interval between checks and the new filter's warm-up over the record's end (as at the
+# first hand-over), in roll periods of the controller's hull (``AugmentedModel.roll_period``), rounded to 10 s,
+# 5 s and 10 s: 90 s, 5 s and 60 s on the naval vessel (5.5 s), where they were set (module docstring), 460 s,
+# 30 s and 320 s on the container ship (29 s).
+WINDOW_PERIODS = 16
+EVERY_PERIODS = 1
+WARM_UP_PERIODS = 11
 # Control steps from a check's record to the step that applies its outcome (1 s at Ts = 0.25 s). The check
 # runs in a worker thread meanwhile, so no control step waits for it (in-line, a check step took 53 ms and the
 # switching step 144 ms, against 0.18 ms for a plain step); the fixed delay keeps runs reproducible whatever
@@ -75,10 +80,12 @@ class ReidentifyingRHC:
         The controller in use, on a load-disturbance model (``disturbance="load"``), already handed over.
     estimator : LoadFilterEstimator
         The fitted estimator its model came from (its AR coefficients and noise are the reference).
-    window : float
-        Length of the closed-loop record that is re-identified (s), default 90.
-    every : float
-        Seconds between checks, default 5.
+    window : float, optional
+        Length of the closed-loop record that is re-identified (s); default ``WINDOW_PERIODS`` roll periods of
+        the controller's hull rounded to 10 s (90 s for the naval vessel).
+    every : float, optional
+        Seconds between checks; default ``EVERY_PERIODS`` roll periods rounded to 5 s (5 s for the naval
+        vessel).
     peak_shift : float
         ``s_omega``: the relative shift of the spectral peak that counts as a mismatch, default 0.3.
     variance_ratio : float
@@ -96,10 +103,13 @@ class ReidentifyingRHC:
         Times (s since construction or ``reset``) at which a new model took over.
     last_mismatch : float
         ``s`` of the last check (NaN before the first).
+    warm_up : float
+        Seconds of the record's end a new filter is run over before it takes over: ``WARM_UP_PERIODS`` roll
+        periods rounded to 10 s, at most ``window``.
     """
 
-    def __init__(self, controller: RHCController, estimator: LoadFilterEstimator, window: float = 90.0,
-                 every: float = 5.0, peak_shift: float = 0.3, variance_ratio: float = 1.5,
+    def __init__(self, controller: RHCController, estimator: LoadFilterEstimator, window: float | None = None,
+                 every: float | None = None, peak_shift: float = 0.3, variance_ratio: float = 1.5,
                  confirm: int = 2) -> None:
         if not isinstance(controller, RHCController):
             raise TypeError(f"controller must be an RHCController, got {type(controller).__name__}")
@@ -109,6 +119,12 @@ class ReidentifyingRHC:
         if not isinstance(estimator, LoadFilterEstimator) or estimator.loads is None:
             raise TypeError("estimator must be a fitted LoadFilterEstimator")
         Ts = controller.Ts
+        period = controller.model.roll_period
+        if window is None:
+            window = max(30.0, 10.0 * round(WINDOW_PERIODS * period / 10.0))
+        if every is None:
+            every = max(Ts, 5.0 * round(EVERY_PERIODS * period / 5.0))
+        self.warm_up = min(window, max(10.0, 10.0 * round(WARM_UP_PERIODS * period / 10.0)))
         for name, value, low in (("window", window, 30.0), ("every", every, Ts)):
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= low):
                 raise ValueError(f"{name} must be at least {low:g} s, got {value!r}")
@@ -203,7 +219,7 @@ class ReidentifyingRHC:
 
     def _evaluate(self, y: np.ndarray, u: np.ndarray, over: int):
         """The check of a record, in the worker thread: ``(s, new, model, ctrl)``, the last two (the model to
-        switch to and its controller, its filter run over the record's last ``WARM_UP`` s) only when this check
+        switch to and its controller, its filter run over the record's last ``warm_up`` s) only when this check
         completes ``confirm`` mismatches; None if the record cannot be fitted (e.g. mostly dropouts)."""
         try:
             s, new = self.mismatch(y, u)
@@ -221,7 +237,9 @@ class ReidentifyingRHC:
                                      old.N, old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver,
                                      old.heading_limit, old.heading_constraint, old.heading_margin,
                                      old.iteration_budget, old.time_budget)
-                n = min(len(u), int(round(WARM_UP / old.Ts)))
+                if old.preview_calibrated and len(u) >= 4 * old.N:
+                    ctrl.calibrate_preview(y, u, model.loads)
+                n = min(len(u), int(round(self.warm_up / old.Ts)))
                 ctrl.kalman.run(y[-n:], u[-n:])  # the warm-up; the steps after the record follow at the switch
         return s, new, model, ctrl
 

@@ -207,6 +207,26 @@ class AugmentedModel:
         return len(SHIP_STATES) + (SERVO_STATE in self.states)
 
     @property
+    def roll_period(self) -> float:
+        """The hull's natural roll period (s): ``2 pi / |ln(lambda) / Ts|`` of the complex eigenvalue pair of the
+        hull block of ``A`` whose eigenvector has the largest roll-angle share (the discrete counterpart of
+        ``plant.linearize.roll_mode``).
+
+        Raises
+        ------
+        ValueError
+            If the hull block has no oscillatory mode.
+        """
+        nh = self.hull_size
+        lam, vec = np.linalg.eig(self.A[:nh, :nh])
+        pairs = [k for k in range(nh) if lam[k].imag > 0]
+        if not pairs:
+            raise ValueError(f"the model's hull block has no oscillatory roll mode (eigenvalues {np.round(lam, 4)})")
+        phi = self.states.index("phi" if "phi" in self.states else "phi_c")
+        k = max(pairs, key=lambda j: abs(vec[phi, j]) / np.linalg.norm(vec[:, j]))
+        return float(2 * np.pi * self.Ts / abs(np.log(lam[k])))
+
+    @property
     def disturbance_slice(self) -> slice:
         """The disturbance states (after the hull states)."""
         return slice(self.hull_size, self.n)

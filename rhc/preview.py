@@ -1,6 +1,6 @@
 """Wave preview in the receding-horizon QP: fusion with the filter's forecast and the linear term it adds.
 
-The load model forecasts the roll load (and the yaw load, if it carries one) from its AR states,
+The load model forecasts the roll load from its AR states,
 ``d^AR_j = e_d' A^j x_{k|k}``. Its error variance relative to the load's own variance,
 ``r_j = e_d' S_j e_d / sigma_AR^2`` (``S_0`` the filter's steady-state covariance after an update,
 ``S_{j+1} = A S_j A' + W``, ``sigma_AR^2`` the AR filter's stationary variance), rises from near 0 at the
@@ -16,17 +16,23 @@ and ``eta`` independent) gives
 
 so the filter's forecast rules near the present, where it is sharp, and the preview beyond, where ``G_j = c_j``
 and ``\\hat d_j = p_j``; an exact preview (``v = 0``, or no variance stated) replaces the AR forecast wherever it
-has a sample, and ``G_j = 0`` where it has none. A load the model has no AR state for takes ``p_j`` as it is.
+has a sample, and ``G_j = 0`` where it has none.
 The correction ``w_j = \\hat d_j - d^{AR}_j`` is a known input to the hull, ``x_{k+j+1} = A x_{k+j} + B u_{k+j} +
-E_w w_j``, with ``E_w`` the hull's columns of the loads and zero in the AR states (they keep forecasting the
+E_w w_j``, with ``E_w`` the hull's column of the roll load and zero in the AR states (they keep forecasting the
 load's own evolution), so the QP (16) gains only a linear term,
 
 .. math::  \\min_U \\tfrac12 U'HU + U'(F x_{k|k} + F_w w),
 
 with ``F_w`` from ``rhc.qp.disturbance_gain``; the predicted heading shifts by ``G_w w`` (its output rows).
-The rudder bounds do not change. A preview carries the roll and yaw moments only: the load model's roll load
-holds the sway force's effect on the roll, and a sway-force preview through the hull's sway column counted it
-twice (exact preview, N = 40, seeds 0-3: case A 49.7 % with it, 50.2 % without; C 57.2 / 59.8 %).
+The rudder bounds do not change. Only the preview's roll moment is fused. The load model's roll load holds
+the sway force's effect on the roll, and a sway-force preview through the hull's sway column counted it twice
+(exact preview, N = 40, seeds 0-3: case A 49.7 % with it, 50.2 % without; C 57.2 / 59.8 %). A yaw-moment
+preview, fused the same way, costs roll in quartering seas and gains little elsewhere (load noise factor 3,
+seeds 0-19, roll RMS reduction with the yaw moment fused / not fused). Case B: N = 20, rho 0.93 49.8 / 51.9 %,
+rho 0.70 49.1 / 51.0 %, exact 52.9 / 55.4 %; N = 40, exact 56.5 / 57.8 %; with the 5 deg heading limit and the
+exact preview 31.8 / 38.7 %, peak heading deviation 5.11 / 5.49 deg. Case A, N = 40: exact 52.1 / 51.9 %,
+rho 0.70 43.0 / 42.9 %. A preview's yaw moment is still checked with the rest: a corrupt one marks the whole
+forecast corrupt.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ import math
 import numpy as np
 from scipy import linalg
 
+from estimation.forecast import kstep_forecasts
 from plant.preview import Preview
 from rhc.model import MEASUREMENTS, AugmentedModel
 from rhc.qp import disturbance_gain, output_prediction
@@ -45,6 +52,9 @@ from rhc.qp import disturbance_gain, output_prediction
 PREVIEW_LIMIT = 1.4
 PREVIEW_FAULT_KINDS = ("preview_late", "preview_malformed", "preview_nonfinite", "preview_absurd")
 LOAD_NAMES = ("roll", "yaw")
+# The roll load's first AR state, the one a preview of the roll moment corrects (module docstring: the yaw
+# moment is checked, not fused).
+ROLL_STATE = "d_0"
 # Smallest shrinkage c = 1 - v / sigma^2 of a preview taken as an observation (a forecast that knows 5 % of the
 # load's variance); below it the preview carries next to nothing and p / c would only amplify its noise.
 MIN_SHRINK = 0.05
@@ -74,43 +84,76 @@ class PreviewFusion:
                              "(AugmentedModel.build_load(..., load_input=...))")
         N, n, nh = horizon, model.n, model.hull_size
         self.N, self.Ts = N, model.Ts
-        nl = len(LOAD_NAMES)
-        E = np.zeros((n, nl))
-        E[:nh] = model.load_input
+        E = np.zeros((n, 1))
+        E[:nh, 0] = model.load_input[:, LOAD_NAMES.index("roll")]
         self.F_w = disturbance_gain(model.A, model.B, E, Qbar, Tbar, P, N)
         self.G_w = output_prediction(model.A, E, model.C[MEASUREMENTS.index("psi")], N)[1]
         self.lead = (np.arange(N) + 0.5) * model.Ts
-        # The AR forecast of each load over the horizon and its error variance (inf: no AR state).
-        ar_rows = np.zeros((nl, N, n))
-        self.ar_variance = np.full((nl, N), np.inf)
-        first = {"roll": "d_0", "yaw": "n_0"}
+        self._A, self._B = model.A, model.B
+        # The AR forecast of the roll load over the horizon (rows e_d' A^j) and its error variance.
+        self._e = model.states.index(ROLL_STATE)
         S = np.asarray(covariance, dtype=float)
         powers, covs = [np.eye(n)], [S]
         for _ in range(N - 1):
             powers.append(model.A @ powers[-1])
             covs.append(model.A @ covs[-1] @ model.A.T + process_noise)
-        for i, name in enumerate(LOAD_NAMES):
-            if first.get(name) in model.states:
-                e = model.states.index(first[name])
-                ar_rows[i] = np.array([Ak[e] for Ak in powers])
-                self.ar_variance[i] = [max(float(C[e, e]), 0.0) for C in covs]
-        self.ar_rows = ar_rows
-        self._ar = ar_rows.reshape(nl * N, n)
-        self.has_ar = np.isfinite(self.ar_variance[:, 0])
-        # r_j: the AR forecast's error variance over the AR filter's stationary variance (1 without AR state).
+        self.ar_rows = np.array([Ak[self._e] for Ak in powers])
+        self.ar_variance = np.array([max(float(C[self._e, self._e]), 0.0) for C in covs])
+        # r_j: the AR forecast's error variance over the AR filter's stationary variance.
         disturbance = model.disturbance_slice
-        stationary = np.diag(linalg.solve_discrete_lyapunov(model.A[disturbance, disturbance],
-                                                            np.asarray(process_noise)[disturbance, disturbance]))
-        self.relative_ar_variance = np.ones((nl, N))
-        for i, name in enumerate(LOAD_NAMES):
-            if self.has_ar[i]:
-                e = model.states.index(first[name]) - disturbance.start
-                self.relative_ar_variance[i] = np.clip(self.ar_variance[i] / stationary[e], 0.0, 1.0)
-        self._with_ar = self.has_ar[:, None]
+        stationary = linalg.solve_discrete_lyapunov(model.A[disturbance, disturbance],
+                                                    np.asarray(process_noise)[disturbance, disturbance])
+        i = self._e - disturbance.start
+        self.relative_ar_variance = np.clip(self.ar_variance / stationary[i, i], 0.0, 1.0)
+
+    def calibrate(self, X: np.ndarray, u, load) -> np.ndarray:
+        """Measure ``r_j`` along a record instead of taking it from the model, and use it from now on.
+
+        The model's ``r_j`` is the filter's own belief, which a wave record need not share: case A, seeds 0-2,
+        200 s of identification, at leads 1 / 10 / 39 samples, model 0.03 / 0.66-0.74 / 0.99, measured 0.11 /
+        0.69-0.83 / 1.0; case B model 0.01-0.02 / 0.15-0.33 / 0.45-0.82, measured 0.01-0.03 / 0.06-0.18 /
+        0.12-0.44 (the slow quartering-sea load forecasts better than its AR model says). Here
+
+        .. math::  r_j = \\frac{\\overline{(d_{k+j} - e_d' \\hat x_{k+j|k})^2}}{\\overline{d^2}},
+
+        with ``\\hat x_{k+j|k}`` (``j = 0..N-1``) the model's forecast from the filtered states
+        (``estimation.forecast``) under the applied commands and ``d`` the record's load (the reconstruction the
+        AR model was fitted to),
+        made non-decreasing in ``j`` and clipped to [0, 1].
+
+        Parameters
+        ----------
+        X : (n_samples, n) array
+            The controller's filtered states ``x_{k|k}`` along the record (``estimation.forecast.filtered_states``).
+        u : (n_samples,) array
+            The commands applied along the record.
+        load : (n_samples,) array
+            The roll load along the record (``LoadFilterEstimator.loads``).
+
+        Returns
+        -------
+        (N,) array: the ``r_j`` now in use.
+        """
+        X, d = np.asarray(X, dtype=float), np.asarray(load, dtype=float).ravel()
+        if X.ndim != 2 or X.shape[1] != self.ar_rows.shape[1] or d.shape[0] != X.shape[0]:
+            raise ValueError(f"X must be (n_samples, {self.ar_rows.shape[1]}) and load (n_samples,), got {X.shape} "
+                             f"and {d.shape}")
+        if X.shape[0] < 4 * self.N:
+            raise ValueError(f"a record of {X.shape[0]} samples is too short to measure {self.N} leads "
+                             f"(at least {4 * self.N})")
+        if not (np.isfinite(X).all() and np.isfinite(d).all()):
+            raise ValueError("X and load must be finite")
+        e = self.ar_rows[0]  # the load's AR state: r_0 is the filtered estimate's error, r_j the j-step one's
+        m = X.shape[0] - self.N
+        forecast = np.column_stack([X[:m] @ e, kstep_forecasts(self._A, self._B, X, u, self.N)[:m, :-1] @ e])
+        error = np.array([np.mean((d[j:j + m] - forecast[:, j]) ** 2) for j in range(self.N)])
+        r = np.clip(np.maximum.accumulate(error / max(float(np.mean(d * d)), 1e-300)), 0.0, 1.0)
+        self.relative_ar_variance = r
+        return r
 
     def fuse(self, preview, x0: np.ndarray) -> tuple[str | None, np.ndarray | None]:
-        """``(None, w)`` with ``w`` (``(N, 2)``: roll and yaw per step) the fused loads minus the filter's
-        forecast from state ``x0``; or ``(kind, None)`` if ``preview`` must be ignored, ``kind`` one of
+        """``(None, w)`` with ``w`` (``(N,)``) the fused roll load minus the filter's forecast from state
+        ``x0``; or ``(kind, None)`` if ``preview`` must be ignored, ``kind`` one of
         ``PREVIEW_FAULT_KINDS``."""
         if not isinstance(preview, Preview):
             return "preview_malformed", None
@@ -139,30 +182,16 @@ class PreviewFusion:
         if np.abs(loads).max() > PREVIEW_LIMIT or (var_names and (variances.min() < 0
                                                                    or variances.max() > PREVIEW_LIMIT**2)):
             return "preview_absurd", None
-        m = lead.shape[0]
-        nl = len(LOAD_NAMES)
-        P, V = np.zeros((nl, m)), np.zeros((nl, m))
-        present = np.zeros((nl, 1))
-        for j, k in enumerate(names):
-            i = LOAD_NAMES.index(k)
-            P[i], present[i] = loads[j], 1.0
-        for j, k in enumerate(var_names):
-            V[LOAD_NAMES.index(k)] = variances[j]
-        # Linear interpolation at the samples' middles (bracketing indices and weights once for every load);
-        # no preview outside its leads.
-        i1 = np.searchsorted(lead, self.lead)
-        have = (i1 > 0) & (i1 < m)
-        i1 = np.clip(i1, 1, m - 1)
-        i0 = i1 - 1
-        t = (self.lead - lead[i0]) / (lead[i1] - lead[i0])
-        p = P[:, i0] * (1.0 - t) + P[:, i1] * t
-        v = V[:, i0] * (1.0 - t) + V[:, i1] * t
+        roll = loads[0]  # "roll" is names[0]: LOAD_NAMES' order
+        v = np.interp(self.lead, lead, variances[0], left=np.nan, right=np.nan) if "roll" in var_names else None
+        p = np.interp(self.lead, lead, roll, left=np.nan, right=np.nan)
+        have = p == p  # no preview outside its leads (NaN there)
         # The load's variance from the preview (var p + v over its leads), the shrinkage c and the noise of z.
-        sigma2 = np.maximum((P * P).mean(axis=1) + V.mean(axis=1), 1e-300)[:, None]
+        sigma2 = float(roll @ roll) / roll.shape[0]
+        if v is None:  # exact: the preview replaces the AR forecast wherever it has a sample
+            return None, np.where(have, p - self.ar_rows @ x0, 0.0)
+        sigma2 = max(sigma2 + float(variances[0].mean()), 1e-300)
         c = np.maximum(1.0 - v / sigma2, MIN_SHRINK)
         rs = self.relative_ar_variance * sigma2
-        G = rs / (rs + v / c)
-        gain = G / c
-        w = np.where(self._with_ar, gain * p - G * (self._ar @ x0).reshape(nl, self.N), p)
-        w *= present * have
-        return None, w.T
+        G = rs / np.maximum(rs + v / c, 1e-300)
+        return None, np.where(have, G / c * p - G * (self.ar_rows @ x0), 0.0)

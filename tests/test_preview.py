@@ -68,7 +68,7 @@ def test_preview_of_the_filters_own_forecast_changes_nothing(load_model, noise):
     b.step(y)
     fusion = b._fusion
     x = b.kalman.x.copy()
-    ar = fusion.ar_rows[0] @ x
+    ar = fusion.ar_rows @ x
     same = _preview(fusion.lead, ar, age=0.0, latency=0.0, update_period=0.25)
     u_a, u_b = a.step(None), b.step(None, preview=same)
     assert b.last_preview_used and b.preview_steps == 1
@@ -194,3 +194,36 @@ def test_preview_faults_schedule(sea_a):
     assert s.preview(55.0).age == 0.0
     with pytest.raises(ValueError, match="fault kind"):
         PreviewFaults(s, [("melted", 0, 1)])
+
+
+def test_calibration_measures_the_models_own_forecast_error_on_the_models_own_record(load_model, noise):
+    """On a record the model itself generates (its process and measurement noise, random commands), the
+    measured relative forecast error r_j matches the model's (its steady-state covariance propagated by
+    S_{j+1} = A S_j A' + W over the stationary variance) to within sampling error."""
+    Q, R = noise
+    ctrl = RHCController(load_model, Q, R, horizon=12, solver="daqp")
+    model_r = ctrl._fusion.relative_ar_variance.copy()
+    rng = np.random.default_rng(11)
+    n_samples = 40000
+    A, B, C = load_model.A, load_model.B.ravel(), load_model.C
+    x = np.zeros(load_model.n)
+    y, u, d = np.empty((n_samples, 4)), rng.normal(0, 0.02, n_samples), np.empty(n_samples)
+    w = rng.multivariate_normal(np.zeros(load_model.n), Q, n_samples)
+    v = rng.multivariate_normal(np.zeros(4), R, n_samples)
+    for k in range(n_samples):
+        y[k], d[k] = C @ x + v[k], x[load_model.index("d_0")]
+        x = A @ x + B * u[k] + w[k]
+    r = ctrl.calibrate_preview(y, u, d)
+    assert ctrl.preview_calibrated and r.shape == (12,)
+    np.testing.assert_allclose(r, model_r, rtol=0.05)
+    assert np.all(np.diff(r) >= 0) and r.max() <= 1.0
+
+
+def test_calibration_refuses_a_short_or_ragged_record(load_model, noise):
+    ctrl = RHCController(load_model, *noise, horizon=12)
+    with pytest.raises(ValueError, match="too short"):
+        ctrl.calibrate_preview(np.zeros((40, 4)), np.zeros(40), np.zeros(40))
+    with pytest.raises(ValueError, match="u"):
+        ctrl.calibrate_preview(np.zeros((100, 4)), np.zeros(99), np.zeros(100))
+    with pytest.raises(ValueError, match="load"):
+        ctrl.calibrate_preview(np.zeros((100, 4)), np.zeros(100), np.zeros(90))

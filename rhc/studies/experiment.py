@@ -46,7 +46,7 @@ from plant.wave_loads import SeaChange, WaveLoads
 from plant.wave_radar import NOISE as RADAR_NOISE
 from plant.wave_radar import RANGE as RADAR_RANGE
 from plant.wave_response import encounter_roll_spectrum
-from rhc.adaptive import ReidentifyingRHC
+from rhc.adaptive import WARM_UP_PERIODS, ReidentifyingRHC
 from rhc.autopilot import CourseAutopilot
 from rhc.comparators import DiscreteController, check_on_plant, thesis_design
 from rhc.controller import HEADING_MARGIN, MEASUREMENT_LIMITS, RHCController
@@ -59,8 +59,9 @@ CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
 # Process noise of the ship part of the augmented filter, [v, p_c, r, phi_c, psi] per 0.25 s: it stands
 # for the wave forces on sway and yaw and for the linear model's error on the nonlinear hull.
 SHIP_PROCESS_NOISE = (1e-4, 1e-6, 1e-7, 1e-7, 1e-8)
-# Open-loop identification and the augmented filter's warm-up before the hand-over, in natural roll periods of
-# the hull (``ExperimentConfig.identification``, ``warm_up``): 200 s and 60 s for the naval vessel (roll period
+# Open-loop identification and the augmented filter's warm-up before the hand-over (``WARM_UP_PERIODS``, the
+# same as at a re-identification), in natural roll periods of the hull (``ExperimentConfig.identification``,
+# ``warm_up``): 200 s and 60 s for the naval vessel (roll period
 # 5.5 s at 15 kn), where they were chosen (identification 100 / 200 / 400 s, case A seeds 0-5: 37.6 / 39.1 /
 # 39.4 % roll RMS reduction), 1000 s and 320 s for the container ship (29 s).
 IDENTIFICATION_PERIODS = 36
@@ -71,7 +72,6 @@ IDENTIFICATION_PERIODS = 36
 # 39.5 / 51.6 / 40.5 % with; the default keeps it out there so that the naval vessel's published results stay
 # as they are (``model_servo=True`` gives the gain).
 SERVO_MODEL_MIN = 0.5
-WARM_UP_PERIODS = 11
 # Shortest open-loop identification: the shaping filters need a few wave periods of data (30 s = 120 samples).
 IDENTIFICATION_MIN = 30.0
 # yaw_load="auto" keeps the wave yaw moment in the load model unless its 1-12 sample roll forecasts of the
@@ -610,9 +610,11 @@ class Realisation:
                 ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
             else:
                 self._hand_over(ctrl)
+            sensor = make_preview_sensor(config, self.sim.loads, np.random.default_rng(self._preview_seed))
+            if sensor is not None:
+                ctrl.calibrate_preview(self.ident.y, self.ident.command, self.estimator(config.disturbance).loads)
             if config.reidentify:
                 ctrl = ReidentifyingRHC(ctrl, self.estimator(config.disturbance))
-            sensor = make_preview_sensor(config, self.sim.loads, np.random.default_rng(self._preview_seed))
             return ctrl if sensor is None else PreviewFeed(ctrl, sensor, config.identification, config.Ts)
         return make_comparator(name, config, self.autopilot)
 
@@ -641,7 +643,7 @@ class Realisation:
         return ctrl
 
     def _hand_over(self, ctrl: RHCController) -> None:
-        """Start a load-model RHC where the open loop ends: its filter run over the last ``WARM_UP`` s of the
+        """Start a load-model RHC where the open loop ends: its filter run over the last ``warm_up`` s of the
         identification record, the previous command the autopilot's last (clipped to the rudder's range)."""
         cfg = self.config
         n = int(round(cfg.warm_up / cfg.Ts))
