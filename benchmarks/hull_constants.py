@@ -7,6 +7,8 @@ the RHC on the same realisations of the naval vessel (case A, seeds 0-3 by defau
 - the load filter's driving-noise factor in the controller's filter (``LOAD_NOISE_FACTOR``: 1, 3, 10, 100);
 - the load's random-walk intensity in the reconstruction (``LOAD_RANDOM_WALK``: 1e-5, 1e-4, 1e-3);
 - the AR order (2, 4, 6, 8 fixed, against the ``order="auto"`` rule);
+- the hull's process noise in the reconstruction and the filter (``SHIP_PROCESS_NOISE`` or
+  ``SHIP_PROCESS_NOISE_YAW``, x0.1 and x10; x1 is the load-noise row of the shipped factor);
 - the yaw load (``yaw_load`` False / True / "auto", the ``YAW_TOLERANCE`` rule).
 
 It also reports, on the same open-loop and closed-loop runs, what the fixed measurement screens do on clean
@@ -23,7 +25,7 @@ import os
 import numpy as np
 
 from estimation import LoadFilterEstimator
-from estimation.load_filter import LOAD_NOISE_FACTOR, LOAD_RANDOM_WALK
+from estimation.load_filter import LOAD_NOISE_FACTOR, LOAD_RANDOM_WALK, SHIP_PROCESS_NOISE, SHIP_PROCESS_NOISE_YAW
 from plant.hull import load_vessel
 from plant.scenarios import scenario
 from plant.sensors import Sensors
@@ -45,10 +47,12 @@ def _rhc(real: Realisation, est: LoadFilterEstimator, noise_factor: float) -> RH
     return ctrl
 
 
-def _fit(cfg: ExperimentConfig, real: Realisation, yaw: bool, order, random_walk: float) -> LoadFilterEstimator:
+def _fit(cfg: ExperimentConfig, real: Realisation, yaw: bool, order, random_walk: float,
+         ship_scale: float = 1.0) -> LoadFilterEstimator:
     Ac, Bc, Ec = ship_load_model(cfg.vessel, cfg.rudder, cfg.scenario.speed, cfg.Ts, yaw,
                                  servo=cfg.model_servo_time_constant)
-    est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, order=order,
+    q_ship = ship_scale * np.asarray(SHIP_PROCESS_NOISE_YAW if yaw else SHIP_PROCESS_NOISE)
+    est = LoadFilterEstimator(Ac, Bc, Ec, Sensors(cfg.sensor_noise).covariance, q_ship, order=order,
                               load_random_walk=random_walk)
     return est.fit(real.ident.y, real.ident.command)
 
@@ -74,6 +78,9 @@ def one(hull: str, sc: str, seed: int, duration: float) -> dict:
         sail(f"load random walk {rw:g}", _rhc(real, _fit(cfg, real, yaw, cfg.load_order, rw), LOAD_NOISE_FACTOR))
     for q in (2, 4, 6, 8):
         sail(f"AR order {q}", _rhc(real, _fit(cfg, real, yaw, q, LOAD_RANDOM_WALK), LOAD_NOISE_FACTOR))
+    for k in (0.1, 10.0):
+        sail(f"ship process noise x{k:g}",
+             _rhc(real, _fit(cfg, real, yaw, cfg.load_order, LOAD_RANDOM_WALK, k), LOAD_NOISE_FACTOR))
     for label, choice in (("yaw load never", False), ("yaw load always", True)):
         sail(label, _rhc(real, _fit(cfg, real, choice, cfg.load_order, LOAD_RANDOM_WALK), LOAD_NOISE_FACTOR))
     out["shipped choice"] = {"order": list(shipped.orders), "yaw": yaw}
