@@ -172,15 +172,16 @@ class PreviewFusion:
             return "preview_malformed", None
         if age > latency + period + AGE_TOLERANCE:
             return "preview_late", None
-        if not np.isfinite(block).all():
-            return "preview_nonfinite", None
         lead = block[0]
-        if not (lead[1:] > lead[:-1]).all():
-            return "preview_malformed", None
         nl = len(names)
         loads, variances = block[1:1 + nl], block[1 + nl:]
-        if np.abs(loads).max() > PREVIEW_LIMIT or (var_names and (variances.min() < 0
-                                                                   or variances.max() > PREVIEW_LIMIT**2)):
+        # One pass for a good preview (every comparison with a NaN is false); the kind only when it fails.
+        if not ((lead[1:] > lead[:-1]).all() and np.abs(loads).max() <= PREVIEW_LIMIT
+                and (not var_names or (variances.min() >= 0 and variances.max() <= PREVIEW_LIMIT**2))):
+            if not np.isfinite(block).all():
+                return "preview_nonfinite", None
+            if not (lead[1:] > lead[:-1]).all():
+                return "preview_malformed", None
             return "preview_absurd", None
         roll = loads[0]  # "roll" is names[0]: LOAD_NAMES' order
         v = np.interp(self.lead, lead, variances[0], left=np.nan, right=np.nan) if "roll" in var_names else None
