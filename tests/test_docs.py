@@ -148,6 +148,8 @@ def test_a_reader_finds_each_goal_within_two_clicks_in_chromium(site):
         if os.environ.get("RRS_REQUIRE_BROWSER") == "1":
             pytest.fail(f"the browser test must run here: {reason}")
         pytest.skip(reason)
+    from selenium.webdriver.support.ui import WebDriverWait
+
     handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     threading.Thread(target=server.serve_forever, daemon=True).start()
@@ -163,7 +165,9 @@ def test_a_reader_finds_each_goal_within_two_clicks_in_chromium(site):
                     continue
                 seen.add(page)
                 browser.get(page)
-                text = browser.find_element("tag name", "body").get_attribute("textContent")
+                # On a loaded machine the document may not be there yet when get() returns.
+                body = WebDriverWait(browser, 60).until(lambda b: b.find_elements("tag name", "body"))[0]
+                text = body.get_attribute("textContent")
                 for goal, needle in GOALS.items():
                     if goal not in found and needle in text:
                         found[goal] = f"{page} ({clicks} click(s))"
