@@ -213,3 +213,14 @@ def test_a_sea_override_keeps_the_named_scenarios_spectrum(tmp_path, capsys):
     s1 = SCENARIOS["S1"].sea
     assert (sc.sea.spectrum, sc.sea.gamma, sc.sea.tp, sc.sea.hs) == ("jonswap", s1.gamma, s1.tp, 5.0)
     assert sc.vessel == "container" and sc.speed == pytest.approx(SCENARIOS["S1"].speed)
+
+
+def test_a_sea_change_keeps_the_runs_speed(tmp_path):
+    """--change-to takes the named scenario's sea, not its speed: the container's S1 (7 m/s) can meet S2's sea
+    (whose scenario sails at 9 m/s), and case A at 10 kn case C's."""
+    js = tmp_path / "c.json"
+    assert main(["run", "--scenario", "A", "--speed", "10", "--change-to", "C", "--change-at", "50",
+                 "--duration", "100", "--identification", "60", "--controllers", "open", "--realisations", "1",
+                 "--workers", "1", "--json", str(js), "--out", str(tmp_path)]) == 0
+    cfg = json.loads(js.read_text())["config"]
+    assert cfg["change_to"] == "C" and cfg["change_at_s"] == 50

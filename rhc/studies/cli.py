@@ -335,7 +335,9 @@ def _base_config(args) -> ExperimentConfig:
         if not change_at < args.duration:
             raise ValueError(f"--change-at {change_at:g} must be inside the evaluation window (--duration "
                              f"{args.duration:g} s)")
-        cfg = replace(cfg, change_to=scenario(change_to), change_at=change_at, reidentify=not args.no_reidentify)
+        # The sea changes; the ship keeps the run's speed (a named scenario's own speed may differ: S1, S2).
+        cfg = replace(cfg, change_to=replace(scenario(change_to), speed=cfg.scenario.speed), change_at=change_at,
+                      reidentify=not args.no_reidentify)
     elif getattr(args, "no_reidentify", False):
         raise ValueError("--no-reidentify needs a sea change (--change-to, --change-at)")
     if getattr(args, "preview", "none") != "none":
@@ -892,7 +894,8 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     run.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",
                      help="soft: slack with an exact penalty (always feasible); hard: infeasible steps fall back")
     run.add_argument("--change-to", type=lambda s: _choices_list(scenario_names, upper=True)(s)[0], default=None,
-                     help="the sea changes to this scenario's (same speed) during the evaluation (simulator only)")
+                     help="the sea changes to this scenario's sea during the evaluation; the ship keeps its "
+                          "speed (simulator only)")
     run.add_argument("--change-at", type=_window(0.25), default=None,
                      help="when the sea changes, in s into the evaluation window")
     run.add_argument("--no-reidentify", action="store_true",
