@@ -526,7 +526,7 @@ class RHCController:
                              f"{u.shape}")
         kalman = copy.deepcopy(self.kalman)
         kalman.reset(self.model.initial_state(y[0]))
-        r = self._fusion.calibrate(filtered_states(kalman, y, u), u, load)
+        r = self._fusion.calibrate(filtered_states(kalman, y, u), load)
         self.preview_calibrated = True
         return r
 

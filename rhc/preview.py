@@ -42,7 +42,6 @@ import math
 import numpy as np
 from scipy import linalg
 
-from estimation.forecast import kstep_forecasts
 from plant.preview import Preview
 from rhc.model import MEASUREMENTS, AugmentedModel
 from rhc.qp import disturbance_gain, output_prediction
@@ -89,7 +88,6 @@ class PreviewFusion:
         self.F_w = disturbance_gain(model.A, model.B, E, Qbar, Tbar, P, N)
         self.G_w = output_prediction(model.A, E, model.C[MEASUREMENTS.index("psi")], N)[1]
         self.lead = (np.arange(N) + 0.5) * model.Ts
-        self._A, self._B = model.A, model.B
         # The AR forecast of the roll load over the horizon (rows e_d' A^j) and its error variance.
         self._e = model.states.index(ROLL_STATE)
         S = np.asarray(covariance, dtype=float)
@@ -106,7 +104,7 @@ class PreviewFusion:
         i = self._e - disturbance.start
         self.relative_ar_variance = np.clip(self.ar_variance / stationary[i, i], 0.0, 1.0)
 
-    def calibrate(self, X: np.ndarray, u, load) -> np.ndarray:
+    def calibrate(self, X: np.ndarray, load) -> np.ndarray:
         """Measure ``r_j`` along a record instead of taking it from the model, and use it from now on.
 
         The model's ``r_j`` is the filter's own belief, which a wave record need not share: case A, seeds 0-2,
@@ -116,17 +114,14 @@ class PreviewFusion:
 
         .. math::  r_j = \\frac{\\overline{(d_{k+j} - e_d' \\hat x_{k+j|k})^2}}{\\overline{d^2}},
 
-        with ``\\hat x_{k+j|k}`` (``j = 0..N-1``) the model's forecast from the filtered states
-        (``estimation.forecast``) under the applied commands and ``d`` the record's load (the reconstruction the
-        AR model was fitted to),
-        made non-decreasing in ``j`` and clipped to [0, 1].
+        with ``e_d' \\hat x_{k+j|k} = e_d' A^j x_{k|k}`` (``j = 0..N-1``; the AR states are driven by neither the
+        hull nor the rudder, so the commands do not enter) and ``d`` the record's load (the reconstruction the AR
+        model was fitted to), made non-decreasing in ``j`` and clipped to [0, 1].
 
         Parameters
         ----------
         X : (n_samples, n) array
             The controller's filtered states ``x_{k|k}`` along the record (``estimation.forecast.filtered_states``).
-        u : (n_samples,) array
-            The commands applied along the record.
         load : (n_samples,) array
             The roll load along the record (``LoadFilterEstimator.loads``).
 
@@ -143,9 +138,8 @@ class PreviewFusion:
                              f"(at least {4 * self.N})")
         if not (np.isfinite(X).all() and np.isfinite(d).all()):
             raise ValueError("X and load must be finite")
-        e = self.ar_rows[0]  # the load's AR state: r_0 is the filtered estimate's error, r_j the j-step one's
         m = X.shape[0] - self.N
-        forecast = np.column_stack([X[:m] @ e, kstep_forecasts(self._A, self._B, X, u, self.N)[:m, :-1] @ e])
+        forecast = X[:m] @ self.ar_rows.T  # column j: the j-step forecast from x_{k|k}, j = 0 the estimate
         error = np.array([np.mean((d[j:j + m] - forecast[:, j]) ** 2) for j in range(self.N)])
         r = np.clip(np.maximum.accumulate(error / max(float(np.mean(d * d)), 1e-300)), 0.0, 1.0)
         self.relative_ar_variance = r
@@ -187,11 +181,10 @@ class PreviewFusion:
         v = np.interp(self.lead, lead, variances[0], left=np.nan, right=np.nan) if "roll" in var_names else None
         p = np.interp(self.lead, lead, roll, left=np.nan, right=np.nan)
         have = p == p  # no preview outside its leads (NaN there)
-        # The load's variance from the preview (var p + v over its leads), the shrinkage c and the noise of z.
-        sigma2 = float(roll @ roll) / roll.shape[0]
         if v is None:  # exact: the preview replaces the AR forecast wherever it has a sample
             return None, np.where(have, p - self.ar_rows @ x0, 0.0)
-        sigma2 = max(sigma2 + float(variances[0].mean()), 1e-300)
+        # The load's variance from the preview (var p + v over its leads), the shrinkage c and the noise of z.
+        sigma2 = max(float(roll @ roll + variances[0].sum()) / roll.shape[0], 1e-300)
         c = np.maximum(1.0 - v / sigma2, MIN_SHRINK)
         rs = self.relative_ar_variance * sigma2
         G = rs / np.maximum(rs + v / c, 1e-300)
