@@ -1,0 +1,223 @@
+"""The exported C controller against the Python one, layer by layer (rhc.export; issue 35).
+
+One small export per disturbance model (N = 10, OSQP) is compiled once; a closed loop of the Python controller
+on its own linear model, with sensor faults, manual overrides and heading references injected, gives the
+records that the C replays: the QP layer on the same (q, l, u, warm start), the filter on the same measurements
+and commands, and the whole step on the same measurements.
+"""
+
+import math
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from conftest import AR_BEAM, AW_BEAM
+
+from estimation import AugmentedKalmanFilter, ar_companion
+from plant import NavalVessel, Rudder
+from plant.units import DEG
+from rhc import AugmentedModel, RHCController
+from rhc.export import CController, CFilter, build_shared, describe, export_c, find_compiler
+
+STEPS = 400
+TOLERANCE = 0.002 * DEG  # |delta_C - delta_py| per command (issue 35)
+
+
+def _model(kind: str) -> AugmentedModel:
+    if kind == "slides":
+        return AugmentedModel.for_ship(NavalVessel(), Rudder(), 7.717, AW_BEAM)
+    return AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
+
+
+# The two disturbance models with the default budget (no fallback in these records), and one with a budget so
+# small that a fifth of the steps fall back (both sides on the same steps), which exercises the fallback.
+CASES = {"slides": ("slides", None), "load": ("load", None), "slides-budget-60": ("slides", 60)}
+
+
+@pytest.fixture(scope="module", params=list(CASES))
+def exported(request, tmp_path_factory, noise):
+    if find_compiler() is None:
+        pytest.skip("no C compiler found (cc, gcc or clang; or CC)")
+    kind, budget = CASES[request.param]
+    model = _model(kind)
+
+    def build() -> RHCController:
+        return RHCController(model, *noise, horizon=10, iteration_budget=budget)
+
+    out = tmp_path_factory.mktemp(f"export_{request.param}")
+    desc = export_c(build(), out)
+    return build, desc, build_shared(out)
+
+
+def _inputs(k: int) -> tuple[str, float | None, float | None]:
+    """The fault (if any) injected into measurement ``k``, and the step's u_prev and psi_ref arguments."""
+    faults = {40: "nan_channel", 41: "nan_channel", 60: "none", 61: "none", 80: "outlier", 100: "huge",
+              120: "all_nan", 140: "sign_flip"}
+    fault = faults.get(k, "stuck" if 200 <= k < 212 else None)
+    u_prev = {150: float("nan"), 160: 1.0, 170: -math.inf, 180: 0.05}.get(k)
+    psi_ref = {250: 0.02, 300: 6 * math.pi, 350: 0.0}.get(k)
+    return fault, u_prev, psi_ref
+
+
+def _measure(y: np.ndarray, fault: str | None, stuck: np.ndarray) -> np.ndarray | None:
+    y = y.copy()
+    if fault == "nan_channel":
+        y[1] = np.nan
+    elif fault == "none":
+        return None
+    elif fault == "outlier":
+        y[2] = 1e3
+    elif fault == "huge":
+        y[0] = 1.7e308
+    elif fault == "all_nan":
+        y[:] = np.nan
+    elif fault == "sign_flip":
+        y = -50 * y
+    elif fault == "stuck":
+        y[0] = stuck[0] + 0.3
+    return y
+
+
+def _closed_loop(ctrl: RHCController, seed: int = 3):
+    """The Python controller on its own linear model with faults: measurements, arguments and commands."""
+    m = ctrl.model
+    rng = np.random.default_rng(seed)
+    sd_w = np.sqrt(np.diag(ctrl.process_noise))
+    sd_v = np.sqrt(np.diag(ctrl.measurement_noise))
+    x = np.zeros(m.n)
+    x[m.index("psi")] = 0.01
+    record = []
+    stuck = None
+    for k in range(STEPS):
+        y = m.C @ x + rng.normal(size=4) * sd_v
+        fault, u_prev, psi_ref = _inputs(k)
+        stuck = y if stuck is None or fault != "stuck" else stuck
+        meas = _measure(y, fault, stuck)
+        u = ctrl.step(meas, u_prev=u_prev, psi_ref=psi_ref)
+        record.append((meas, u_prev, psi_ref, u, ctrl.last_used_fallback, ctrl.fault_counts))
+        x = m.A @ x + m.B[:, 0] * u + rng.normal(size=m.n) * sd_w
+    return record
+
+
+def test_the_qp_layer_gives_the_python_solutions_and_iteration_counts(exported):
+    build, desc, lib = exported
+    ctrl = build()
+    calls = []
+    solve = ctrl.backend.solve
+
+    def record(q, lower, upper, warm):
+        out = solve(q, lower, upper, warm)
+        calls.append((q.copy(), lower.copy(), upper.copy(), warm.copy(), np.array(out[0]), out[1], out[3]))
+        return out
+
+    ctrl.backend.solve = record
+    _closed_loop(ctrl)
+    c = CController(lib, desc)
+    worst, iterations = 0.0, []
+    for q, lower, upper, warm, x_py, solved, it_py in calls:
+        x_c, outcome, _, it_c = c.qp_solve(q, lower, upper, warm)
+        assert (outcome == "solved") == solved
+        iterations.append((it_c, it_py))
+        worst = max(worst, float(np.abs(x_c - x_py).max()))
+    assert len(calls) == STEPS
+    assert all(a == b for a, b in iterations), [i for i, (a, b) in enumerate(iterations) if a != b][:10]
+    assert worst <= 1e-12
+
+
+def test_the_filter_layer_agrees_to_1e_12_with_identical_counters_under_faults(exported):
+    build, desc, lib = exported
+    ctrl = build()
+    record = _closed_loop(ctrl)
+    kf = ctrl.kalman
+    py = AugmentedKalmanFilter(kf.A, kf.B, kf.C, kf.Q, kf.R, limits=kf.limits, initial_state=ctrl.model.initial_state)
+    c = CFilter(lib, desc)
+    worst = 0.0
+    for meas, _, _, u, _, _ in record:
+        py.update(meas)
+        c.update(meas)
+        x_py, x_c = py.x, c.x
+        worst = max(worst, float(np.linalg.norm(x_c - x_py) / np.linalg.norm(x_py)))
+        assert c.rejections == py.rejections
+        assert (c.skipped_updates, c.partial_updates) == (py.skipped_updates, py.partial_updates)
+        py.predict(u)
+        c.predict(u)
+    assert worst <= 1e-12
+    # The record exercised every screening path: each kind of rejection, a re-initialisation, a skipped and a
+    # partial update.
+    assert all(v > 0 for v in py.rejections.values()), py.rejections
+    assert py.skipped_updates > 0 and py.partial_updates > 0
+
+
+def test_the_whole_step_replayed_agrees_to_0_002_deg_and_never_leaves_the_bounds(exported):
+    build, desc, lib = exported
+    ctrl = build()
+    record = _closed_loop(ctrl)
+    c = CController(lib, desc)
+    parted, violations, fallbacks = len(record), 0, 0
+    for k, (meas, u_prev, psi_ref, u_py, fb_py, faults_py) in enumerate(record):
+        held = c.u_prev if u_prev is None or math.isnan(u_prev) else min(max(u_prev, -desc.u_max), desc.u_max)
+        u_c = c.step(meas, u_prev=u_prev, psi_ref=psi_ref)
+        violations += not (abs(u_c) <= desc.u_max and abs(u_c - held) <= desc.du_max)
+        if parted == len(record) and c.last_used_fallback != fb_py:
+            parted = k  # a fallback only one side took: the two runs part here
+        if k < parted:
+            assert abs(u_c - u_py) <= TOLERANCE, f"step {k}: {u_c} against {u_py}"
+            assert c.fault_counts == faults_py, f"step {k}"
+            fallbacks += fb_py
+    assert violations == 0
+    # The faults (steps 40-212), the overrides and the heading references (250-350) were all compared.
+    assert parted > 360, parted
+    assert (fallbacks > 0) == (build().iteration_budget == 60), fallbacks
+
+
+def test_a_reset_controller_repeats_its_run(exported):
+    build, desc, lib = exported
+    ctrl = build()
+    record = _closed_loop(ctrl)
+    c = CController(lib, desc)
+    runs = []
+    for _ in range(2):
+        c.reset()
+        runs.append([c.step(meas, u_prev=u_prev, psi_ref=psi_ref) for meas, u_prev, psi_ref, *_ in record])
+    assert runs[0] == runs[1]
+
+
+def test_a_non_finite_heading_reference_is_refused_as_in_python(exported):
+    build, desc, lib = exported
+    py, c = build(), CController(lib, desc)
+    y = np.array([0.01, 0.0, 0.02, 0.0])
+    for target in (py, c):
+        with pytest.raises(ValueError, match="psi_ref"):
+            target.step(y, u_prev=0.05, psi_ref=float("nan"))
+    assert c.u_prev == py.u_prev == 0.05 and c.steps == py.steps == 0
+
+
+def test_the_projection_is_pythons_to_the_bit(exported):
+    build, desc, lib = exported
+    ctrl, c = build(), CController(lib, desc)
+    rng = np.random.default_rng(0)
+    du = desc.du_max
+    prev = np.concatenate([rng.uniform(-desc.u_max, desc.u_max, 500), [desc.u_max, -desc.u_max, 0.1, 1e-300]])
+    for u_prev in prev:
+        for u in (u_prev + du, u_prev - du, u_prev + 3 * du, rng.normal(), u_prev + du * (1 + 1e-16)):
+            assert c.project(u, u_prev) == ctrl.project(u, u_prev)
+
+
+def test_the_library_needs_libc_and_libm_only(exported):
+    _, _, lib = exported
+    if shutil.which("readelf") is None:
+        pytest.skip("readelf (binutils) is not installed")
+    out = subprocess.run(["readelf", "-d", str(lib)], capture_output=True, text=True, check=True).stdout
+    needed = {line.split("[")[1].split("]")[0] for line in out.splitlines() if "(NEEDED)" in line}
+    assert needed and all(n.startswith(("libc.so", "libm.so")) for n in needed), needed
+
+
+def test_what_the_c_step_does_not_cover_is_refused(noise):
+    model = _model("slides")
+    with pytest.raises(ValueError, match="time_budget"):
+        describe(RHCController(model, *noise, time_budget=0.01))
+    with pytest.raises(ValueError, match="qpsolvers"):
+        describe(RHCController(model, *noise, solver="qpsolvers:quadprog"))
+    with pytest.raises(ValueError, match="osqp"):
+        export_c(RHCController(model, *noise, solver="daqp"), "unused")
