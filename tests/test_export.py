@@ -1,9 +1,10 @@
 """The exported C controller against the Python one, layer by layer (rhc.export; issue 35).
 
-One small export per disturbance model (N = 10, OSQP) is compiled once; a closed loop of the Python controller
-on its own linear model, with sensor faults, manual overrides and heading references injected, gives the
-records that the C replays: the QP layer on the same (q, l, u, warm start), the filter on the same measurements
-and commands, and the whole step on the same measurements.
+Four small exports (N = 10: both disturbance models and a tiny iteration budget on OSQP, the 5 deg heading limit
+on DAQP) are compiled once each; a closed loop of the Python controller on its own linear model, with sensor
+faults, manual overrides and heading references injected, gives the records that the C replays: the QP layer on
+the same (q, l, u, warm start), the filter on the same measurements and commands, and the whole step on the same
+measurements.
 """
 
 import math
@@ -30,23 +31,31 @@ def _model(kind: str) -> AugmentedModel:
     return AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
 
 
-# The two disturbance models with the default budget (no fallback in these records), and one with a budget so
-# small that a fifth of the steps fall back (both sides on the same steps), which exercises the fallback.
-CASES = {"slides": ("slides", None), "load": ("load", None), "slides-budget-60": ("slides", 60)}
+# (model, iteration budget, heading limit): the two disturbance models with the default budget (no fallback in
+# these records); one with a budget so small that a fifth of the steps fall back (both sides on the same steps),
+# which exercises the fallback; and the 5 deg heading limit, whose default solver is DAQP.
+CASES = {"slides": ("slides", None, None), "load": ("load", None, None), "slides-budget-60": ("slides", 60, None),
+         "slides-heading-daqp": ("slides", None, 5 * DEG)}
+# Largest difference of a QP solution on the same inputs: OSQP's generated code was bit-identical here, DAQP's
+# sources (compiled with its reassociating flags) within 1e-11.
+QP_TOLERANCE = {"osqp": 1e-12, "daqp": 1e-10}
 
 
 @pytest.fixture(scope="module", params=list(CASES))
 def exported(request, tmp_path_factory, noise):
     if find_compiler() is None:
         pytest.skip("no C compiler found (cc, gcc or clang; or CC)")
-    kind, budget = CASES[request.param]
+    kind, budget, heading_limit = CASES[request.param]
     model = _model(kind)
 
     def build() -> RHCController:
-        return RHCController(model, *noise, horizon=10, iteration_budget=budget)
+        return RHCController(model, *noise, horizon=10, iteration_budget=budget, heading_limit=heading_limit)
 
     out = tmp_path_factory.mktemp(f"export_{request.param}")
-    desc = export_c(build(), out)
+    try:
+        desc = export_c(build(), out)
+    except RuntimeError as exc:  # the DAQP path's sources: downloaded once (daqp_sources)
+        pytest.skip(f"DAQP's C sources could not be had: {exc}")
     return build, desc, build_shared(out)
 
 
@@ -95,7 +104,8 @@ def _closed_loop(ctrl: RHCController, seed: int = 3):
         stuck = y if stuck is None or fault != "stuck" else stuck
         meas = _measure(y, fault, stuck)
         u = ctrl.step(meas, u_prev=u_prev, psi_ref=psi_ref)
-        record.append((meas, u_prev, psi_ref, u, ctrl.last_used_fallback, ctrl.fault_counts))
+        record.append((meas, u_prev, psi_ref, u, ctrl.last_used_fallback, ctrl.fault_counts,
+                       ctrl.last_heading_slack))
         x = m.A @ x + m.B[:, 0] * u + rng.normal(size=m.n) * sd_w
     return record
 
@@ -122,7 +132,7 @@ def test_the_qp_layer_gives_the_python_solutions_and_iteration_counts(exported):
         worst = max(worst, float(np.abs(x_c - x_py).max()))
     assert len(calls) == STEPS
     assert all(a == b for a, b in iterations), [i for i, (a, b) in enumerate(iterations) if a != b][:10]
-    assert worst <= 1e-12
+    assert worst <= QP_TOLERANCE[desc.solver]
 
 
 def test_the_filter_layer_agrees_to_1e_12_with_identical_counters_under_faults(exported):
@@ -133,7 +143,7 @@ def test_the_filter_layer_agrees_to_1e_12_with_identical_counters_under_faults(e
     py = AugmentedKalmanFilter(kf.A, kf.B, kf.C, kf.Q, kf.R, limits=kf.limits, initial_state=ctrl.model.initial_state)
     c = CFilter(lib, desc)
     worst = 0.0
-    for meas, _, _, u, _, _ in record:
+    for meas, _, _, u, *_ in record:
         py.update(meas)
         c.update(meas)
         x_py, x_c = py.x, c.x
@@ -149,13 +159,14 @@ def test_the_filter_layer_agrees_to_1e_12_with_identical_counters_under_faults(e
     assert py.skipped_updates > 0 and py.partial_updates > 0
 
 
-def test_the_whole_step_replayed_agrees_to_0_002_deg_and_never_leaves_the_bounds(exported):
-    build, desc, lib = exported
-    ctrl = build()
-    record = _closed_loop(ctrl)
-    c = CController(lib, desc)
-    parted, violations, fallbacks = len(record), 0, 0
-    for k, (meas, u_prev, psi_ref, u_py, fb_py, faults_py) in enumerate(record):
+def _replay(c: CController, record) -> tuple[int, int, int, int]:
+    """Step ``c`` on the record's measurements and arguments; compare each command, the fault counts and the
+    heading slack with Python's up to the first fallback only one side takes. Returns that step (the record's
+    length if none), the bound violations in C over the whole record, and the fallbacks and exceeded heading
+    bounds compared."""
+    desc = c.desc
+    parted, violations, fallbacks, slacks = len(record), 0, 0, 0
+    for k, (meas, u_prev, psi_ref, u_py, fb_py, faults_py, slack_py) in enumerate(record):
         held = c.u_prev if u_prev is None or math.isnan(u_prev) else min(max(u_prev, -desc.u_max), desc.u_max)
         u_c = c.step(meas, u_prev=u_prev, psi_ref=psi_ref)
         violations += not (abs(u_c) <= desc.u_max and abs(u_c - held) <= desc.du_max)
@@ -164,11 +175,39 @@ def test_the_whole_step_replayed_agrees_to_0_002_deg_and_never_leaves_the_bounds
         if k < parted:
             assert abs(u_c - u_py) <= TOLERANCE, f"step {k}: {u_c} against {u_py}"
             assert c.fault_counts == faults_py, f"step {k}"
+            assert abs(c.last_heading_slack - slack_py) <= 1e-9, f"step {k}"
             fallbacks += fb_py
+            slacks += slack_py > 0
+    return parted, violations, fallbacks, slacks
+
+
+def test_the_whole_step_replayed_agrees_to_0_002_deg_and_never_leaves_the_bounds(exported):
+    build, desc, lib = exported
+    ctrl = build()
+    record = _closed_loop(ctrl)
+    parted, violations, fallbacks, slacks = _replay(CController(lib, desc), record)
     assert violations == 0
     # The faults (steps 40-212), the overrides and the heading references (250-350) were all compared.
     assert parted > 360, parted
-    assert (fallbacks > 0) == (build().iteration_budget == 60), fallbacks
+    assert (fallbacks > 0) == (ctrl.iteration_budget == 60), fallbacks
+    assert (slacks > 0) == (desc.nh > 0), slacks  # the heading bound was exceeded in the plan, and compared
+
+
+def test_a_handed_over_controller_steps_as_the_python_one(exported):
+    build, desc, lib = exported
+    opening = _closed_loop(build())[:120]
+    y = np.array([np.full(4, np.nan) if meas is None else meas for meas, *_ in opening])
+    u = np.array([r[3] for r in opening])
+    ctrl = build()
+    ctrl.kalman.run(y, u)  # the hand-over of rhc.studies.experiment: the filter run over the open loop's record
+    ctrl.u_prev = float(u[-1])
+    c = CController(lib, desc)
+    c.hand_over(ctrl)
+    assert np.array_equal(c.x, ctrl.kalman.x) and c.u_prev == ctrl.u_prev
+    parted, violations, *_ = _replay(c, _closed_loop(ctrl))
+    assert violations == 0 and parted > 360, parted
+    with pytest.raises(ValueError, match="stepped"):
+        c.hand_over(ctrl)
 
 
 def test_a_reset_controller_repeats_its_run(exported):
@@ -219,5 +258,3 @@ def test_what_the_c_step_does_not_cover_is_refused(noise):
         describe(RHCController(model, *noise, time_budget=0.01))
     with pytest.raises(ValueError, match="qpsolvers"):
         describe(RHCController(model, *noise, solver="qpsolvers:quadprog"))
-    with pytest.raises(ValueError, match="osqp"):
-        export_c(RHCController(model, *noise, solver="daqp"), "unused")

@@ -1,7 +1,8 @@
 """The controller outside Python: a built ``RHCController`` exported as a self-contained C library.
 
 ``describe`` reads the constants of the controller's step (``description``), ``export_c`` writes them, the
-generated solver and the C step as sources (``codegen``), ``build_shared`` compiles them with the system
+solver (OSQP's generated code, or DAQP's C sources for the heading limit: ``daqp_sources``) and the C step as
+sources (``codegen``), ``build_shared`` compiles them with the system
 compiler (``build``), and ``CController`` / ``CFilter`` drive the compiled library from Python for testing
 (``library``). The C step has the semantics and order of operations of ``RHCController.step`` (the slides'
 loop [DeDona2004]): measurement screening and gating, the filter's update and prediction, heading wrap, linear

@@ -7,6 +7,8 @@
 - the solver: OSQP's code generator in its "matrices" mode (embedded mode 2: adaptive rho without allocation;
   the "vectors" mode cannot adapt rho, and with the shipped settings hit the iteration budget on a third of
   the steps) set up exactly as ``RHCController.reset`` sets up its backend, with ``rrs_qp_osqp.c`` on top;
+  or, for the DAQP path (the heading limit's default), DAQP's C sources of the installed version
+  (``rhc.export.daqp_sources``, MIT, its licence beside them) under ``daqp/`` with ``rrs_qp_daqp.c`` on top;
 - the step: ``rrs_controller.c`` and the headers, copied from this package.
 
 The QP is the slides' (16) [DeDona2004]. Nothing here compiles; ``rhc.export.build`` does.
@@ -22,16 +24,21 @@ import numpy as np
 
 from rhc.backends import make_backend
 from rhc.controller import RHCController
+from rhc.export.daqp_sources import daqp_sources
 from rhc.export.description import StepDescription, describe
 
 SOURCES = Path(__file__).resolve().parent / "c"
 # The step's own sources, copied beside the generated ones.
 STEP_FILES = ("rrs_controller.c", "rrs_controller.h", "rrs_qp.h")
-SOLVER_FILES = {"osqp": ("rrs_qp_osqp.c",)}
+SOLVER_FILES = {"osqp": ("rrs_qp_osqp.c",), "daqp": ("rrs_qp_daqp.c",)}
 # The generated workspace's symbols start with this (rrs_solver).
 OSQP_PREFIX = "rrs_"
 # OSQP's demo program and its Makefile: a main() of its own, not part of the library.
 OSQP_DEMO = ("emosqp.c", "Makefile")
+# What each path writes, removed before an export of the other path into the same folder.
+OUTPUTS = {"osqp": ("src", "inc", "osqp_configure.h", f"{OSQP_PREFIX}workspace.c", f"{OSQP_PREFIX}workspace.h",
+                    "rrs_qp_osqp.c"),
+           "daqp": ("daqp", "rrs_qp_daqp.c")}
 
 
 def export_c(ctrl: RHCController, directory: str | Path) -> StepDescription:
@@ -40,9 +47,9 @@ def export_c(ctrl: RHCController, directory: str | Path) -> StepDescription:
     Parameters
     ----------
     ctrl : RHCController
-        A built controller (OSQP path; ``rhc.export.description.describe`` says what is refused).
+        A built controller, OSQP or DAQP path (``rhc.export.description.describe`` says what is refused).
     directory : str or Path
-        Created if missing; files of an earlier export are overwritten.
+        Created if missing; an earlier export's files are overwritten (and the other solver's removed).
 
     Returns
     -------
@@ -53,14 +60,23 @@ def export_c(ctrl: RHCController, directory: str | Path) -> StepDescription:
     ------
     ValueError
         If the controller cannot be exported (its solver, a time budget).
+    RuntimeError
+        If the DAQP path's sources cannot be had (``rhc.export.daqp_sources``).
     """
     desc = describe(ctrl)
-    if desc.solver not in SOLVER_FILES:
-        raise ValueError(f"rhc.export writes the {' and '.join(SOLVER_FILES)} path; this controller solves "
-                         f"with {desc.solver!r}")
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
-    _osqp_codegen(ctrl, desc, out)
+    for solver, names in OUTPUTS.items():
+        for name in names if solver != desc.solver else ():
+            path = out / name
+            if path.is_dir():
+                shutil.rmtree(path)
+            else:
+                path.unlink(missing_ok=True)
+    if desc.solver == "osqp":
+        _osqp_codegen(ctrl, desc, out)
+    else:
+        _daqp_copy(out)
     header, source = constants_source(desc)
     (out / "rrs_constants.h").write_text(header)
     (out / "rrs_constants.c").write_text(source)
@@ -77,6 +93,15 @@ def _osqp_codegen(ctrl: RHCController, desc: StepDescription, out: Path) -> None
                             force_rewrite=True)
     for name in OSQP_DEMO:
         (out / name).unlink(missing_ok=True)
+
+
+def _daqp_copy(out: Path) -> None:
+    src = daqp_sources()
+    for part in ("src", "include"):
+        shutil.copytree(src / part, out / "daqp" / part, dirs_exist_ok=True)
+    licence = src.parent / "LICENSE"
+    if licence.is_file():
+        shutil.copyfile(licence, out / "daqp" / "LICENSE")
 
 
 def _c_double(v: float) -> str:
@@ -123,7 +148,7 @@ def constants_source(desc: StepDescription) -> tuple[str, str]:
         "rrs_A": desc.A, "rrs_B": desc.B, "rrs_C": desc.C, "rrs_Q": desc.Q, "rrs_R": desc.R, "rrs_P_ss": desc.P_ss,
         "rrs_P_post_ss": desc.P_post_ss, "rrs_K_ss": desc.K_ss, "rrs_S_ss_diag": desc.S_ss_diag,
         "rrs_M_ss": desc.M_ss, "rrs_M_pred": desc.M_pred, "rrs_AB": desc.AB, "rrs_initial_state": desc.initial_state,
-        "rrs_limits": desc.limits,
+        "rrs_limits": desc.limits, "rrs_H": desc.H, "rrs_A_con": desc.A_con,
     }
     decls, defs = zip(*(_array(k, v) for k, v in arrays.items()), strict=True)
     names = ", ".join(f'"{k}"' for k in desc.fault_kinds)

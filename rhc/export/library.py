@@ -9,11 +9,14 @@ library's solver workspace. The library's solver workspace is static: load one c
 from __future__ import annotations
 
 import ctypes
+import time
 from pathlib import Path
 
 import numpy as np
 
+from rhc.controller import RHCController
 from rhc.export.description import StepDescription
+from rhc.interface import Telemetry
 
 _D = ctypes.POINTER(ctypes.c_double)
 _L = ctypes.POINTER(ctypes.c_long)
@@ -151,7 +154,47 @@ class CController:
         self._lib = _Library(library, desc)
         self.desc = desc
         self._c = self._lib.controller_type()
+        self._step_time = 0.0
         self.reset()
+
+    def hand_over(self, ctrl: RHCController) -> None:
+        """Start from ``ctrl``'s present state: its filter (estimate, covariance, deferred prediction, screening
+        state and counters), previous command, heading reference, plan and counters; the solver fresh.
+
+        For the hand-over from the open loop (``ctrl`` reset and its filter run over the record, as
+        ``rhc.studies.experiment.Realisation`` starts its controller).
+
+        Raises
+        ------
+        ValueError
+            If ``ctrl`` has stepped since its reset (its solver's adapted state cannot be carried over) or was
+            built with other constants than this library's.
+        """
+        if ctrl.steps != 0:
+            raise ValueError("hand over a controller that has not stepped since its reset (its solver's state "
+                             "cannot be carried over)")
+        if not np.array_equal(ctrl._FO, self.desc.FO) or not np.array_equal(ctrl.kalman._M_ss, self.desc.M_ss):
+            raise ValueError("the controller's constants are not this library's")
+        self.reset()
+        kf, f, c = ctrl.kalman, self._c.kf, self._c
+        p = self.desc.p
+        f.x[:] = kf._kf.x[:, 0].tolist()
+        f.P[:] = np.asarray(kf._kf.P, dtype=float).ravel().tolist()
+        f.has_pending, f.u_pending = kf._u_pending is not None, kf._u_pending or 0.0
+        f.stationary = bool(kf.stationary)
+        f.rejections[:] = [kf.rejections[k] for k in REJECTION_KINDS]
+        f.skipped_updates, f.partial_updates = kf.skipped_updates, kf.partial_updates
+        f.last_rejected[:] = [int(v) for v in kf.last_rejected[:p]]
+        f.any_rejected = bool(kf._any_rejected)
+        f.rejected_run[:] = [int(v) for v in kf._rejected_run[:p]]
+        f.since_reset = kf._since_reset
+        f.nu_var[:] = list(kf._nu_var)
+        c.u_prev, c.psi_ref = ctrl.u_prev, ctrl.psi_ref
+        c.plan[:] = ctrl._plan.tolist()
+        c.slack[:ctrl._slack.size] = ctrl._slack.tolist()
+        c.fallback_count = ctrl.fallback_count
+        c.faults[:] = [ctrl._faults[k] for k in self.desc.fault_kinds]
+        c.last_heading_slack = ctrl.last_heading_slack
 
     def reset(self, x0=None) -> None:
         """Restart as ``RHCController.reset``: filter at ``x0``, fresh solver workspace, counters cleared."""
@@ -170,9 +213,22 @@ class CController:
         up = None if u_prev is None else ctypes.byref(ctypes.c_double(float(u_prev)))
         pr = None if psi_ref is None else ctypes.byref(ctypes.c_double(float(psi_ref)))
         out = ctypes.c_double()
-        if self._lib.lib.rrs_step(ctypes.byref(self._c), ya, up, pr, ctypes.byref(out)) != 0:
+        t0 = time.perf_counter()
+        code = self._lib.lib.rrs_step(ctypes.byref(self._c), ya, up, pr, ctypes.byref(out))
+        self._step_time = time.perf_counter() - t0
+        if code != 0:
             raise ValueError(f"psi_ref must be a finite heading in rad, got {psi_ref}")
         return out.value
+
+    @property
+    def telemetry(self) -> Telemetry:
+        """What the last step did (``rhc.interface.Telemetry``); ``solve_time`` is the wall time of the whole C
+        step as seen from here (the C library keeps no clock)."""
+        status = "solved" if not self.last_used_fallback else f"{self.desc.solver} status {self.last_status}"
+        if self.steps == 0:
+            status = "not run"
+        return Telemetry(status, self.last_iterations, self._step_time, self.last_used_fallback,
+                         self.fallback_count, self.fault_counts)
 
     def qp_solve(self, q, lower, upper, warm) -> tuple[np.ndarray, str, int, int]:
         """One QP (16) of the slides [DeDona2004] on the library's solver: ``(x, outcome, status, iterations)``."""
