@@ -36,12 +36,29 @@ QUICK = {
     "hull_constants.py": "hull_constants.json",
     "hull_generality.py": "hull_generality.json",
     "hull_sweep.py": "hull_sweep.json",
+    "export_equivalence.py": "export_equivalence.json",
+    "export_timing.py": "export_timing.json",
 }
 
 
 def _median(values) -> float:
     v = sorted(values)
     return (v[(len(v) - 1) // 2] + v[len(v) // 2]) / 2
+
+
+def _export_equivalence(d):
+    # The C controller is the Python one whatever the machine: its roll and fallbacks are goals, not timings.
+    assert d["worst_roll_rel_diff"] == max(r["roll_rel_diff"] for r in d["rows"])
+    assert d["worst_fallback_diff_per_1200"] == max(r["fallback_diff_per_1200"] for r in d["rows"])
+    assert d["goal_met"], d
+
+
+def _export_timing(d):
+    for r in d["rows"]:
+        assert r["py_p99_us"] >= r["py_median_us"] > 0 and r["c_p99_us"] >= r["c_median_us"] > 0, r
+        assert r["median_ratio"] == r["c_median_us"] / r["py_median_us"]
+    assert d["worst_median_ratio"] == max(r["median_ratio"] for r in d["rows"])
+    assert d["goal_met"] == (d["worst_median_ratio"] <= 0.8 and d["worst_c_p99_us"] <= 300.0)
 
 
 def _closed_loop_timing(d):
