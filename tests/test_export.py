@@ -258,3 +258,64 @@ def test_what_the_c_step_does_not_cover_is_refused(noise):
         describe(RHCController(model, *noise, time_budget=0.01))
     with pytest.raises(ValueError, match="qpsolvers"):
         describe(RHCController(model, *noise, solver="qpsolvers:quadprog"))
+
+
+def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
+    """The FMU (rhc.export.fmu) in fmpy: valid, the Python commands on the same inputs, the period the only
+    step, one instance per process."""
+    if find_compiler() is None:
+        pytest.skip("no C compiler found (cc, gcc or clang; or CC)")
+    pytest.importorskip("fmpy", reason="the FMU is built and checked with fmpy (pip install '.[fmu]')")
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.validation import validate_fmu
+
+    from rhc.export.fmu import export_fmu
+
+    def build() -> RHCController:
+        return RHCController(_model("load"), *noise, horizon=10)
+
+    path = tmp_path / "rrs.fmu"
+    desc = export_fmu(build(), path)
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
+    assert units["p"] == "rad/s" and units["phi"] == "rad" and units["rudder_command"] == "rad"
+    assert float(md.defaultExperiment.stepSize) == desc.Ts
+    record = _closed_loop(build())
+
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="rrs")
+    fmu.instantiate()
+    try:
+        second = FMU2Slave(guid=md.guid, unzipDirectory=fmu.unzipDirectory,
+                           modelIdentifier=md.coSimulation.modelIdentifier, instanceName="second")
+        with pytest.raises(Exception):  # noqa: B017 - fmpy raises a bare Exception when instantiation fails
+            second.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        parted = len(record)
+        for k, (meas, u_prev, psi_ref, u_py, fb_py, faults_py, _) in enumerate(record):
+            fmu.setBoolean([vr["measurement_valid"], vr["override"]], [meas is not None, u_prev is not None])
+            if meas is not None:
+                fmu.setReal([vr[n] for n in ("p", "r", "phi", "psi")], list(meas))
+            if u_prev is not None:
+                fmu.setReal([vr["u_prev"]], [u_prev])
+            if psi_ref is not None:
+                fmu.setReal([vr["psi_ref"]], [psi_ref])
+            fmu.doStep(currentCommunicationPoint=k * desc.Ts, communicationStepSize=desc.Ts)
+            u = fmu.getReal([vr["rudder_command"]])[0]
+            if parted == len(record) and bool(fmu.getBoolean([vr["used_fallback"]])[0]) != fb_py:
+                parted = k
+            if k < parted:
+                assert abs(u - u_py) <= TOLERANCE, f"step {k}"
+                counts = fmu.getInteger([vr[f"fault_{kind}"] for kind in desc.fault_kinds])
+                assert dict(zip(desc.fault_kinds, counts, strict=True)) == faults_py, f"step {k}"
+        assert parted > 360, parted
+        with pytest.raises(Exception):  # noqa: B017 - fmi2Error of a step other than the period
+            fmu.doStep(currentCommunicationPoint=len(record) * desc.Ts, communicationStepSize=0.1)
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()

@@ -38,6 +38,8 @@ class StepDescription:
         Horizon, filter states, measured channels.
     nvar : int
         QP variables ``[U; t]`` (``N`` plus the heading slack, if any).
+    Ts : float
+        The controller's period (s).
     u_max, du_max : float
         Rudder magnitude bound (rad) and rate bound per period (rad).
     i_psi : int
@@ -92,6 +94,7 @@ class StepDescription:
     n: int
     p: int
     nvar: int
+    Ts: float
     u_max: float
     du_max: float
     i_psi: int
@@ -157,8 +160,9 @@ def describe(ctrl: RHCController) -> StepDescription:
     if kf._initial_state is None:
         raise ValueError("the controller's filter has no initial_state map")
     return StepDescription(
-        solver=ctrl.solver, N=ctrl.N, n=kf.n, p=kf.p, nvar=ctrl._nvar, u_max=ctrl.u_max, du_max=ctrl.du_max,
-        i_psi=ctrl._i_psi, FO=np.array(ctrl._FO), q_template=_q_template(ctrl), H=np.array(ctrl._H_qp),
+        solver=ctrl.solver, N=ctrl.N, n=kf.n, p=kf.p, nvar=ctrl._nvar, Ts=ctrl.Ts, u_max=ctrl.u_max,
+        du_max=ctrl.du_max, i_psi=ctrl._i_psi, FO=np.array(ctrl._FO), q_template=_q_template(ctrl),
+        H=np.array(ctrl._H_qp),
         A_con=np.array(ctrl.A_con), lower=_template(ctrl, ctrl._l, ctrl._zl, -ctrl.du_max),
         upper=_template(ctrl, ctrl._u, ctrl._zu, ctrl.du_max), heading_row=ctrl._heading_rows.start,
         nh=ctrl._heading_rows.stop - ctrl._heading_rows.start, slack_scale=HEADING_SLACK_SCALE,
