@@ -225,3 +225,22 @@ def test_a_sea_change_keeps_the_runs_speed(tmp_path):
                  "--workers", "1", "--json", str(js), "--out", str(tmp_path)]) == 0
     cfg = json.loads(js.read_text())["config"]
     assert cfg["change_to"] == "C" and cfg["change_at_s"] == 50
+
+
+def test_rrs_export_writes_an_fmu_and_says_what_it_exported(tmp_path, capsys):
+    from rhc.export import find_compiler
+
+    if find_compiler() is None:
+        pytest.skip("no C compiler found (cc, gcc or clang; or CC)")
+    pytest.importorskip("fmpy", reason="the FMU is built with FMI 2.0's headers from fmpy (pip install '.[fmu]')")
+    from fmpy import read_model_description
+
+    fmu, c_dir = tmp_path / "rrs.fmu", tmp_path / "c"
+    assert main(["export", "--fmu", str(fmu), "--c-dir", str(c_dir), "--identification", "100"]) == 0
+    text = capsys.readouterr().out
+    assert "horizon N = 10, solver osqp" in text and "25 deg and 20 deg/s" in text and str(fmu) in text
+    md = read_model_description(str(fmu))
+    names = {v.name for v in md.modelVariables}
+    assert {"p", "r", "phi", "psi", "psi_ref", "u_prev", "rudder_command", "measurement_valid"} <= names
+    assert (c_dir / "rrs_controller.c").is_file() and (c_dir / "librrs_controller.so").is_file()
+    assert main(["export", "--fmu", str(tmp_path)]) == 2  # a folder is not an FMU file

@@ -10,6 +10,7 @@ measurements.
 import math
 import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from rhc import AugmentedModel, RHCController
 from rhc.export import CController, CFilter, build_shared, describe, export_c, find_compiler
 
 STEPS = 400
+HOST = Path(__file__).resolve().parent / "data" / "fmu_host.c"
 TOLERANCE = 0.002 * DEG  # |delta_C - delta_py| per command (issue 35)
 
 
@@ -276,7 +278,7 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
         return RHCController(_model("load"), *noise, horizon=10)
 
     path = tmp_path / "rrs.fmu"
-    desc = export_fmu(build(), path)
+    desc = export_fmu(build(), path, c_dir=tmp_path / "c")
     assert validate_fmu(str(path)) == []
     md = read_model_description(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -296,7 +298,7 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
-        parted = len(record)
+        parted, commands = len(record), []
         for k, (meas, u_prev, psi_ref, u_py, fb_py, faults_py, _) in enumerate(record):
             fmu.setBoolean([vr["measurement_valid"], vr["override"]], [meas is not None, u_prev is not None])
             if meas is not None:
@@ -307,6 +309,7 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
                 fmu.setReal([vr["psi_ref"]], [psi_ref])
             fmu.doStep(currentCommunicationPoint=k * desc.Ts, communicationStepSize=desc.Ts)
             u = fmu.getReal([vr["rudder_command"]])[0]
+            commands.append(u)
             if parted == len(record) and bool(fmu.getBoolean([vr["used_fallback"]])[0]) != fb_py:
                 parted = k
             if k < parted:
@@ -319,3 +322,18 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     finally:
         fmu.terminate()
         fmu.freeInstance()
+    # A host without Python (tests/data/fmu_host.c) loads the FMU's library and gives the same commands.
+    host = tmp_path / "fmu_host"
+    subprocess.run([find_compiler(), "-std=c99", f"-I{tmp_path / 'c'}", str(HOST), "-o", str(host), "-ldl"],
+                   check=True, capture_output=True)
+    lines = []
+    for meas, u_prev, psi_ref, *_ in record:
+        y = [0.0] * 4 if meas is None else meas.tolist()
+        lines.append(" ".join(map(repr, [int(meas is not None), *y, int(u_prev is not None),
+                                         0.0 if u_prev is None else u_prev, int(psi_ref is not None),
+                                         0.0 if psi_ref is None else psi_ref])))
+    (tmp_path / "inputs.txt").write_text("\n".join(lines) + "\n")
+    library = Path(fmu.unzipDirectory) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    out = subprocess.run([str(host), str(library), md.guid, repr(desc.Ts), str(tmp_path / "inputs.txt")],
+                         capture_output=True, text=True, check=True).stdout
+    assert [float(v) for v in out.split()] == commands

@@ -6,7 +6,9 @@ Variables (SI units, declared): inputs ``p``, ``r`` (rad/s), ``phi``, ``psi`` (r
 period), ``psi_ref`` (rad), ``override`` and ``u_prev`` (rad: the command actually applied last period, used when
 ``override`` is true); output ``rudder_command`` (rad) and the telemetry ``used_fallback``, ``solver_status``,
 ``solver_iterations``, ``fallback_count`` and one ``fault_<kind>`` count per ``rhc.controller.FAULT_KINDS``;
-parameters ``u_hand_over`` (rad) and ``x_hand_over[i]``, the hand-over state of the filter. The controller's
+parameters ``u_hand_over`` (rad) and ``x_hand_over[i]``, the hand-over state of the filter (the filter
+starts from it with its stationary covariance), whose start values are the exported controller's present
+command and estimate. The controller's
 period is the only communication step (anything else is an ``fmi2Error`` with a logged reason) and the
 ``DefaultExperiment``'s step size. One instance per process (the solver's workspace is static): a second
 ``fmi2Instantiate`` is refused with a logged reason. The FMU's library needs libc and libm only.
@@ -27,7 +29,7 @@ from xml.sax.saxutils import quoteattr
 
 from rhc.controller import RHCController
 from rhc.export.build import build_shared
-from rhc.export.codegen import SOURCES, constants_source, export_c
+from rhc.export.codegen import SOURCES, _c_double, constants_source, export_c
 from rhc.export.description import StepDescription
 
 MODEL_IDENTIFIER = "rrs_controller"
@@ -43,7 +45,8 @@ def _fmi2_headers() -> Path:
     return Path(fmpy.__file__).resolve().parent / "c-code"
 
 
-def _variables(desc: StepDescription, states: tuple[str, ...]) -> list[tuple[str, str, int, str, str, str]]:
+def _variables(desc: StepDescription, states: tuple[str, ...], x0: list[float],
+               u0: float) -> list[tuple[str, str, int, str, str, str]]:
     """(name, type, value reference, causality, attributes of the type element, description), in the layout
     of ``rrs_fmu.c``."""
     angle, rate = 'declaredType="Angle"', 'declaredType="AngularVelocity"'
@@ -55,9 +58,9 @@ def _variables(desc: StepDescription, states: tuple[str, ...]) -> list[tuple[str
          ("u_prev", "Real", 5, "input", f'{angle} start="0"',
           "rudder command actually applied last period (used when override is true)"),
          ("rudder_command", "Real", 6, "output", angle, "rudder command of this period"),
-         ("u_hand_over", "Real", 7, "parameter", f'{angle} start="0"', "previous command at the hand-over")]
-    v += [(f"x_hand_over[{i + 1}]", "Real", 8 + i, "parameter", 'start="0"', f"hand-over filter state {name}")
-          for i, name in enumerate(states)]
+         ("u_hand_over", "Real", 7, "parameter", f'{angle} start="{u0!r}"', "previous command at the hand-over")]
+    v += [(f"x_hand_over[{i + 1}]", "Real", 8 + i, "parameter", f'start="{x!r}"', f"hand-over filter state {name}")
+          for i, (name, x) in enumerate(zip(states, x0, strict=True))]
     v += [("measurement_valid", "Boolean", 0, "input", 'start="true"', "false: no measurement this period"),
           ("override", "Boolean", 1, "input", 'start="false"', "true: u_prev is the command applied last period"),
           ("used_fallback", "Boolean", 2, "output", 'start="false"', "this period's command is the fallback")]
@@ -69,7 +72,8 @@ def _variables(desc: StepDescription, states: tuple[str, ...]) -> list[tuple[str
     return v
 
 
-def model_description(desc: StepDescription, states: tuple[str, ...], guid: str) -> str:
+def model_description(desc: StepDescription, states: tuple[str, ...], x0: list[float], u0: float,
+                      guid: str) -> str:
     """The ``modelDescription.xml`` of the FMU of ``desc`` (module docstring).
 
     Parameters
@@ -78,6 +82,8 @@ def model_description(desc: StepDescription, states: tuple[str, ...], guid: str)
         The exported step.
     states : tuple of str
         Names of the filter's states (``AugmentedModel.states``), for the hand-over parameters.
+    x0 : list of float, u0 : float
+        Start values of the hand-over state and command, the ones compiled into the library.
     guid : str
         The FMU's GUID, the one compiled into its library.
 
@@ -86,7 +92,7 @@ def model_description(desc: StepDescription, states: tuple[str, ...], guid: str)
     str
     """
     rows, outputs, initial = [], [], []
-    for index, (name, kind, vr, causality, attrs, text) in enumerate(_variables(desc, states), 1):
+    for index, (name, kind, vr, causality, attrs, text) in enumerate(_variables(desc, states, x0, u0), 1):
         variability = "fixed" if causality == "parameter" else "discrete"
         init = ""
         if causality in ("parameter", "input"):
@@ -166,11 +172,15 @@ def export_fmu(ctrl: RHCController, fmu: str | Path, c_dir: str | Path | None = 
         for name in FMI2_HEADERS:
             shutil.copyfile(headers / name, out / name)
         shutil.copyfile(SOURCES / "rrs_fmu.c", out / "rrs_fmu.c")
-        digest = hashlib.sha256(constants_source(desc)[1].encode()).hexdigest()
+        x0, u0 = ctrl.kalman.x.tolist(), float(ctrl.u_prev)
+        start = f"{{{', '.join(_c_double(x) for x in x0)}}}"
+        digest = hashlib.sha256((constants_source(desc)[1] + start + repr(u0)).encode()).hexdigest()
         guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_OID, digest)) + "}"
-        (out / "rrs_fmu.h").write_text(f'/* Written by rhc.export.fmu. */\n#define RRS_FMU_GUID "{guid}"\n')
+        (out / "rrs_fmu.h").write_text(f'/* Written by rhc.export.fmu. */\n#define RRS_FMU_GUID "{guid}"\n'
+                                       f"#define RRS_FMU_X_HAND_OVER {start}\n"
+                                       f"#define RRS_FMU_U_HAND_OVER {_c_double(u0)}\n")
         library = build_shared(out)
         with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
-            z.writestr("modelDescription.xml", model_description(desc, tuple(ctrl.model.states), guid))
+            z.writestr("modelDescription.xml", model_description(desc, tuple(ctrl.model.states), x0, u0, guid))
             z.write(library, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
     return desc

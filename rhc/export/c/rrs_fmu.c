@@ -55,9 +55,13 @@ static void logf_(const instance *s, fmi2Status status, const char *fmt, ...)
     if (s && s->cb && s->cb->logger) s->cb->logger(s->cb->componentEnvironment, s->name, status, "rrs", "%s", msg);
 }
 
+/* The start values of modelDescription.xml: zero inputs, the exported controller's hand-over state. */
 static void defaults(instance *s)
 {
+    static const double x0[RRS_NX] = RRS_FMU_X_HAND_OVER;
     memset(s->real, 0, sizeof s->real);
+    s->real[VR_U_HAND_OVER] = RRS_FMU_U_HAND_OVER;
+    memcpy(s->real + VR_X_HAND_OVER, x0, sizeof x0);
     s->boolean[VB_VALID] = fmi2True;
     s->boolean[VB_OVERRIDE] = fmi2False;
     s->boolean[VB_FALLBACK] = fmi2False;
@@ -107,7 +111,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     if (!s) return NULL;
     *s = probe;
     defaults(s);
-    rrs_reset(&s->c, NULL);
+    rrs_reset(&s->c, s->real + VR_X_HAND_OVER);
     instances++;
     return s;
 }
@@ -178,7 +182,7 @@ fmi2Status fmi2Reset(fmi2Component c)
 {
     instance *s = c;
     defaults(s);
-    rrs_reset(&s->c, NULL);
+    rrs_reset(&s->c, s->real + VR_X_HAND_OVER);
     return fmi2OK;
 }
 

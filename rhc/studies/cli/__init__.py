@@ -7,7 +7,8 @@ Subcommands:
 - ``rrs run``: one scenario, chosen controllers, options for horizon, realisations, duration, seed;
 - ``rrs horizon-study``: the RHC over horizons, scenarios and disturbance models (``benchmarks/horizon_study.py``);
 - ``rrs compare``: RHC against the comparators, and the thesis grid (``benchmarks/comparators.py``);
-- ``rrs operability``: the operability polar over speeds, headings and sea states (``rhc.studies.operability``).
+- ``rrs operability``: the operability polar over speeds, headings and sea states (``rhc.studies.operability``);
+- ``rrs export``: the RHC of ``rrs run`` as an FMI 2.0 co-simulation FMU (``rhc.export``).
 
 ``rrs run`` sails a named scenario or any sea (``--hs``, ``--period``, ``--heading``, ``--speed`` override the
 scenario's values). The runs go to a Dask cluster (``--scheduler local``, the default, one worker per core;
@@ -23,7 +24,7 @@ the JSON records, the CSV time series and the figures.
 
 The code: ``build_parser`` and ``main`` here, the options, parsers and configuration the subcommands share in
 ``rhc.studies.cli.options``, the tables, JSON and CSV outputs in ``rhc.studies.cli.output``, and one module per
-subcommand (``run``, ``horizon_study``, ``compare``, ``operability``, ``vessels``), each with its parser
+subcommand (``run``, ``horizon_study``, ``compare``, ``operability``, ``vessels``, ``export``), each with its parser
 (``add_parser``) and its command.
 
 Sources: the thesis [Macovez2008], the slides [DeDona2004], the container ship [SonNomoto1981], JONSWAP
@@ -36,7 +37,7 @@ import argparse
 import sys
 
 from plant.hulls.interface import describe_error, user_frame
-from rhc.studies.cli import compare, horizon_study, operability, run, vessels
+from rhc.studies.cli import compare, export, horizon_study, operability, run, vessels
 from rhc.studies.cli.options import (
     CONTROLLER_HELP,
     SCENARIO_HELP,
@@ -57,11 +58,11 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
                 epilog=f"{SCENARIO_HELP}.\n{CONTROLLER_HELP}.")
     p.add_argument("--version", action="version", version=f"rrs (rudder-rhc) {version()}")
     sub = p.add_subparsers(dest="command", parser_class=_Parser,
-                           metavar="{run,horizon-study,compare,operability,vessels}")
+                           metavar="{run,horizon-study,compare,operability,vessels,export}")
 
     # A benchmark script that wraps one subcommand shows its own name in the usage line.
     own = {} if prog == "rrs" else {"prog": prog}
-    for command in (run, horizon_study, compare, operability, vessels):
+    for command in (run, horizon_study, compare, operability, vessels, export):
         command.add_parser(sub, own)
     return p
 
@@ -83,7 +84,7 @@ def main(argv=None, prog: str = "rrs") -> int:
             raise ValueError("--disturbance takes one model here (a comma list only for horizon-study)")
         _prepare_outputs(args)
         command = {"run": run.cmd_run, "horizon-study": horizon_study.cmd_horizon_study, "compare": compare.cmd_compare,
-                   "operability": operability.cmd_operability}[args.command]
+                   "operability": operability.cmd_operability, "export": export.cmd_export}[args.command]
         return command(args, argv)
     except Exception as exc:  # noqa: BLE001 - bad input and a user's hull's own errors: one line, status 2
         inside = user_frame(exc.__traceback__)
