@@ -62,7 +62,8 @@ def test_bad_conditions_are_refused():
 def test_lateral_acceleration_of_a_still_heeled_ship_is_g_sin_phi():
     state = np.zeros((3, 6))
     state[:, 4] = np.radians(10.0)
-    assert lateral_acceleration(state, np.zeros((3, 3))) == pytest.approx(9.81 * np.sin(np.radians(10.0)), rel=1e-3)
+    lateral = lateral_acceleration(state, np.zeros((3, 3)), (-3.38, -5.0))
+    assert lateral == pytest.approx(9.81 * np.sin(np.radians(10.0)), rel=1e-3)
 
 
 @pytest.fixture(scope="module")
@@ -121,3 +122,17 @@ def test_operability_is_the_weighted_share_of_operable_cells(polar):
     for c in out["cells"]:
         assert c["operable"] == (c["roll_rms_deg"] <= 4 and c["lateral_acc_rms_g"] <= 0.1 and c["mii_per_min"] <= 1)
         assert crit.holds(c) == c["operable"]
+
+
+def test_the_polar_s_default_speeds_follow_the_hull_s_top_speed():
+    """60, 70, 88 and 100 % of the top of the hull's speed range, to 0.5 kn: the naval vessel's 8.7456 m/s
+    (17 kn) gives 10.2, 11.9, 14.96, 17 -> 10, 12, 15, 17; a 3-10 m/s hull (19.44 kn) gives 11.66, 13.6, 17.1,
+    19.44 -> 11.5, 13.5, 17, 19 (the top rounded down, inside the range)."""
+    from plant import NavalVessel
+    from plant.hulls import LinearHull
+    from rhc.studies.operability import default_speeds
+
+    assert default_speeds(NavalVessel()) == [10.0, 12.0, 15.0, 17.0]
+    assert default_speeds(LinearHull(speed_range=(3.0, 10.0))) == [11.5, 13.5, 17.0, 19.0]
+    # 7.78-9.72 kn: 5.8, 6.8 -> 8 (the range's bottom, rounded up), 8.55 -> 8.5, 9.72 -> 9.5.
+    assert default_speeds(LinearHull(speed_range=(4.0, 5.0))) == [8.0, 8.5, 9.5]

@@ -105,3 +105,28 @@ def test_rrs_runs_the_user_s_hull(tmp_path, capsys):
     assert cfg["u_max_deg"] == pytest.approx(20.0) and cfg["rate_deg_s"] == pytest.approx(10.0)
     assert main(["run", "--vessel", "no_such_module:Hull", "--scheduler", "none"]) == 2
     assert "cannot import" in capsys.readouterr().err
+
+
+def test_the_deck_point_of_the_measures_is_the_hull_s_own():
+    """The MII and the lateral force are measured where the hull says (its ``deck_point``), at the documented
+    centreline point 5 m above the origin when it says nothing, and at the naval vessel's CG station (3.38 m
+    aft of its origin) on the naval vessel; a malformed point is refused naming the member."""
+    from dataclasses import replace
+
+    from plant import NavalVessel
+    from plant.hulls.interface import DECK_POINT
+
+    assert DECK_POINT == (0.0, -5.0)
+    hull = LinearHull()
+    sc = Scenario("own", SeaState(2.5, 8.0, math.radians(90.0)), 6.0)
+    assert ExperimentConfig(vessel=hull, scenario=sc).deck_point == (0.0, -5.0)
+    assert ExperimentConfig(vessel=NavalVessel()).deck_point == (-3.38, -5.0)
+
+    @dataclass(frozen=True)
+    class Bridge(LinearHull):
+        deck_point: tuple = (12.0, -9.5)
+
+    assert ExperimentConfig(vessel=Bridge(), scenario=sc).deck_point == (12.0, -9.5)
+    assert replace(ExperimentConfig(vessel=hull, scenario=sc), deck_point=(1, -2)).deck_point == (1.0, -2.0)
+    with pytest.raises(ValueError, match=r"Bridge.deck_point must be \(x, z\) in m, got 'bridge'"):
+        ExperimentConfig(vessel=Bridge(deck_point="bridge"), scenario=sc)

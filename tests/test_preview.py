@@ -182,6 +182,28 @@ def test_radar_reconstruction_matches_design_anchors(sea_a):
     assert p is None or p.lead[0] > 0.0
 
 
+def test_radar_coverage_says_why_a_quartering_sea_near_group_speed_has_no_forecast():
+    """Sea of 9 s peak period from 30 deg off the stern at 15 kn: the ship moves at 7.72 cos 30 = 6.68 m/s along
+    the wave direction, near the group speed g / (2 w) of the components that carry the roll load, so what the
+    radar sees 100 m away (200 m at the 60 deg sector's edge) reaches it only after r / |c_g - U cos chi| - T_a;
+    in head seas at the same speed the zone starts at lead 0."""
+    from plant.sea.seaway import SeaState
+
+    vessel, speed = NavalVessel(), 15 * 0.514444
+    r = RadarPreview(WaveRealisation.sample(SeaState(3.0, 9.0 / 1.2958, np.radians(30.0)), speed, 1,
+                                            n_components=200), vessel, Rudder(), seed=1)
+    text = r.coverage(2.5)
+    m = int(np.argmax(np.abs(r.gain[1]) ** 2 * r.prior[::2]))
+    cg = 9.81 / (2 * r.omega[m])
+    v = speed * np.cos(np.radians(30.0))
+    assert text.startswith("forecasts no lead from 0 to 2.5 s (only ")
+    assert f"{cg:.3g} m/s" in text and f"{v:.3g} m/s" in text and "the ship overtakes them" in text
+    assert f"{100.0 / abs(cg - v) - 60.0:.0f}-{1000.0 / abs(cg - v):.0f} s" in text
+    head = RadarPreview(WaveRealisation.sample(SeaState(3.0, 9.0 / 1.2958, np.pi), speed, 1, n_components=200),
+                        vessel, Rudder(), seed=1)
+    assert head.coverage(2.5).startswith("forecasts leads 0-25 s")
+
+
 def test_preview_faults_schedule(sea_a):
     _, loads, vessel = sea_a
     s = PreviewFaults(ExactPreview(loads, vessel.restoring), [("lost", 10, 20), ("late", 20, 30),

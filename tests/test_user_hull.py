@@ -102,6 +102,12 @@ def test_errors_inside_a_users_hull_are_one_line_with_its_file_and_line(tmp_path
     ("degrees per second", f"machinery()['max_rate'] (rad/s) is 7, expected in (0, {MAX_RUDDER_RATE:g}] rad/s: a "
                            "larger value looks like degrees (give rad/s, e.g. math.radians(...))"),
     ("zero rudder", "machinery()['max_angle'] (rad) is 0, expected in (0, 1.5708] rad"),
+    ("servo in milliseconds", "machinery()['time_constant'] (s) is 400, expected in [0, 10] s: steering servos "
+                              "answer in 0.1-2 s, so a larger value looks like milliseconds (give seconds)"),
+    # 30 / sqrt(9.81 * 65) = 1.18804 (the hull's 65 m): a 30 kn top speed given as m/s.
+    ("speed range in knots", "the Froude number U / sqrt(g L) at the top of speed_range is 1.18804, expected at "
+                             "most 1 with 0 <= low < high (got speed_range (4.0, 30.0) m/s, length 65 m): beyond "
+                             "it a hull planes, and a range in knots reads 1.94 times too fast (give m/s)"),
 ])
 def test_check_vessel_refuses_the_data_a_linear_hull_would_sail_with(mistake, message, tmp_path, clean_modules):
     path = write_hull(tmp_path, f"hull_{mistake.replace(' ', '_')}", mistake)

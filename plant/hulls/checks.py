@@ -8,8 +8,10 @@ enough for both built-in hulls (whose values are in the ``Returns`` section):
 0. the data: GM is positive (a ship with GM <= 0 lists or capsizes; a linear hull would not notice); the steering
    machinery's ``max_angle`` lies in (0, ``MAX_RUDDER_ANGLE`` = pi/2 rad] and ``max_rate`` in (0,
    ``MAX_RUDDER_RATE`` = 1 rad/s] (57 deg/s: steering gears turn at 2-20 deg/s, so a larger number is degrees
-   given as radians; a 35 deg rudder given as 35 would read 2005 deg) with a ``time_constant`` >= 0 s; ``wave_gain``
-   returns a complex ``(3, n)`` array for ``n`` frequencies;
+   given as radians; a 35 deg rudder given as 35 would read 2005 deg) with a ``time_constant`` in [0,
+   ``MAX_SERVO_TIME`` = 10 s] (servos answer in 0.1-2 s; 300 is milliseconds); the top of ``speed_range`` is at a
+   Froude number ``U / sqrt(g L)`` of at most ``MAX_FROUDE`` = 1 (beyond it a hull planes; a range in knots reads
+   1.94 times too fast); ``wave_gain`` returns a complex ``(3, n)`` array for ``n`` frequencies;
 1. trim: in calm water with the rudder amidships the simulated ship holds the speed (surge acceleration at the
    trim state below 0.01 m/s^2 - the naval vessel's thrust balances the bare hull, so its rudder's drag
    decelerates it by 0.001 m/s^2 - and the speed after 100 s within 1 %);
@@ -38,6 +40,8 @@ ROLL_DAMPING_RANGE = (0.005, 0.5)
 SLOPE_RATIO_RANGE = (0.5, 3.0)
 MAX_RUDDER_ANGLE = math.pi / 2
 MAX_RUDDER_RATE = 1.0
+MAX_SERVO_TIME = 10.0
+MAX_FROUDE = 1.0
 
 
 def _fail(quantity: str, value: float, expected: str, vessel: Vessel, speed: float) -> None:
@@ -140,6 +144,14 @@ def _check_data(vessel: Vessel, rudder, speed: float) -> None:
             _fail(f"machinery()['{key}'] ({unit})", value, f"in (0, {most:g}] {unit}: a larger value looks like "
                   f"degrees (give {unit}, e.g. math.radians(...))", vessel, speed)
     tau = float(mach["time_constant"])
-    if not (math.isfinite(tau) and tau >= 0):
-        _fail("machinery()['time_constant'] (s)", tau, ">= 0 s", vessel, speed)
+    if not (math.isfinite(tau) and 0 <= tau <= MAX_SERVO_TIME):
+        _fail("machinery()['time_constant'] (s)", tau, f"in [0, {MAX_SERVO_TIME:g}] s: steering servos answer in "
+              "0.1-2 s, so a larger value looks like milliseconds (give seconds)", vessel, speed)
+    lo, hi = (float(v) for v in vessel.speed_range)
+    froude = hi / math.sqrt(float(vessel.g) * float(vessel.length))
+    if not (0 <= lo < hi and froude <= MAX_FROUDE):
+        _fail("the Froude number U / sqrt(g L) at the top of speed_range", froude,
+              f"at most {MAX_FROUDE:g} with 0 <= low < high (got speed_range {vessel.speed_range} m/s, length "
+              f"{vessel.length:g} m): beyond it a hull planes, and a range in knots reads 1.94 times too fast "
+              "(give m/s)", vessel, speed)
     wave_gain(vessel, rudder, speed, math.pi / 2, np.array([0.3, 0.6, 0.9]))

@@ -4,8 +4,8 @@ Everything in rudder-rhc that needs a ship (simulation, linearisation, identific
 the thesis comparators, the clairvoyant bound, operability) talks to it through ``Vessel`` and a rudder object
 that the vessel's own methods understand; nothing outside a vessel's module reads a hull-specific attribute.
 A hull is one class in one file: the naval vessel (``plant.hulls.naval.NavalVessel``) and the Son & Nomoto
-container ship (``plant.hulls.container.ContainerShip``) are the built-in ones, and ``tests/test_own_hull.py``
-defines a third outside the package.
+container ship (``plant.hulls.container.ContainerShip``) are the built-in ones; ``plant.hulls.template.LinearHull``
+is the hull a user parameterises from main particulars and linear coefficients.
 
 The states a vessel shares with the rest of the package are
 
@@ -14,6 +14,10 @@ The states a vessel shares with the rest of the package are
 - the lateral state ``[v, p, r, phi, psi]`` at the trim point of a speed, with the *actual* rudder angle
   ``delta`` (rad) and the lateral loads ``[Y, K, N]`` (N, N m, N m) as inputs, which ``plant.hulls.linearize``
   differentiates numerically into the linear model of every controller.
+
+One member is optional: ``deck_point``, the ``(x, z)`` position (m, body axes of the hull's state, z down) where
+the motion induced interruptions and the lateral force are measured (``deck_point``); without it they are
+measured at ``DECK_POINT``, on the centreline at the origin's station 5 m above it.
 
 The steering machinery (magnitude limit, rate limit, first-order servo) is ``plant.rudder.RudderMachinery``
 for every hull; a vessel says which limits and time constant are its own (``machinery``).
@@ -98,6 +102,23 @@ class Vessel(Protocol):
         ``heading`` (rad from the stern: 0 following, pi/2 beam seas), one column per wave frequency of
         ``omega`` (rad/s, shape ``(n,)``): an array of shape ``(3, n)``, which ``plant.sea.wave_loads.WaveLoads``
         turns into load series."""
+
+
+DECK_POINT = (0.0, -5.0)
+
+
+def deck_point(vessel) -> tuple[float, float]:
+    """Where the MII and the lateral force are measured on ``vessel`` (thesis section 4.2, [Macovez2008]): its
+    ``deck_point`` ``(x, z)`` (m, body axes, z down) if it has one, else ``DECK_POINT``; a ``ValueError`` if
+    that is not two finite numbers."""
+    point = getattr(vessel, "deck_point", DECK_POINT)
+    try:
+        x, z = (float(c) for c in point)
+    except (TypeError, ValueError):
+        raise ValueError(f"{type(vessel).__name__}.deck_point must be (x, z) in m, got {point!r}") from None
+    if not (np.isfinite(x) and np.isfinite(z)):
+        raise ValueError(f"{type(vessel).__name__}.deck_point must be finite (x, z) in m, got {point!r}")
+    return x, z
 
 
 BUILT_IN = {

@@ -156,6 +156,7 @@ class NavalVessel:
     name = "naval"
     source = SOURCE
     speed_range = SPEED_RANGE
+    deck_point = (-3.38, -5.0)  # on the centreline at the CG's station (the origin is 3.38 m forward), 5 m up
 
     @property
     def length(self) -> float:

@@ -170,6 +170,31 @@ class RadarPreview(_ForecastSensor):
         self._basis_cells = np.exp(-1j * np.outer(self._cells, self.k))
         self._p_lost = np.tile(self._p_lost, 2 * self.bearings.size)
 
+    def coverage(self, horizon: float) -> str:
+        """One sentence on the leads this radar forecasts (``zone``) and, where that misses the first
+        ``horizon`` seconds, why: the wave groups of the component carrying the most roll load travel at
+        ``c_m = |g / (2 w) - U cos(chi)|`` relative to the ship, so what is seen ``r_min cos(sector)`` to
+        ``r_max`` away reaches the ship ``r / c_m`` later (module docstring)."""
+        lo, hi = self.zone
+        if lo <= min(horizon, self.span) and hi >= 0:
+            return (f"forecasts leads {lo:.3g}-{min(hi, self.span):.3g} s (components holding "
+                    f"{ZONE_SHARE:.0%} of the roll load's variance seen)")
+        share = np.abs(self.gain[1]) ** 2 * self.prior[::2]
+        m = int(np.argmax(share))
+        c = abs(G / (2.0 * self.omega[m]) - self.V)
+        near, far = self.range_min * math.cos(self.sector), self.range_max
+        cg = G / (2.0 * self.omega[m])
+        later = f" (only {lo:.3g}-{hi:.3g} s)" if hi >= lo else ""
+        where = (f"forecasts no lead from 0 to {min(horizon, self.span):g} s{later}: the wave groups of period "
+                 f"{2 * math.pi / self.omega[m]:.3g} s, which carry most of the roll load, travel at {cg:.3g} m/s "
+                 f"and the ship at {self.V:.3g} m/s along the wave direction "
+                 f"({'the ship overtakes them' if self.V > cg else 'they close on the ship'} at {c:.3g} m/s)")
+        if c < 1e-9:
+            return where + ", so what the radar sees never reaches the ship"
+        return (where + f", so what the radar sees {near:.0f}-{far:.0f} m away reaches the ship "
+                f"{near / c - self.window:.0f}-{far / c:.0f} s after it is seen (following and quartering seas "
+                "at a speed near the waves' group speed); a wave preview needs a sea from ahead or abeam")
+
     def _scan(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """Scan ``j`` at ``t = j * scan_period``: the information ``Phi' Phi / s^2`` and ``Phi' eta / s^2`` of
         the cells not lost. Scans are drawn in order of ``j`` from the first one asked for, so any query order

@@ -35,6 +35,7 @@ from estimation.load_filter import LoadFilterEstimator, order_for_record
 from estimation.shaping_filter import ShapingFilterEstimator
 from plant import seakeeping as sk
 from plant.hulls.interface import Vessel, check_protocol, check_speed
+from plant.hulls.interface import deck_point as hull_deck_point
 from plant.hulls.linearize import roll_mode, rudder_authority, rudder_to_roll, thesis_rudder_to_roll
 from plant.hulls.naval import NavalVessel
 from plant.scenarios import Scenario, scenario
@@ -137,6 +138,8 @@ def check_window(name: str, value, Ts: float, minimum: float = 0.0) -> float:
 class ExperimentConfig:
     """Everything that defines a run except the seed.
 
+    ``deck_point`` ``(x, z)`` (m) is where the MII and the lateral force are measured; None takes the hull's
+    (``plant.hulls.interface.deck_point``).
     ``comparator_plant`` selects the plant the thesis controllers are designed on: ``"hull"`` (our hull's
     linearisation at the scenario speed, the default) or ``"thesis"`` (eq. 2.13). ``yaw_load`` (default
     "auto") gives the load-disturbance model the wave yaw moment as a second AR load beside the roll moment
@@ -180,7 +183,7 @@ class ExperimentConfig:
     sensor_noise: tuple = DEFAULT_NOISE_STD
     ship_process_noise: tuple = SHIP_PROCESS_NOISE
     comparator_plant: str = "hull"
-    deck_point: tuple = sk.DEFAULT_DECK_POINT
+    deck_point: tuple | None = None
     solver: str = "auto"
     disturbance: str = "load"
     load_order: int | str = "auto"
@@ -290,6 +293,8 @@ class ExperimentConfig:
             raise ValueError(f"rudder is a {type(self.rudder).__name__}, not a rudder of the {self.vessel.name} "
                              f"({type(self.vessel.default_rudder()).__name__}); give rudder=None for its own")
         check_speed(self.vessel, self.scenario.speed)
+        object.__setattr__(self, "deck_point", hull_deck_point(self.vessel) if self.deck_point is None
+                           else tuple(float(c) for c in self.deck_point))
         if self.rudder_limits is not None:
             if len(self.rudder_limits) != 2:
                 raise ValueError(f"rudder_limits must be (max angle rad, max rate rad/s), got {self.rudder_limits}")

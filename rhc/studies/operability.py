@@ -102,12 +102,24 @@ def sailing_condition(speed_kn: float, heading_deg: float, hs: float, period: fl
     return Scenario(label, SeaState(hs, period, heading_deg * DEG), knots_to_ms(speed_kn))
 
 
+# The default speeds of a polar, as fractions of the hull's top speed (the naval vessel's 17 kn: 10, 12, 15, 17 kn).
+SPEED_FRACTIONS = (0.6, 0.7, 0.88, 1.0)
+
+
+def default_speeds(vessel) -> list[float]:
+    """The polar's default speeds (kn): ``SPEED_FRACTIONS`` of the top of ``vessel.speed_range``, to 0.5 kn
+    (the top rounded down), none below the bottom of the range."""
+    lo, hi = (float(v) / KNOT for v in vessel.speed_range)
+    speeds = [math.floor(2 * hi) / 2 if f == 1.0 else round(2 * f * hi) / 2 for f in SPEED_FRACTIONS]
+    return sorted({max(s, math.ceil(2 * lo) / 2) for s in speeds})
+
+
 def cell_seed(seed: int, cell: int, realisation: int) -> int:
     """The realisation seed of ``(cell, realisation)``: a ``SeedSequence`` child of the study ``seed``."""
     return int(np.random.SeedSequence(seed, spawn_key=(cell, realisation)).generate_state(1, dtype=np.uint64)[0])
 
 
-def lateral_acceleration(state: np.ndarray, accel: np.ndarray, deck_point=sk.DEFAULT_DECK_POINT) -> np.ndarray:
+def lateral_acceleration(state: np.ndarray, accel: np.ndarray, deck_point: tuple[float, float]) -> np.ndarray:
     """Lateral specific force ``g sin(phi) - a_y`` at ``deck_point`` (m/s^2): what a person there feels."""
     return sk.lateral_force_estimator(state, accel, deck_point, h=0.0)[0]
 

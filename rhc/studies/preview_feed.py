@@ -42,6 +42,23 @@ def make_preview_sensor(config, loads, seed) -> object:
     return sensor
 
 
+def radar_coverage(config) -> str | None:
+    """``RadarPreview.coverage`` of ``config``'s radar (None for another preview) over the RHC's horizon: which
+    leads it forecasts in the sea and at the speed ``config`` sails, and, where none within the horizon, why.
+    The zone depends on the sea's spectrum, the speed and heading and the radar's geometry, not on the
+    realisation (a seed-0 one is drawn)."""
+    if config.preview != "radar":
+        return None
+    from plant.sea.seaway import WaveRealisation
+
+    sc = config.scenario
+    lo, hi = config.preview_range
+    sensor = RadarPreview(WaveRealisation.sample(sc.sea, sc.speed, 0, n_components=200), config.vessel,
+                          config.rudder, 0, range_min=lo, range_max=hi, noise=config.preview_noise,
+                          window=config.preview_window)
+    return sensor.coverage(config.rhc_horizon * config.Ts)
+
+
 class PreviewFeed:
     """The controller of a run with preview: ``controller.step(y, preview=sensor.preview(t))`` each sample.
 

@@ -31,9 +31,12 @@ from rhc.studies.experiment import CONTROLLERS
 
 
 def cmd_operability(args, argv) -> int:
+    from plant.hulls.interface import load_vessel
     from rhc.studies import figures
-    from rhc.studies.operability import Criteria, check_grid, check_heading_weights, run_operability
+    from rhc.studies.operability import Criteria, check_grid, check_heading_weights, default_speeds, run_operability
 
+    if args.speeds is None:
+        args.speeds = default_speeds(load_vessel(args.vessel)[0])
     base = _base_config(args)
     if args.rudder_area:
         base = replace(base, rudder=replace(base.rudder, area=args.rudder_area))
@@ -101,8 +104,9 @@ def add_parser(sub, own: dict) -> None:
     """Add this subcommand's parser to ``sub`` (``own``: the usage line's name, for a wrapping script)."""
     op = sub.add_parser("operability", help="operability polar over speeds, headings and sea states",
                         formatter_class=_Formatter, epilog=f"{CONTROLLER_HELP}.", **own)
-    op.add_argument("--speeds", "--speed", type=_floats, default=[10.0, 12.0, 15.0, 17.0],
-                    help="comma list of speeds in kn, within the hull's speed range ('rrs vessels')")
+    op.add_argument("--speeds", "--speed", type=_floats, default=None,
+                    help="comma list of speeds in kn, within the hull's speed range ('rrs vessels'); default 60, "
+                         "70, 88 and 100 %% of the hull's top speed, to 0.5 kn (the naval vessel: 10,12,15,17)")
     op.add_argument("--headings", "--heading", type=_headings, default=_headings("0:180:15"),
                     help="headings in deg from the stern: START:STOP:STEP (inclusive) or a comma list")
     op.add_argument("--hs", type=_floats, default=[1.5, 2.5, 4.0], help="comma list of significant wave heights in m")

@@ -51,7 +51,8 @@ NARROW_COLUMNS = (
 LEGEND = {
     "roll RMS": "roll RMS over the evaluation window",
     "roll red": "its reduction against the open loop in the same waves",
-    "MII red": "reduction of the motion induced interruptions per minute at the deck point",
+    "MII red": "reduction of the motion induced interruptions per minute at the hull's deck point (n/a: none in "
+               "the open loop, nothing to reduce)",
     "yaw RMS": "yaw RMS about the course",
     "max |psi|": "largest heading deviation from the course",
     "max rud": "largest rudder angle",

@@ -53,7 +53,7 @@ from rhc.studies.cli.output import (
     nest_summary,
 )
 from rhc.studies.experiment import AFTER_CHANGE_WINDOW, CONTROLLERS
-from rhc.studies.preview_feed import CORRELATION_LEADS
+from rhc.studies.preview_feed import CORRELATION_LEADS, radar_coverage
 from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise
 
 
@@ -134,6 +134,9 @@ def cmd_run(args, argv) -> int:
                          for lead in CORRELATION_LEADS)
         print(f"RHC wave preview: {_describe_preview(base)}; its roll-moment forecast's correlation with the true "
               f"moment: {corr}")
+        coverage = radar_coverage(sailed)
+        if coverage:
+            print(f"The radar {coverage}")
     if base.change_to is not None:
         window = min(AFTER_CHANGE_WINDOW, base.duration - base.change_at)
         parts = []
