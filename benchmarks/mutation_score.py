@@ -35,6 +35,11 @@ load of about 3.7, ``nice -n 15``; cosmic-ray 8.9.0, mutmut 3.10.0, both install
 - *resume*: mutmut keeps exit codes in ``mutants/*.meta``; cosmic-ray's session database resumes ``exec``; this
   script keeps its own per-mutant results (and resumes from them) so the JSON is the one record.
 - *report per module*: mutmut lists mutant / status; ``cr-report`` totals per session (one per module).
+- *annotations*: both mutate type annotations; under ``from __future__ import annotations`` nothing evaluates
+  them, so those mutants (``float | None`` -> ``float / None``: 44 of the 174 mutants of ``rhc/backends.py``, 6
+  survivors in a sample of 40)
+  cannot change behaviour. ``annotation_spans`` leaves them out before sampling, in a module with that import
+  only; ``generated`` counts the rest.
 - *fidelity*: mutmut rewrites every function of a mutated module into a trampoline (its source, ``inspect``
   and pickling to the dask workers of ``rhc.studies.engine`` differ from the real module); cosmic-ray writes
   one plain edit to the file, which is what a bug is.
@@ -207,6 +212,7 @@ def mutants(path: str) -> list[dict]:
     from cosmic_ray.ast import ast_nodes, get_ast_from_path
 
     tree = get_ast_from_path(Path(path))
+    spans = annotation_spans(Path(path).read_text())
     out = []
     for name in sorted(cosmic_ray.plugins.operator_names()):
         cls = cosmic_ray.plugins.get_operator(name)
@@ -216,12 +222,39 @@ def mutants(path: str) -> list[dict]:
         seen: dict[str, int] = {}
         positions = [start for node in ast_nodes(tree) for start, _ in operator.mutation_positions(node)]
         for occurrence, (line, col) in enumerate(positions):
+            if any(a <= (line, col) < b for a, b in spans):
+                continue
             base = f"{name.removeprefix('core/')} {line}:{col}"
             k = seen.get(base, 0)
             seen[base] = k + 1
             out.append({"key": base if k == 0 else f"{base}/{k}", "operator": name, "occurrence": occurrence,
                         "line": line})
     return out
+
+
+def annotation_spans(source: str) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    """``[((line, col), (end_line, end_col)), ...]``: the type annotations of a module that begins with ``from
+    __future__ import annotations`` (none otherwise). Such annotations are strings that nothing evaluates, so a
+    mutant inside one (``float | None`` -> ``float / None``) cannot change behaviour; ``mutants`` does not make
+    them. Without the import an annotation is evaluated and its mutants stay."""
+    import ast
+
+    tree = ast.parse(source)
+    future = any(isinstance(n, ast.ImportFrom) and n.module == "__future__" and
+                 any(a.name == "annotations" for a in n.names) for n in tree.body)
+    if not future:
+        return []
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            args = node.args
+            every = [*args.posonlyargs, *args.args, *args.kwonlyargs, args.vararg, args.kwarg]
+            found += [a.annotation for a in every if a is not None and a.annotation is not None]
+            if node.returns is not None:
+                found.append(node.returns)
+        elif isinstance(node, ast.AnnAssign):
+            found.append(node.annotation)
+    return [((a.lineno, a.col_offset), (a.end_lineno, a.end_col_offset)) for a in found]
 
 
 def mutate(source: str, mutant: dict) -> str | None:

@@ -220,3 +220,26 @@ def test_loss_decomposition_quick_orders_the_rows(tmp_path):
     # The bound is a bound, and exact preview over a longer horizon is worth at least as much.
     assert s["bound"]["mean"] >= s["preview N=40"]["mean"] >= s["preview N=10"]["mean"] - 0.5
     assert s["bound"]["mean"] > s["shipped"]["mean"]
+
+
+def test_mutants_in_annotations_nothing_evaluates_are_not_made(tmp_path):
+    """Under ``from __future__ import annotations`` the three annotations of ``f`` (columns counted by hand) are
+    strings nothing evaluates: no mutant there, while the ``|`` in the body stays mutable; without the import the
+    annotations are evaluated and their mutants stay."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        from mutation_score import annotation_spans, mutants
+    finally:
+        sys.path.pop(0)
+    body = "def f(a: int | None, b: float = 1.0) -> int | None:\n    x: int | None = a\n    return a | 1\n"
+    source = "from __future__ import annotations\n\n" + body
+    assert annotation_spans(source) == [((3, 9), (3, 19)), ((3, 24), (3, 29)), ((3, 40), (3, 50)),
+                                        ((4, 7), (4, 17))]
+    assert annotation_spans(body) == []
+    path = tmp_path / "m.py"
+    path.write_text(source)
+    lines = {m["line"] for m in mutants(str(path)) if "BitOr" in m["operator"]}
+    assert lines == {5}
+    path.write_text(body)
+    # (cosmic-ray itself makes none in a local variable's annotation, which Python never evaluates)
+    assert {m["line"] for m in mutants(str(path)) if "BitOr" in m["operator"]} == {1, 3}
