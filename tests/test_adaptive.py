@@ -103,3 +103,26 @@ def test_needs_the_load_model_and_a_fitted_estimator():
         replace(cfg, change_to=replace(scenario("C"), speed=5.0), change_at=10.0)
     with pytest.raises(ValueError, match="go together"):
         replace(cfg, change_to=scenario("C"))
+
+
+def test_the_windows_follow_the_hull_s_roll_period():
+    """The documented defaults: a record of 16 roll periods to 10 s (at least 30 s), a check every roll period
+    to 5 s and a warm-up of 11 periods to 10 s (at least 10 s, at most the record): the naval vessel's 5.49 s
+    gives 87.8 -> 90 s, 5.49 -> 5 s and 60.4 -> 60 s; the container ship's 28.96 s gives 463 -> 460 s, 29 -> 30 s
+    and 319 -> 320 s. Given windows are kept, and the warm-up never exceeds the record."""
+    from plant.hulls.container import ContainerShip
+
+    for vessel, sc, want in ((None, None, (90.0, 5.0, 60.0)),
+                             (ContainerShip(), "S1", (460.0, 30.0, 320.0))):
+        cfg = replace(ExperimentConfig(), identification_time=120.0, duration=30.0)
+        if vessel is not None:
+            cfg = replace(cfg, vessel=vessel, rudder=None, scenario=scenario(sc))
+        real = Realisation(cfg, 1)
+        ctrl, est = real.controller("rhc"), real.estimator()
+        period = ctrl.model.roll_period
+        assert period == pytest.approx(5.49 if vessel is None else 28.96, abs=0.01)
+        r = ReidentifyingRHC(ctrl, est)
+        window, every, warm = want
+        assert (r.window_steps, r.every_steps, r.warm_up) == (window / 0.25, every / 0.25, warm)
+        given = ReidentifyingRHC(ctrl, est, window=40.0, every=2.0)
+        assert (given.window_steps, given.every_steps, given.warm_up) == (160, 8, min(40.0, warm))

@@ -174,3 +174,20 @@ def test_stage_weights_refuse_wrong_shapes_and_an_input_weight_not_positive_defi
     for bad in (np.zeros((2, 2)), -np.eye(2), np.diag([1.0, 0.0]), np.diag([1.0, -1e-3])):
         with pytest.raises(ValueError, match="R must be symmetric positive definite"):
             stage_weights(A, B, C, Q, S, bad)
+
+
+def test_rudder_bounds_refuse_a_zero_or_non_finite_limit_and_write_the_rate_rows_about_u_prev():
+    """A rudder limit of 0 leaves no command at all: refused, as are NaN and inf; the rows are
+    ``[-u_max] <= U <= [u_max]`` and ``-du_max <= u_j - u_{j-1} <= du_max`` with ``u_{-1} = u_prev``."""
+    from rhc.qp import rudder_bounds
+
+    for u_max, du_max, what in ((0.0, 0.1, "u_max"), (0.4, 0.0, "du_max"), (np.nan, 0.1, "u_max"),
+                                (0.4, np.inf, "du_max")):
+        with pytest.raises(ValueError, match=f"{what} must be positive"):
+            rudder_bounds(4, u_max, du_max, 0.0)
+    with pytest.raises(ValueError, match="u_prev must be finite"):
+        rudder_bounds(4, 0.4, 0.1, np.nan)
+    A, lower, upper = rudder_bounds(3, 0.4, 0.1, 0.05)
+    np.testing.assert_array_equal(A, [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 0], [-1, 1, 0], [0, -1, 1]])
+    np.testing.assert_allclose(upper, [0.4, 0.4, 0.4, 0.15, 0.1, 0.1])
+    np.testing.assert_allclose(lower, [-0.4, -0.4, -0.4, -0.05, -0.1, -0.1])
