@@ -114,7 +114,7 @@ def test_the_deck_point_of_the_measures_is_the_hull_s_own():
     from dataclasses import replace
 
     from plant import NavalVessel
-    from plant.hulls.interface import DECK_POINT
+    from plant.hulls.interface import DECK_POINT, deck_point
 
     assert DECK_POINT == (0.0, -5.0)
     hull = LinearHull()
@@ -122,11 +122,14 @@ def test_the_deck_point_of_the_measures_is_the_hull_s_own():
     assert ExperimentConfig(vessel=hull, scenario=sc).deck_point == (0.0, -5.0)
     assert ExperimentConfig(vessel=NavalVessel()).deck_point == (-3.38, -5.0)
 
-    @dataclass(frozen=True)
-    class Bridge(LinearHull):
-        deck_point: tuple = (12.0, -9.5)
-
-    assert ExperimentConfig(vessel=Bridge(), scenario=sc).deck_point == (12.0, -9.5)
+    assert ExperimentConfig(vessel=LinearHull(deck_point=(12.0, -9.5)), scenario=sc).deck_point == (12.0, -9.5)
     assert replace(ExperimentConfig(vessel=hull, scenario=sc), deck_point=(1, -2)).deck_point == (1.0, -2.0)
-    with pytest.raises(ValueError, match=r"Bridge.deck_point must be \(x, z\) in m, got 'bridge'"):
-        ExperimentConfig(vessel=Bridge(deck_point="bridge"), scenario=sc)
+
+    class Bare:  # a protocol-only hull without the optional member, and one whose member is malformed
+        pass
+
+    assert deck_point(Bare()) == DECK_POINT
+    bad = Bare()
+    bad.deck_point = "bridge"
+    with pytest.raises(ValueError, match=r"Bare.deck_point must be \(x, z\) in m, got 'bridge'"):
+        deck_point(bad)

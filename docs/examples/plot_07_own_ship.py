@@ -43,6 +43,7 @@ opv = LinearHull(
     roll_damping=0.07, roll_added_inertia=0.2,     # roll-decay test; seakeeping code
     rudder=TemplateRudder(area=6.0, aspect_ratio=1.6, slipstream=1.2),    # twin rudders together
     max_angle=35 * DEG, max_rate=12 * DEG, servo_time_constant=0.3,       # steering gear
+    deck_point=(8.0, -7.0),                        # where MII are counted: the bridge, 8 m forward of G, 7 m up
     source="an OPV's preliminary design numbers",
 )
 print(f"displacement {opv.displacement:.0f} m^3, restoring {opv.restoring / 1e6:.1f} MN m/rad, "

@@ -134,6 +134,9 @@ class LinearHull:
         ``r_e`` of the wave roll moment (-).
     rudder : TemplateRudder
         The rudder (area, aspect ratio, slipstream factor).
+    deck_point : tuple of float
+        ``(x, z)`` (m, from G, z down) where the motion induced interruptions and the lateral force are measured:
+        where the crew works (a bridge wing, a flight deck); default on the centreline 5 m above G.
     rho, g : float
         Water density (kg/m^3) and gravity (m/s^2).
     source : str
@@ -161,6 +164,7 @@ class LinearHull:
     servo_time_constant: float = 0.4
     effective_slope: float = 0.8
     rudder: TemplateRudder = field(default_factory=TemplateRudder)
+    deck_point: tuple[float, float] = (0.0, -5.0)
     rho: float = 1025.0
     g: float = 9.81
     source: str = "plant.hulls.template: a 90 m corvette-like hull from regression formulas, no published model"
