@@ -136,3 +136,26 @@ def test_the_polar_s_default_speeds_follow_the_hull_s_top_speed():
     assert default_speeds(LinearHull(speed_range=(3.0, 10.0))) == [11.5, 13.5, 17.0, 19.0]
     # 7.78-9.72 kn: 5.8, 6.8 -> 8 (the range's bottom, rounded up), 8.55 -> 8.5, 9.72 -> 9.5.
     assert default_speeds(LinearHull(speed_range=(4.0, 5.0))) == [8.0, 8.5, 9.5]
+
+
+def _blas_threads(_task) -> list[int]:
+    from threadpoolctl import threadpool_info
+
+    return [p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"]
+
+
+def test_every_engine_runs_its_tasks_on_one_blas_thread_whatever_the_caller_set():
+    """The caller's BLAS pool is set to 2 threads here (whatever ``OPENBLAS_NUM_THREADS`` says, and the forked
+    local workers inherit it), so a task sees 1 only because the engine limits it: serially and on a local
+    cluster. Outside ``map`` the caller's 2 stay."""
+    from threadpoolctl import threadpool_limits
+
+    from rhc.studies.engine import Engine
+
+    with threadpool_limits(2, user_api="blas"):
+        assert set(_blas_threads(None)) == {2}
+        for scheduler in ("none", "local"):
+            with Engine(scheduler, 1) as engine:
+                out = engine.map(_blas_threads, [0, 1])
+            assert all(o and set(o) == {1} for o in out), (scheduler, out)
+        assert set(_blas_threads(None)) == {2}
