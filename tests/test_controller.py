@@ -201,3 +201,18 @@ def test_reset_gives_identical_runs(beam_model, noise):
     ctrl.reset()
     second = [ctrl.step(y) for y in ys]
     np.testing.assert_allclose(first, second, atol=1e-12)
+
+
+def test_the_backends_name_what_their_solver_rejects():
+    """OSQP's own settings check (alpha must lie in (0, 2)) raises its OSQPException, which the backend turns
+    into a ValueError naming ``osqp_settings``; a qpsolvers name is everything after the first colon."""
+    import osqp
+
+    from rhc.backends import OSQPBackend, make_backend
+
+    H, A, lo, hi = np.eye(2), np.eye(2), -np.ones(2), np.ones(2)
+    with pytest.raises(ValueError, match="osqp_settings rejected by OSQP") as exc:
+        OSQPBackend(H, A, lo, hi, {"alpha": 5.0}, 10, None)
+    assert isinstance(exc.value.__cause__, osqp.OSQPException)
+    with pytest.raises(ValueError, match=r"solver='qpsolvers:no:such': 'no:such' is not installed"):
+        make_backend("qpsolvers:no:such", H, A, lo, hi, {}, 10)
