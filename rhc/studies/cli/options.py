@@ -54,7 +54,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
-    pass
+    """``(default: X)`` after each option's help, unless the help says its default itself or there is none
+    (an option whose absence means something states what in its help)."""
+
+    def _get_help_string(self, action):
+        if action.default is None or "default" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
 
 
 
@@ -543,10 +549,13 @@ def add_disturbance(q, many: bool):
 
 
 def add_sea(q):
-    q.add_argument("--hs", type=_positive, default=None, help="significant wave height in m (instead of the "
+    q.add_argument("--hs", type=_positive, default=None, help="significant wave height in m (default: the "
                    "scenario's)")
-    q.add_argument("--period", type=_positive, default=None, help="mean wave period T1 in s")
+    q.add_argument("--period", type=_positive, default=None, help="mean wave period T1 in s (default: the "
+                   "scenario's)")
     q.add_argument("--heading", type=float, default=None,
-                   help="heading in deg from the stern: 0 following, 90 beam, 180 head seas")
+                   help="heading in deg from the stern: 0 following, 90 beam, 180 head seas (default: the "
+                        "scenario's)")
     q.add_argument("--speed", type=float, default=None,
-                   help="ship speed in kn, within the hull's speed range ('rrs vessels')")
+                   help="ship speed in kn, within the hull's speed range ('rrs vessels'; default: the "
+                        "scenario's)")

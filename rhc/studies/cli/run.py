@@ -199,7 +199,7 @@ def add_parser(sub, own: dict) -> None:
                      help="the sea changes to this scenario's sea during the evaluation; the ship keeps its "
                           "speed (simulator only)")
     run.add_argument("--change-at", type=_window(0.25), default=None,
-                     help="when the sea changes, in s into the evaluation window")
+                     help="when the sea changes, in s into the evaluation window (with --change-to, which needs it)")
     run.add_argument("--no-reidentify", action="store_true",
                      help="with a sea change: keep the disturbance model identified at the start (default: the RHC "
                           "re-identifies it with the loop closed and switches when it no longer fits)")
