@@ -216,3 +216,27 @@ def test_the_backends_name_what_their_solver_rejects():
     assert isinstance(exc.value.__cause__, osqp.OSQPException)
     with pytest.raises(ValueError, match=r"solver='qpsolvers:no:such': 'no:such' is not installed"):
         make_backend("qpsolvers:no:such", H, A, lo, hi, {}, 10)
+
+
+def test_each_backend_hands_its_solver_the_step_s_budget_and_reports_what_it_solved():
+    """The budgets as each solver reads them back: OSQP's ``max_iter`` and ``time_limit`` (its 1e10 s when no
+    time budget), DAQP's ``iter_limit`` and ``time_limit`` (0: none). The QP ``min U'U - 4 u_0 + u_1`` on the
+    box ``|u| <= 1`` with ``u_0 - u_1 <= 1`` has its minimum at (1, 0) (the box holds u_0, then u_1 >= 0 holds
+    u_1, whose free minimum -1/2 lies below); every backend returns it, qpsolvers reporting 0 iterations (it
+    does not say)."""
+    from rhc.backends import DAQPBackend, OSQPBackend, make_backend
+
+    H, A = 2 * np.eye(2), np.vstack([np.eye(2), [[1.0, -1.0]]])
+    lo, hi = np.array([-1.0, -1.0, -np.inf]), np.array([1.0, 1.0, 1.0])
+    q = np.array([-4.0, 1.0])
+    osqp_settings = {"eps_abs": 1e-9, "eps_rel": 1e-9, "verbose": False}
+    for budget in (None, 0.003):
+        o = OSQPBackend(H, A, lo, hi, osqp_settings, 77, budget)
+        assert (o._solver.settings.max_iter, o._solver.settings.time_limit) == (77, 1e10 if budget is None else budget)
+        d = DAQPBackend(H, A, lo, hi, 33, budget)
+        assert (d._solver.settings["iter_limit"], d._solver.settings["time_limit"]) == (33, budget or 0.0)
+    for backend in (OSQPBackend(H, A, lo, hi, osqp_settings, 500, None), DAQPBackend(H, A, lo, hi, 50, None),
+                    make_backend("qpsolvers:quadprog", H, A, lo, hi, {}, 10)):
+        x, ok, status, iterations = backend.solve(q, lo, hi, np.zeros(2))
+        np.testing.assert_allclose(x, [1.0, 0.0], atol=1e-7)
+        assert ok and status == "solved" and (iterations == 0) == backend.name.startswith("qpsolvers"), backend.name
