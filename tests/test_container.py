@@ -175,3 +175,39 @@ def test_vessel_checks_name_the_failing_quantity():
     # A GM of 0.003 m gives a 290 s roll period: outside what a displacement ship has.
     with pytest.raises(ValueError, match="natural roll period"):
         check_vessel(replace(ship, GM=0.003), ContainerRudder(), 7.0)
+
+
+def test_the_load_input_columns_are_the_inverse_mass_matrix_of_mss(linear):
+    """How [Y, K, N] enter [v', p', r']: the inverse of MSS's mass matrix ``T M T^-1`` (Lcontainer.m) with the
+    loads made nondimensional as ``Y / (rho/2 L^3)`` and ``K, N / (rho/2 L^5)`` (the prime system at 7 m/s:
+    ``(U^2 / L) T tau'``, ``tau' = [Y / (rho/2 L^2 U^2), N / (rho/2 L^3 U^2), K / (rho/2 L^3 U^2)]``), within
+    the 0.2 % that MSS's four-digit coefficients allow; phi and psi take no load."""
+    _, A, B = linear
+    E = lateral_model(ContainerShip(), ContainerRudder(), U)[2]
+    T, Ti = np.diag([1, 1 / L, 1 / L]), np.diag([1, L, L])
+    M = np.array([[0.01497, 0.0003525, -0.0002205], [0.0003525, 0.000875, 0], [-0.0002205, 0, 0.0000210]])
+    q = 0.5 * 1025.0
+    scale = np.diag([1 / (q * L**3), 1 / (q * L**5), 1 / (q * L**5)])  # over [Y, N, K]
+    ref = (np.linalg.inv(T @ M @ Ti) @ scale)[np.ix_([0, 2, 1], [0, 2, 1])]  # [v, r, p] x [Y, N, K] reordered
+    np.testing.assert_allclose(E[:3], ref, rtol=2e-3)
+    assert not np.any(E[3:])
+
+
+@pytest.mark.parametrize("heading_deg", [30.0, 60.0, 90.0, 135.0, 170.0])
+def test_the_wave_roll_moment_off_beam_is_the_slope_averaged_along_the_hull(heading_deg):
+    """``K_w = r rho g nabla GM`` times the wave slope ``k sin(chi) e^{-j k x cos(chi)}`` averaged over the
+    length (trapezoids over 20001 stations, error below 1e-7), a quarter period ahead of the elevation; no sway force, no yaw
+    moment. At 90 deg the average is the slope itself; the sinc's zeros (k L cos(chi) / 2 = pi) give none."""
+    from plant.hulls.container import EFFECTIVE_SLOPE
+
+    ship = ContainerShip()
+    chi = math.radians(heading_deg)
+    omega = np.array([0.2, 0.35, 0.5, 0.8, 1.1])
+    gain = ship.wave_gain(ContainerRudder(), U, chi, omega)
+    k = omega**2 / 9.81
+    x = np.linspace(-L / 2, L / 2, 20001)
+    slope = k[:, None] * math.sin(chi) * np.exp(-1j * np.outer(k, x) * math.cos(chi))
+    mean = np.trapezoid(slope, x, axis=1) / L
+    want = 1j * EFFECTIVE_SLOPE * ship.restoring * mean
+    np.testing.assert_allclose(gain[1], want, rtol=1e-6, atol=1e-6 * np.abs(want).max())
+    assert not np.any(gain[0]) and not np.any(gain[2])
