@@ -197,7 +197,8 @@ def test_the_load_input_columns_are_the_inverse_mass_matrix_of_mss(linear):
 def test_the_wave_roll_moment_off_beam_is_the_slope_averaged_along_the_hull(heading_deg):
     """``K_w = r rho g nabla GM`` times the wave slope ``k sin(chi) e^{-j k x cos(chi)}`` averaged over the
     length (trapezoids over 20001 stations, error below 1e-7), a quarter period ahead of the elevation; no
-    sway force, no yaw moment. At 90 deg the average is the slope itself; the sinc's zeros (k L cos(chi) / 2 = pi) give none."""
+    sway force, no yaw moment. At 90 deg the average is the slope itself; the sinc's zeros (k L cos(chi) / 2 =
+    pi) give none."""
     from plant.hulls.container import EFFECTIVE_SLOPE
 
     ship = ContainerShip()
