@@ -240,3 +240,23 @@ def test_each_backend_hands_its_solver_the_step_s_budget_and_reports_what_it_sol
         x, ok, status, iterations = backend.solve(q, lo, hi, np.zeros(2))
         np.testing.assert_allclose(x, [1.0, 0.0], atol=1e-7)
         assert ok and status == "solved" and (iterations == 0) == backend.name.startswith("qpsolvers"), backend.name
+
+
+@pytest.mark.parametrize("flag, ok, status", [(1, True, "solved"), (2, False, "daqp exitflag 2"),
+                                              (-1, False, "daqp exitflag -1")])
+def test_only_daqp_s_optimal_exit_counts_as_solved(flag, ok, status):
+    """DAQP's exit flags (its docs: 1 optimal, 2 soft-optimal, i.e. soft constraints given up, -1 infeasible):
+    only 1 is a solution the controller may apply; any other flag is named in the status."""
+    from rhc.backends import DAQPBackend
+
+    backend = DAQPBackend(2 * np.eye(2), np.vstack([np.eye(2), [[1.0, -1.0]]]), -np.ones(3), np.ones(3), 50, None)
+
+    class Reports:
+        def update(self, **_):
+            pass
+
+        def solve(self):
+            return np.zeros(2), 0.0, flag, {"iterations": 4}
+
+    backend._solver = Reports()
+    assert backend.solve(np.zeros(2), -np.ones(3), np.ones(3), np.zeros(2))[1:] == (ok, status, 4)
