@@ -250,3 +250,69 @@ def test_calibration_refuses_a_short_or_ragged_record(load_model, noise):
         ctrl.calibrate_preview(np.zeros((100, 4)), np.zeros(99), np.zeros(100))
     with pytest.raises(ValueError, match="load"):
         ctrl.calibrate_preview(np.zeros((100, 4)), np.zeros(100), np.zeros(90))
+
+
+def _fusion(load_model, noise, N=12):
+    ctrl = RHCController(load_model, *noise, horizon=N, solver="daqp")
+    ctrl.step(np.array([0.002, 0.0001, 0.005, 0.001]))
+    return ctrl, ctrl._fusion, ctrl.kalman.x.copy()
+
+
+def test_an_exact_preview_on_its_own_grid_is_read_at_the_middle_of_each_sample(load_model, noise):
+    """An exact preview of the straight line ``p(t) = 0.01 + 0.002 t`` given at 0.1 s leads (not the fusion's
+    grid; linear interpolation is exact on a line): ``w_j = p((j + 1/2) Ts) - e_d' A^j x0``, with ``e_d' A^j``
+    from numpy's matrix powers."""
+    ctrl, fusion, x0 = _fusion(load_model, noise)
+    lead = np.arange(0.0, 5.0, 0.1)
+    kind, w = fusion.fuse(_preview(lead, 0.01 + 0.002 * lead, age=0.0, latency=0.0, update_period=0.25), x0)
+    e = load_model.states.index("d_0")
+    ar = np.array([np.linalg.matrix_power(load_model.A, j)[e] @ x0 for j in range(12)])
+    want = 0.01 + 0.002 * (np.arange(12) + 0.5) * load_model.Ts - ar
+    assert kind is None
+    np.testing.assert_allclose(w, want, rtol=1e-12, atol=1e-15)
+    short = _preview([0.0, 1.0], [0.01, 0.012], age=0.0, latency=0.0, update_period=0.25)
+    w_short = fusion.fuse(short, x0)[1]
+    inside = (np.arange(12) + 0.5) * load_model.Ts <= 1.0  # 0.125..0.875 s: 4 samples; beyond it no preview
+    assert inside.sum() == 4 and np.all(w_short[~inside] == 0.0) and np.all(w_short[inside] != 0.0)
+
+
+@pytest.mark.parametrize("age, late", [(1.0, False), (2.2, False), (3.5, False), (3.5 + 2e-6, True), (5.0, True)])
+def test_a_preview_is_late_only_past_its_latency_and_one_update_period(load_model, noise, age, late):
+    """Latency 1 s, a forecast every 2.5 s: the newest one is up to 3.5 s old in normal service (the next is
+    due then), so only an older one is late (``AGE_TOLERANCE`` = 1e-6 s of clock quantisation)."""
+    _, fusion, x0 = _fusion(load_model, noise)
+    kind, _ = fusion.fuse(_preview(np.linspace(0, 10, 41), np.full(41, 0.01), age=age, latency=1.0,
+                                   update_period=2.5), x0)
+    assert kind == ("preview_late" if late else None)
+
+
+def test_a_preview_with_its_variance_is_fused_by_minimum_variance(load_model, noise):
+    """Where the AR forecast knows nothing (``r_j = 1``) the fused load is the preview itself, ``G_j = c_j``
+    and ``w_j = p_j - c_j d^AR_j``; where it is exact (``r_j = 0``) the preview is ignored; in between
+    ``G = r s^2 / (r s^2 + v / c)``. ``s^2`` is the preview's own ``mean(p^2) + mean(v)`` over its leads and
+    ``c = 1 - v / s^2``, here by hand."""
+    _, fusion, x0 = _fusion(load_model, noise)
+    lead = fusion.lead.copy()
+    p, v = 0.01 + 0.004 * np.sin(lead), np.full(lead.size, 2e-5)
+    preview = _preview(lead, p, roll_variance=v, age=0.0, latency=0.0, update_period=0.25)
+    ar = fusion.ar_rows @ x0
+    s2 = (p @ p + v.sum()) / p.size
+    c = 1 - v / s2
+    for r in (1.0, 0.0, 0.3):
+        fusion.relative_ar_variance = np.full(lead.size, r)
+        G = r * s2 / (r * s2 + v / c)
+        np.testing.assert_allclose(fusion.fuse(preview, x0)[1], G * (p / c - ar), rtol=1e-12, atol=1e-16)
+    fusion.relative_ar_variance = np.ones(lead.size)
+    np.testing.assert_allclose(fusion.fuse(preview, x0)[1], p - c * ar, rtol=1e-12)
+
+
+def test_reset_forgets_the_preview_count(load_model, noise):
+    ctrl = RHCController(load_model, *noise, horizon=10)
+    exact = _preview(np.linspace(0, 5, 21), np.full(21, 0.01), age=0.0, latency=0.0, update_period=0.25)
+    for _ in range(3):
+        ctrl.step(np.zeros(4), preview=exact)
+    assert ctrl.preview_steps == 3
+    ctrl.reset()
+    assert ctrl.preview_steps == 0
+    ctrl.step(np.zeros(4), preview=exact)
+    assert ctrl.preview_steps == 1
