@@ -126,3 +126,32 @@ def test_the_windows_follow_the_hull_s_roll_period():
         assert (r.window_steps, r.every_steps, r.warm_up) == (window / 0.25, every / 0.25, warm)
         given = ReidentifyingRHC(ctrl, est, window=40.0, every=2.0)
         assert (given.window_steps, given.every_steps, given.warm_up) == (160, 8, min(40.0, warm))
+
+
+def test_a_switch_needs_confirm_consecutive_mismatches_and_keeps_the_course():
+    """With ``confirm=2`` a check that finds no mismatch (s <= 1) between two that do resets the count, so the
+    sequence 1.5, 0.5, 1.5 does not switch and a second 1.5 does; the controller switched to keeps the
+    previous one's course ``psi_ref`` and last command. The checks' outcomes are handed in directly."""
+    from concurrent.futures import Future
+
+    cfg = replace(ExperimentConfig(), identification_time=120.0, duration=30.0)
+    real, spare = Realisation(cfg, 1), Realisation(cfg, 1)
+    est = real.estimator()
+    r = ReidentifyingRHC(real.controller("rhc"), est, confirm=2)
+    for _ in range(8):
+        r.step(np.array([0.002, 0.0, 0.01, 0.3]), psi_ref=0.3)
+    old = r.controller
+    new_ctrl = spare.controller("rhc")
+    assert new_ctrl is not old and new_ctrl.psi_ref != 0.3
+
+    def check(s):
+        f = Future()
+        f.set_result((s, est, est, new_ctrl))
+        r._apply(f, 2)
+        return r._over
+
+    assert [check(s) for s in (1.5, 0.5, 1.5)] == [1, 0, 1]
+    assert r.switch_times == [] and r.controller is old
+    check(1.5)
+    assert r.controller is new_ctrl and len(r.switch_times) == 1 and r._over == 0
+    assert new_ctrl.psi_ref == 0.3 and new_ctrl.u_prev == old.u_prev

@@ -162,3 +162,37 @@ def test_vessels_speaks_knots(hull, capsys):
     assert code == 2 and err == "rrs: error: --speed 25 kn lies outside the patrol model's speed range 3.89-19.4 kn"
     code, _, err = rrs(["vessels", "--check", hull("degrees")], capsys)
     assert code == 2 and "machinery()['max_angle'] (rad) is 33, expected in (0, 1.5708] rad" in err
+
+
+def test_a_study_at_several_speeds_checks_the_hull_at_each(hull, tmp_path, capsys, monkeypatch):
+    """A hull that passes the loading checks at 10 kn and fails them above 6 m/s (11.7 kn) is refused for
+    ``--speeds 10,15``, at 15 kn."""
+    import plant.hulls.checks as checks
+
+    real = checks.check_vessel
+
+    def fails_fast(vessel, rudder=None, speed=None):
+        if speed is not None and speed > 6.0:
+            raise ValueError(f"check_vessel({vessel.name}, {speed:g} m/s): too fast for this test")
+        return real(vessel, rudder, speed)
+
+    monkeypatch.setattr(checks, "check_vessel", fails_fast)
+    vessel = hull()
+    code, out, err = rrs(["operability", "--speeds", "10,15", "--headings", "90", "--hs", "2.5", "--vessel", vessel,
+                          *QUICK, "--out", str(tmp_path)], capsys)
+    assert code == 2 and out == ""
+    # (the error raised in this file is traced to it, as a user's own would be: "(raised at ..., line ...)")
+    assert err.startswith(f"rrs: error: --vessel {vessel} fails the loading checks at 15 kn: ValueError: "
+                          "check_vessel(patrol, 7.71667 m/s): too fast for this test (raised at ")
+
+
+def test_speed_is_knots_at_the_cli_and_m_s_inside():
+    """``--speed 12`` sails 12 x 1852 / 3600 = 6.1733 m/s; a hull's range is shown in both units."""
+    from rhc.studies.cli import build_parser
+    from rhc.studies.cli.options import _base_config
+
+    args = build_parser().parse_args(["run", "--speed", "12"])
+    assert _base_config(args).scenario.speed == pytest.approx(12 * 1852 / 3600, rel=1e-12)
+    args = build_parser().parse_args(["run", "--speed", "18"])  # 9.26 m/s, beyond the naval vessel's 8.75
+    with pytest.raises(ValueError, match=r"speed range 1.94-17 kn \(1-8.7456 m/s\), got 18 kn"):
+        _base_config(args)

@@ -260,3 +260,25 @@ def test_only_daqp_s_optimal_exit_counts_as_solved(flag, ok, status):
 
     backend._solver = Reports()
     assert backend.solve(np.zeros(2), -np.ones(3), np.ones(3), np.zeros(2))[1:] == (ok, status, 4)
+
+
+def test_the_default_iteration_budgets_are_the_documented_ones(beam_model, noise):
+    """OSQP: 500 a step, 4000 with a heading limit; DAQP: 5 per QP variable, at least 100 (N = 10: 100;
+    N = 30: 150; a soft heading limit adds one slack variable, N = 30: 31 variables, 155)."""
+    from rhc.controller import (
+        DAQP_ITERATIONS_PER_VARIABLE,
+        DAQP_MIN_ITERATION_BUDGET,
+        OSQP_HEADING_ITERATION_BUDGET,
+        OSQP_ITERATION_BUDGET,
+    )
+
+    assert (OSQP_ITERATION_BUDGET, OSQP_HEADING_ITERATION_BUDGET) == (500, 4000)
+    assert (DAQP_ITERATIONS_PER_VARIABLE, DAQP_MIN_ITERATION_BUDGET) == (5, 100)
+    Q, R = noise
+    assert RHCController(beam_model, Q, R, horizon=10, solver="osqp").iteration_budget == 500
+    assert RHCController(beam_model, Q, R, horizon=10, solver="osqp",
+                         heading_limit=0.1).iteration_budget == 4000
+    assert RHCController(beam_model, Q, R, horizon=10, solver="daqp").iteration_budget == 100
+    assert RHCController(beam_model, Q, R, horizon=30, solver="daqp").iteration_budget == 150
+    soft = RHCController(beam_model, Q, R, horizon=30, solver="daqp", heading_limit=0.1)
+    assert soft._nvar == 31 and soft.iteration_budget == 155

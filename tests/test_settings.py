@@ -242,3 +242,16 @@ def test_rrs_records_the_horizon_and_load_order_given_or_derived_at_the_speed_sa
         assert exit_.value.code == 2 and "--load-order" in capsys.readouterr().err
     assert main(["run", "--load-order", "120", "--no-yaw-load", "--duration", "0.5", "--identification", "310",
                  "--realisations", "1", "--controllers", "rhc", "--scheduler", "none", "--out", str(tmp_path)]) == 0
+
+
+def test_the_heading_horizon_is_the_longer_of_the_hull_s_horizon_and_30():
+    """``max(N, 30)``: the naval vessel's N = 10 is raised to 30; the container ship's 28.96 s roll period gives
+    N = round(0.45 * 28.96 / 0.25) = 52, which a heading limit keeps."""
+    from plant.hulls.container import ContainerShip
+
+    naval = hull_settings(ExperimentConfig().vessel, None, 15 * KNOT)
+    ship = ContainerShip()
+    slow = hull_settings(ship, ship.default_rudder(), 7.0)
+    assert round(0.45 * slow.roll_period / 0.25) == 52
+    assert (naval.horizon, naval.heading_horizon) == (10, 30)
+    assert (slow.horizon, slow.heading_horizon) == (52, 52)

@@ -195,3 +195,12 @@ def test_a_controller_for_a_hull_takes_its_rudder_limits(tmp_path, clean_modules
     with pytest.raises(ValueError, match="u_max must be a positive finite number in rad"):
         AugmentedModel(model.A, model.B, model.C, model.Ts, model.states, "load", u_max=-1.0)
     assert math.isclose(ctrl.Ts, 0.25)
+
+
+def test_a_rudder_rate_between_1_and_pi_over_2_rad_s_is_refused_too(tmp_path, clean_modules):
+    """``MAX_RUDDER_RATE`` is 1 rad/s (57 deg/s), below the angle's pi/2: a 1.2 rad/s (69 deg/s) steering gear
+    is no ship's, while 1.2 rad as an angle (69 deg) would be within the angle's limit."""
+    assert MAX_RUDDER_RATE == 1.0 and MAX_RUDDER_ANGLE == pytest.approx(math.pi / 2)
+    vessel, rudder = load_vessel(f"{write_hull(tmp_path, 'hull_fast_gear', 'fast steering gear')}:Patrol")
+    with pytest.raises(ValueError, match=r"machinery\(\)\['max_rate'\] \(rad/s\) is 1.2, expected in \(0, 1\]"):
+        check_vessel(vessel, rudder, 6.0)

@@ -94,6 +94,8 @@ VARIANTS = {
                            '        return {"max_angle": 33 * DEG, "max_rate": 7, "time_constant": 0.4}'),
     "zero rudder": ('        return {"max_angle": 33 * DEG, "max_rate": 7 * DEG, "time_constant": 0.4}',
                     '        return {"max_angle": 0.0, "max_rate": 7 * DEG, "time_constant": 0.4}'),
+    "fast steering gear": ('        return {"max_angle": 33 * DEG, "max_rate": 7 * DEG, "time_constant": 0.4}',
+                           '        return {"max_angle": 33 * DEG, "max_rate": 1.2, "time_constant": 0.4}'),
     "servo in milliseconds": ('        return {"max_angle": 33 * DEG, "max_rate": 7 * DEG, "time_constant": 0.4}',
                               '        return {"max_angle": 33 * DEG, "max_rate": 7 * DEG, "time_constant": 400}'),
     "speed range in knots": ("    speed_range: tuple = (2.0, 10.0)", "    speed_range: tuple = (4.0, 30.0)"),
