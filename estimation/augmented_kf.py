@@ -151,8 +151,6 @@ class AugmentedKalmanFilter:
         if initial_state is not None and not callable(initial_state):
             raise TypeError("initial_state must be callable: initial_state(y) -> x")
         self._initial_state = initial_state
-        self.skipped_updates = 0
-        self.partial_updates = 0
         self.reset(x0, P0)
 
     def _steady_prior(self) -> np.ndarray:

@@ -197,3 +197,53 @@ def test_stationary_fast_path_equals_the_full_recursion():
         if k % 10 == 0:  # reading the prior applies the deferred prediction; otherwise the update fuses it
             np.testing.assert_allclose(kf.x, ref.x[:, 0], rtol=1e-8, atol=1e-10)
     assert kf.stationary and kf.partial_updates == 5
+
+
+def test_the_filter_refuses_covariances_and_limits_that_are_not_what_they_must_be():
+    """Q positive semidefinite (an eigenvalue of -1e-14 is rounding, -1e-3 is not), R positive definite (a zero
+    eigenvalue is refused), limits ``p`` positive numbers (0, one too many or one too few refused), ``u`` a
+    real number (a bool or a string is a TypeError)."""
+    rng = np.random.default_rng(5)
+    model, Q, R = random_augmented(rng)
+    A, B, C = model.A, model.B, model.C
+    V = np.linalg.qr(rng.normal(size=(7, 7)))[0]
+    for lo, ok in ((-1e-14, True), (-1e-3, False)):
+        Qi = V @ np.diag([lo, *np.linspace(0.01, 1.0, 6)]) @ V.T
+        Qi = 0.5 * (Qi + Qi.T)
+        if ok:
+            AugmentedKalmanFilter(A, B, C, Qi, R)
+        else:
+            with pytest.raises(ValueError, match="Q must be positive semidefinite"):
+                AugmentedKalmanFilter(A, B, C, Qi, R)
+    with pytest.raises(ValueError, match="R must be positive definite"):
+        AugmentedKalmanFilter(A, B, C, Q, np.diag([0.05, 0.0, 0.05, 0.05]))
+    for limits in ([1.0, 1.0, 0.0, 1.0], [1.0] * 5, [1.0] * 3):
+        with pytest.raises(ValueError, match="limits must be 4 positive numbers"):
+            AugmentedKalmanFilter(A, B, C, Q, R, limits=limits)
+    kf = AugmentedKalmanFilter(A, B, C, Q, R, limits=[1.0, 1.0, np.inf, 2.0])
+    assert (kf.skipped_updates, kf.partial_updates) == (0, 0)
+    for u in (True, "0.1", None):
+        with pytest.raises(TypeError, match="u must be a real number"):
+            kf.predict(u)
+    kf.predict(np.float32(0.1))
+    kf.predict(2)
+
+
+def test_the_gate_s_yardstick_is_the_running_innovation_variance():
+    """Each channel's innovation variance runs as ``v <- v + a (nu^2 - v)`` with ``a = max(1/k, 1/240)`` over
+    the ``k``-th update since the reset, from the innovation covariance's diagonal: recomputed here from the
+    innovations the filter reports, over 400 updates (past the 240-sample memory), on both paths."""
+    rng = np.random.default_rng(9)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, gate=1e12)  # open, but on (inf skips it)
+    v = np.diag(kf.innovation_covariance).copy()
+    for k in range(1, 401):
+        y = rng.normal(scale=0.1, size=4)
+        if k == 100:
+            y[2] = np.nan  # one partial update (the slow path), whose missing channel keeps its variance
+        kf.update(y)
+        nu2 = kf.innovation**2
+        a = max(1.0 / k, 1.0 / 240)
+        v = np.where(np.isfinite(y), v + a * (nu2 - v), v)
+        kf.predict(float(rng.normal(scale=0.01)))
+    np.testing.assert_allclose(kf._nu_var, v, rtol=1e-10)
