@@ -201,3 +201,84 @@ def test_reset_gives_identical_runs(beam_model, noise):
     ctrl.reset()
     second = [ctrl.step(y) for y in ys]
     np.testing.assert_allclose(first, second, atol=1e-12)
+
+
+def test_the_backends_name_what_their_solver_rejects():
+    """OSQP's own settings check (alpha must lie in (0, 2)) raises its OSQPException, which the backend turns
+    into a ValueError naming ``osqp_settings``; a qpsolvers name is everything after the first colon."""
+    import osqp
+
+    from rhc.backends import OSQPBackend, make_backend
+
+    H, A, lo, hi = np.eye(2), np.eye(2), -np.ones(2), np.ones(2)
+    with pytest.raises(ValueError, match="osqp_settings rejected by OSQP") as exc:
+        OSQPBackend(H, A, lo, hi, {"alpha": 5.0}, 10, None)
+    assert isinstance(exc.value.__cause__, osqp.OSQPException)
+    with pytest.raises(ValueError, match=r"solver='qpsolvers:no:such': 'no:such' is not installed"):
+        make_backend("qpsolvers:no:such", H, A, lo, hi, {}, 10)
+
+
+def test_each_backend_hands_its_solver_the_step_s_budget_and_reports_what_it_solved():
+    """The budgets as each solver reads them back: OSQP's ``max_iter`` and ``time_limit`` (its 1e10 s when no
+    time budget), DAQP's ``iter_limit`` and ``time_limit`` (0: none). The QP ``min U'U - 4 u_0 + u_1`` on the
+    box ``|u| <= 1`` with ``u_0 - u_1 <= 1`` has its minimum at (1, 0) (the box holds u_0, then u_1 >= 0 holds
+    u_1, whose free minimum -1/2 lies below); every backend returns it, qpsolvers reporting 0 iterations (it
+    does not say)."""
+    from rhc.backends import DAQPBackend, OSQPBackend, make_backend
+
+    H, A = 2 * np.eye(2), np.vstack([np.eye(2), [[1.0, -1.0]]])
+    lo, hi = np.array([-1.0, -1.0, -np.inf]), np.array([1.0, 1.0, 1.0])
+    q = np.array([-4.0, 1.0])
+    osqp_settings = {"eps_abs": 1e-9, "eps_rel": 1e-9, "verbose": False}
+    for budget in (None, 0.003):
+        o = OSQPBackend(H, A, lo, hi, osqp_settings, 77, budget)
+        assert (o._solver.settings.max_iter, o._solver.settings.time_limit) == (77, 1e10 if budget is None else budget)
+        d = DAQPBackend(H, A, lo, hi, 33, budget)
+        assert (d._solver.settings["iter_limit"], d._solver.settings["time_limit"]) == (33, budget or 0.0)
+    for backend in (OSQPBackend(H, A, lo, hi, osqp_settings, 500, None), DAQPBackend(H, A, lo, hi, 50, None),
+                    make_backend("qpsolvers:quadprog", H, A, lo, hi, {}, 10)):
+        x, ok, status, iterations = backend.solve(q, lo, hi, np.zeros(2))
+        np.testing.assert_allclose(x, [1.0, 0.0], atol=1e-7)
+        assert ok and status == "solved" and (iterations == 0) == backend.name.startswith("qpsolvers"), backend.name
+
+
+@pytest.mark.parametrize("flag, ok, status", [(1, True, "solved"), (2, False, "daqp exitflag 2"),
+                                              (-1, False, "daqp exitflag -1")])
+def test_only_daqp_s_optimal_exit_counts_as_solved(flag, ok, status):
+    """DAQP's exit flags (its docs: 1 optimal, 2 soft-optimal, i.e. soft constraints given up, -1 infeasible):
+    only 1 is a solution the controller may apply; any other flag is named in the status."""
+    from rhc.backends import DAQPBackend
+
+    backend = DAQPBackend(2 * np.eye(2), np.vstack([np.eye(2), [[1.0, -1.0]]]), -np.ones(3), np.ones(3), 50, None)
+
+    class Reports:
+        def update(self, **_):
+            pass
+
+        def solve(self):
+            return np.zeros(2), 0.0, flag, {"iterations": 4}
+
+    backend._solver = Reports()
+    assert backend.solve(np.zeros(2), -np.ones(3), np.ones(3), np.zeros(2))[1:] == (ok, status, 4)
+
+
+def test_the_default_iteration_budgets_are_the_documented_ones(beam_model, noise):
+    """OSQP: 500 a step, 4000 with a heading limit; DAQP: 5 per QP variable, at least 100 (N = 10: 100;
+    N = 30: 150; a soft heading limit adds one slack variable, N = 30: 31 variables, 155)."""
+    from rhc.controller import (
+        DAQP_ITERATIONS_PER_VARIABLE,
+        DAQP_MIN_ITERATION_BUDGET,
+        OSQP_HEADING_ITERATION_BUDGET,
+        OSQP_ITERATION_BUDGET,
+    )
+
+    assert (OSQP_ITERATION_BUDGET, OSQP_HEADING_ITERATION_BUDGET) == (500, 4000)
+    assert (DAQP_ITERATIONS_PER_VARIABLE, DAQP_MIN_ITERATION_BUDGET) == (5, 100)
+    Q, R = noise
+    assert RHCController(beam_model, Q, R, horizon=10, solver="osqp").iteration_budget == 500
+    assert RHCController(beam_model, Q, R, horizon=10, solver="osqp",
+                         heading_limit=0.1).iteration_budget == 4000
+    assert RHCController(beam_model, Q, R, horizon=10, solver="daqp").iteration_budget == 100
+    assert RHCController(beam_model, Q, R, horizon=30, solver="daqp").iteration_budget == 150
+    soft = RHCController(beam_model, Q, R, horizon=30, solver="daqp", heading_limit=0.1)
+    assert soft._nvar == 31 and soft.iteration_budget == 155

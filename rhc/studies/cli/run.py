@@ -53,7 +53,7 @@ from rhc.studies.cli.output import (
     nest_summary,
 )
 from rhc.studies.experiment import AFTER_CHANGE_WINDOW, CONTROLLERS
-from rhc.studies.preview_feed import CORRELATION_LEADS
+from rhc.studies.preview_feed import CORRELATION_LEADS, radar_coverage
 from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise
 
 
@@ -134,6 +134,9 @@ def cmd_run(args, argv) -> int:
                          for lead in CORRELATION_LEADS)
         print(f"RHC wave preview: {_describe_preview(base)}; its roll-moment forecast's correlation with the true "
               f"moment: {corr}")
+        coverage = radar_coverage(sailed)
+        if coverage:
+            print(f"The radar {coverage}")
     if base.change_to is not None:
         window = min(AFTER_CHANGE_WINDOW, base.duration - base.change_at)
         parts = []
@@ -196,7 +199,7 @@ def add_parser(sub, own: dict) -> None:
                      help="the sea changes to this scenario's sea during the evaluation; the ship keeps its "
                           "speed (simulator only)")
     run.add_argument("--change-at", type=_window(0.25), default=None,
-                     help="when the sea changes, in s into the evaluation window")
+                     help="when the sea changes, in s into the evaluation window (with --change-to, which needs it)")
     run.add_argument("--no-reidentify", action="store_true",
                      help="with a sea change: keep the disturbance model identified at the start (default: the RHC "
                           "re-identifies it with the loop closed and switches when it no longer fits)")
