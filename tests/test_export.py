@@ -8,6 +8,7 @@ measurements.
 """
 
 import math
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -43,10 +44,17 @@ CASES = {"slides": ("slides", None, None), "load": ("load", None, None), "slides
 QP_TOLERANCE = {"osqp": 1e-12, "daqp": 1e-10}
 
 
+def _unavailable(reason: str) -> None:
+    """Skip for want of a tool, except where ``RRS_REQUIRE_EXPORT=1`` (what ``.ci/run`` sets): a failure there."""
+    if os.environ.get("RRS_REQUIRE_EXPORT") == "1":
+        pytest.fail(reason)
+    pytest.skip(reason)
+
+
 @pytest.fixture(scope="module", params=list(CASES))
 def exported(request, tmp_path_factory, noise):
     if find_compiler() is None:
-        pytest.skip("no C compiler found (cc, gcc or clang; or CC)")
+        _unavailable("no C compiler found (cc, gcc or clang; or CC)")
     kind, budget, heading_limit = CASES[request.param]
     model = _model(kind)
 
@@ -57,7 +65,7 @@ def exported(request, tmp_path_factory, noise):
     try:
         desc = export_c(build(), out)
     except RuntimeError as exc:  # the DAQP path's sources: downloaded once (daqp_sources)
-        pytest.skip(f"DAQP's C sources could not be had: {exc}")
+        _unavailable(f"DAQP's C sources could not be had: {exc}")
     return build, desc, build_shared(out)
 
 
@@ -248,7 +256,7 @@ def test_the_projection_is_pythons_to_the_bit(exported):
 def test_the_library_needs_libc_and_libm_only(exported):
     _, _, lib = exported
     if shutil.which("readelf") is None:
-        pytest.skip("readelf (binutils) is not installed")
+        _unavailable("readelf (binutils) is not installed")
     out = subprocess.run(["readelf", "-d", str(lib)], capture_output=True, text=True, check=True).stdout
     needed = {line.split("[")[1].split("]")[0] for line in out.splitlines() if "(NEEDED)" in line}
     assert needed and all(n.startswith(("libc.so", "libm.so")) for n in needed), needed
@@ -266,8 +274,11 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     """The FMU (rhc.export.fmu) in fmpy: valid, the Python commands on the same inputs, the period the only
     step, one instance per process."""
     if find_compiler() is None:
-        pytest.skip("no C compiler found (cc, gcc or clang; or CC)")
-    pytest.importorskip("fmpy", reason="the FMU is built and checked with fmpy (pip install '.[fmu]')")
+        _unavailable("no C compiler found (cc, gcc or clang; or CC)")
+    try:
+        import fmpy  # noqa: F401
+    except ImportError:
+        _unavailable("the FMU is built and checked with fmpy (pip install '.[fmu]')")
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
     from fmpy.validation import validate_fmu
