@@ -34,7 +34,7 @@ from typing import Protocol
 
 import numpy as np
 
-from plant.hulls.interface import Vessel, check_protocol, check_speed
+from plant.hulls.interface import Vessel, check_protocol, check_speed, own_rudder
 from plant.rudder import RudderMachinery
 from plant.sea.wave_loads import WaveLoads
 from plant.sensors.motion import Sensors
@@ -181,8 +181,7 @@ class ShipSimulator:
             raise ValueError(f"dt must be positive, got {self.dt}")
         check_protocol(self.vessel)
         check_speed(self.vessel, self.speed)
-        if self.rudder is None:
-            self.rudder = self.vessel.default_rudder()
+        self.rudder = own_rudder(self.vessel, self.rudder)
         self._x0, self._f = self.vessel.simulation_rhs(self.rudder, self.speed)
         RudderMachinery(**self.machinery_settings)  # validate early
         # The wave series of the last window: every controller of a realisation sails the same one, and the

@@ -106,8 +106,8 @@ class HullSettings:
             "horizon": f"{HORIZON_PERIODS:g} roll periods",
             "heading_horizon": f"the larger of {HORIZON_PERIODS:g} roll periods and {HEADING_HORIZON} samples",
             "load_order": f"{ORDER_PERIODS:g} roll periods of {P:.1f} samples, within {MIN_ORDER}..{MAX_AUTO_ORDER}",
-            "identification_time": f"{IDENTIFICATION_PERIODS} roll periods, to 100 s",
-            "warm_up": f"{WARM_UP_PERIODS} roll periods, to 10 s",
+            "identification_time": f"{IDENTIFICATION_PERIODS} roll periods, rounded to 100 s, at least 100 s",
+            "warm_up": f"{WARM_UP_PERIODS} roll periods, rounded to 10 s, at least 10 s",
         }
 
 

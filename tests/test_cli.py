@@ -244,3 +244,16 @@ def test_rrs_export_writes_an_fmu_and_says_what_it_exported(tmp_path, capsys):
     assert {"p", "r", "phi", "psi", "psi_ref", "u_prev", "rudder_command", "measurement_valid"} <= names
     assert (c_dir / "rrs_controller.c").is_file() and (c_dir / "librrs_controller.so").is_file()
     assert main(["export", "--fmu", str(tmp_path)]) == 2  # a folder is not an FMU file
+
+
+def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():
+    """1 interruption a minute over 2 x 150 s is 5 of them (flagged, fewer than 10); 4 a minute is 20 (not);
+    no MII measured, no note."""
+    from rhc.studies.cli.run import FEW_INTERRUPTIONS, _few_interruptions
+
+    assert FEW_INTERRUPTIONS == 10
+    assert _few_interruptions({"open": {"mii_per_min": 1.0, "n": 2}}, 150.0) == (
+        "MII red rests on 5 open-loop interruption(s) in 2 x 150 s: too few to compare controllers by (more "
+        "--realisations or a longer --duration)")
+    assert _few_interruptions({"open": {"mii_per_min": 4.0, "n": 2}}, 150.0) is None
+    assert _few_interruptions({"open": {"mii_per_min": None, "n": 2}}, 150.0) is None

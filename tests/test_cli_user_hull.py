@@ -90,8 +90,8 @@ def test_a_run_on_the_hull_sails_at_its_own_limits_and_speeds(hull, tmp_path, ca
     assert "viol: commands outside the rudder bounds" in flat and "fallbacks: steps where the QP hit its budget" in flat
     assert "Slides" not in out and "MII Rice" not in out
     code, out, err = rrs(["run", "--vessel", vessel, "--speed", "20", *QUICK], capsys)
-    assert code == 2 and err == ("rrs: error: speed must be within the patrol model's speed range 3.89-19.4 kn (2-10 "
-                                 "m/s), got 20 kn")
+    assert code == 2 and err == ("rrs: error: --speed 20 kn lies outside the patrol model's speed range 3.89-19.4 kn "
+                                 "(2-10 m/s)")
 
 
 def test_wide_table_and_the_slides_line_only_for_the_naval_vessels_case_a(tmp_path, capsys):
@@ -159,7 +159,8 @@ def test_vessels_speaks_knots(hull, capsys):
     code, out, _ = rrs(["vessels", "--check", hull(), "--speed", "18"], capsys)
     assert code == 0 and out.startswith("patrol at 18 kn (9.26 m/s): every check passed")
     code, _, err = rrs(["vessels", "--check", hull(), "--speed", "25"], capsys)
-    assert code == 2 and err == "rrs: error: --speed 25 kn lies outside the patrol model's speed range 3.89-19.4 kn"
+    assert code == 2 and err == ("rrs: error: --speed 25 kn lies outside the patrol model's speed range 3.89-19.4 kn "
+                                 "(2-10 m/s)")
     code, _, err = rrs(["vessels", "--check", hull("degrees")], capsys)
     assert code == 2 and "machinery()['max_angle'] (rad) is 33, expected in (0, 1.5708] rad" in err
 
@@ -194,5 +195,6 @@ def test_speed_is_knots_at_the_cli_and_m_s_inside():
     args = build_parser().parse_args(["run", "--speed", "12"])
     assert _base_config(args).scenario.speed == pytest.approx(12 * 1852 / 3600, rel=1e-12)
     args = build_parser().parse_args(["run", "--speed", "18"])  # 9.26 m/s, beyond the naval vessel's 8.75
-    with pytest.raises(ValueError, match=r"speed range 1.94-17 kn \(1-8.7456 m/s\), got 18 kn"):
+    want = r"--speed 18 kn lies outside the naval model's speed range 1.94-17 kn \(1-8.7456 m/s\)"
+    with pytest.raises(ValueError, match=want):
         _base_config(args)

@@ -157,6 +157,10 @@ def test_bound_is_tightened_by_the_heading_forecasts_standard_deviation(beam_mod
     floor = RHCController(beam_model, *noise, horizon=30, heading_limit=LIMIT, heading_margin=1e3)
     np.testing.assert_allclose(floor.heading_bounds, HEADING_FLOOR * LIMIT)
     assert RHCController(beam_model, *noise, horizon=30).heading_bounds is None
+    # The documented defaults: kappa = 0.5 when none is given, the floor at 0.3 psi_max.
+    default = RHCController(beam_model, *noise, horizon=30, heading_limit=LIMIT)
+    assert default.heading_margin == 0.5 and HEADING_FLOOR == 0.3
+    np.testing.assert_array_equal(default.heading_bounds, ctrl.heading_bounds)
 
 
 def test_psi_ref_is_a_shift_of_the_heading_and_wraps(beam_model, noise):

@@ -133,3 +133,23 @@ def test_the_deck_point_of_the_measures_is_the_hull_s_own():
     bad.deck_point = "bridge"
     with pytest.raises(ValueError, match=r"Bare.deck_point must be \(x, z\) in m, got 'bridge'"):
         deck_point(bad)
+
+
+def test_another_hull_s_rudder_is_refused_by_name_and_none_is_the_hull_s_own():
+    """The naval vessel's ``Rudder()`` given to a ``LinearHull`` (whose methods read a ``TemplateRudder``) is
+    refused where the package first meets it - the linearisation, the simulator, the wave loads - naming both
+    kinds; None takes the hull's own, the same model as passing it."""
+    from plant import Rudder, ShipSimulator
+    from plant.hulls.interface import wave_gain
+    from rhc.model import ship_load_model
+
+    hull = LinearHull()
+    want = r"rudder is a Rudder, not the template's kind \(TemplateRudder\): pass the rudder load_vessel returned"
+    for call in (lambda r: ship_load_model(hull, r, 6.0, yaw=True), lambda r: ShipSimulator(hull, r, 6.0),
+                 lambda r: wave_gain(hull, r, 6.0, 1.5, np.array([0.5]))):
+        with pytest.raises(ValueError, match=want):
+            call(Rudder())
+        call(None)
+    own = ship_load_model(hull, hull.default_rudder(), 6.0, yaw=True)
+    for a, b in zip(ship_load_model(hull, None, 6.0, yaw=True), own, strict=True):
+        np.testing.assert_array_equal(a, b)

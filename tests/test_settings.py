@@ -180,8 +180,8 @@ def test_settings_state_their_rule_and_use_the_control_period_given():
     rules = HullSettings.from_roll_period(5.5, 0.25).explain()
     assert rules["load_order"] == "1.5 roll periods of 22.0 samples, within 2..80"
     assert rules["horizon"] == "0.45 roll periods"
-    assert rules["identification_time"] == "36 roll periods, to 100 s"
-    assert rules["warm_up"] == "11 roll periods, to 10 s"
+    assert rules["identification_time"] == "36 roll periods, rounded to 100 s, at least 100 s"
+    assert rules["warm_up"] == "11 roll periods, rounded to 10 s, at least 10 s"
 
 
 def test_template_formulas_by_hand():

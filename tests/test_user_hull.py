@@ -204,3 +204,76 @@ def test_a_rudder_rate_between_1_and_pi_over_2_rad_s_is_refused_too(tmp_path, cl
     vessel, rudder = load_vessel(f"{write_hull(tmp_path, 'hull_fast_gear', 'fast steering gear')}:Patrol")
     with pytest.raises(ValueError, match=r"machinery\(\)\['max_rate'\] \(rad/s\) is 1.2, expected in \(0, 1\]"):
         check_vessel(vessel, rudder, 6.0)
+
+
+def test_wave_gains_of_the_wrong_shape_or_values_are_named_as_such():
+    """Through ``plant.hulls.interface.wave_gain``: a (2, n) array is a shape error, NaN and text are bad values;
+    a (3, n) finite real array is taken, as complex."""
+    from plant.hulls import LinearHull
+    from plant.hulls.interface import wave_gain
+
+    w = np.array([0.3, 0.6, 0.9])
+    for bad, got in ((np.ones((2, 3)), "got shape (2, 3)"), (np.full((3, 3), np.nan), "got non-finite or "
+                     "non-numeric values"), (np.full((3, 3), "x"), "got non-finite or non-numeric values")):
+        class Bad(LinearHull):
+            def wave_gain(self, rudder, speed, heading, omega, bad=bad):
+                return bad
+
+        with pytest.raises(ValueError) as exc:
+            wave_gain(Bad(), None, 6.0, 1.5, w)
+        assert str(exc.value).endswith(got), str(exc.value)
+
+    class Real(LinearHull):
+        def wave_gain(self, rudder, speed, heading, omega):
+            return np.ones((3, np.size(omega)))
+
+    g = wave_gain(Real(), None, 6.0, 1.5, w)
+    assert g.dtype == complex and np.all(g == 1.0)
+
+
+def test_check_speed_takes_the_range_s_ends_and_nothing_beyond():
+    from plant import NavalVessel
+    from plant.hulls.interface import check_speed
+
+    naval = NavalVessel()
+    lo, hi = naval.speed_range
+    assert (check_speed(naval, lo), check_speed(naval, hi)) == (lo, hi)
+    for speed in (lo - 1e-9, hi + 1e-9, float("nan"), "fast"):
+        with pytest.raises(ValueError, match=r"lies outside the naval model's validity range \[1, 8.7456\] m/s"):
+            check_speed(naval, speed)
+
+
+def test_a_module_that_fails_its_own_import_is_told_apart_from_one_not_found(tmp_path, monkeypatch,
+                                                                            clean_modules):
+    """A hull module on the path that imports a missing package reports that import, not "cannot import";
+    a file whose name is taken by another imported module is refused, naming it; a file loaded twice is the
+    same module (one class); a class asked for that the file lacks lists the file's own classes only."""
+    (tmp_path / "hull_needs_pkg.py").write_text("import no_such_package_rrs\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(ValueError, match=r"importing hull_needs_pkg failed: ModuleNotFoundError: No module named "
+                                         r"'no_such_package_rrs'"):
+        load_vessel("hull_needs_pkg:Hull")
+    taken = tmp_path / "json.py"
+    taken.write_text(variant(None))
+    with pytest.raises(ValueError, match=r"a module named 'json' is already imported from .*; rename the file"):
+        load_vessel(f"{taken}:Patrol")
+    path = write_hull(tmp_path, "hull_twice")
+    a, _ = load_vessel(f"{path}:Patrol")
+    b, _ = load_vessel(f"{path}:Patrol")
+    assert type(a) is type(b)
+    with pytest.raises(ValueError, match=r"has no 'Frigate' \(its classes: Patrol, TwinRudder\)"):
+        load_vessel(f"{path}:Frigate")
+
+
+def test_a_hull_class_whose_signature_cannot_be_read_is_built_by_calling_it():
+    """``inspect.signature`` raises TypeError for a malformed ``__signature__``; the class is then simply
+    called (and a LinearHull with no arguments builds)."""
+    from plant.hulls import LinearHull
+    from plant.hulls.interface import _build
+
+    class Odd(LinearHull):
+        __signature__ = "not a signature"
+
+    with pytest.raises(TypeError):
+        inspect.signature(Odd)
+    assert isinstance(_build("odd", "Odd", Odd), Odd)

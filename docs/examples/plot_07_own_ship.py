@@ -18,8 +18,17 @@ sail it, and save it as a file that ``rrs`` sails.
 # -----------
 # Main particulars from the general arrangement, GM and KG from the stability booklet for the loading
 # condition, the roll damping ratio from a roll-decay test, the steering gear's data sheet for the rudder.
-# Everything is SI with angles in radians; ``DEG`` converts at the edge. What is not given (the roll radius of
-# gyration, the manoeuvring derivatives, the rudder's position) is estimated from the main particulars.
+# Everything is SI with angles in radians and speeds in m/s (``rrs --speed`` is in knots); ``DEG`` converts at
+# the edge. What is not given (the roll radius of gyration, the manoeuvring derivatives, the rudder's position)
+# is estimated from the main particulars.
+#
+# The rudder's two numbers decide how much roll it can take out, so take them with care: ``aspect_ratio`` is
+# the *effective* one, span^2 / area doubled when the rudder's root sits close under the hull (which acts as a
+# mirror plane; a spade rudder with a gap takes about the geometric one); ``slipstream`` is the flow speed at
+# the rudder over the ship's speed: 1 for a rudder outside the propeller race, 1.1-1.4 for one behind a
+# propeller (this OPV's twin rudders sit in their propellers' races). Both are printed by
+# ``rrs vessels --check`` and recorded in ``rrs``'s JSON (``vessel.rudder``). ``deck_point`` is where the
+# motion induced interruptions are counted, ``(x, z)`` from G in m, z down (so 7 m up is -7).
 import os
 import tempfile
 import textwrap
@@ -129,12 +138,13 @@ source = textwrap.dedent('''
         block_coefficient: float = 0.52
         GM: float = 1.0
         KG: float = 5.0
-        speed_range: tuple = (3.0, 10.0)
+        speed_range: tuple = (3.0, 10.0)  # m/s
         roll_damping: float = 0.07
         rudder: TemplateRudder = field(default_factory=lambda: TemplateRudder(6.0, 1.6, 1.2))
         max_angle: float = radians(35)
-        max_rate: float = radians(12)
-        servo_time_constant: float = 0.3
+        max_rate: float = radians(12)  # rad/s
+        servo_time_constant: float = 0.3  # s
+        deck_point: tuple = (8.0, -7.0)  # m from G, z down: the bridge
         source: str = "an OPV's preliminary design numbers"
 ''')
 folder = tempfile.mkdtemp()

@@ -107,6 +107,20 @@ class Vessel(Protocol):
 DECK_POINT = (0.0, -5.0)
 
 
+def own_rudder(vessel, rudder):
+    """``rudder``, or ``vessel.default_rudder()`` for None; a ``ValueError`` naming both types when ``rudder``
+    is not of the kind the hull's own methods read (another hull's rudder, such as the naval vessel's
+    ``Rudder()`` given to a ``LinearHull``)."""
+    own = vessel.default_rudder()
+    if rudder is None:
+        return own
+    if type(rudder) is not type(own):
+        raise ValueError(f"rudder is a {type(rudder).__name__}, not the {vessel.name}'s kind "
+                         f"({type(own).__name__}): pass the rudder load_vessel returned with the hull, its "
+                         f"default_rudder(), or None for that")
+    return rudder
+
+
 def deck_point(vessel) -> tuple[float, float]:
     """Where the MII and the lateral force are measured on ``vessel`` (thesis section 4.2, [Macovez2008]): its
     ``deck_point`` ``(x, z)`` (m, body axes, z down) if it has one, else ``DECK_POINT``; a ``ValueError`` if
@@ -328,7 +342,7 @@ def wave_gain(vessel, rudder, speed: float, heading: float, omega) -> np.ndarray
         ``[Y, K, N]`` per metre of wave amplitude, complex, shape ``(3, n)``.
     """
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    g = np.asarray(vessel.wave_gain(rudder, speed, heading, w))
+    g = np.asarray(vessel.wave_gain(own_rudder(vessel, rudder), speed, heading, w))
     if g.shape != (3, w.size) or not np.issubdtype(g.dtype, np.number) or not np.all(np.isfinite(g)):
         got = f"shape {g.shape}" if g.shape != (3, w.size) else "non-finite or non-numeric values"
         raise ValueError(f"{type(vessel).__name__}.wave_gain(rudder, speed, heading, omega) must return finite "

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from plant.hulls.interface import check_protocol, check_speed
+from plant.hulls.interface import check_protocol, check_speed, own_rudder
 
 if TYPE_CHECKING:
     import control
@@ -43,7 +43,7 @@ def lateral_model(vessel: Vessel, rudder, speed: float) -> tuple[np.ndarray, np.
     vessel : Vessel
         Any hull of the ``plant.hulls.interface.Vessel`` interface.
     rudder
-        Its rudder (``vessel.default_rudder()`` or a variant).
+        Its rudder (``vessel.default_rudder()`` or a variant; None for the default).
     speed : float
         Forward speed (m/s) within ``vessel.speed_range``.
 
@@ -54,11 +54,12 @@ def lateral_model(vessel: Vessel, rudder, speed: float) -> tuple[np.ndarray, np.
     Raises
     ------
     ValueError
-        If ``vessel`` lacks a member of the interface, ``speed`` is outside its range, or its right-hand side
-        is not finite near the trim point.
+        If ``vessel`` lacks a member of the interface, ``rudder`` is another hull's kind, ``speed`` is outside
+        its range, or its right-hand side is not finite near the trim point.
     """
     check_protocol(vessel)
     speed = check_speed(vessel, speed)
+    rudder = own_rudder(vessel, rudder)
     try:
         return tuple(m.copy() for m in _cached_lateral_model(vessel, rudder, speed))
     except TypeError:  # an unhashable user hull: no cache

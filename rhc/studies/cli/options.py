@@ -19,7 +19,7 @@ from dataclasses import replace
 from importlib import metadata
 
 from estimation.load_filter import MAX_ORDER
-from plant.hulls.interface import BUILT_IN, describe_error, load_vessel, user_frame
+from plant.hulls.interface import BUILT_IN, deck_point, describe_error, load_vessel, user_frame
 from plant.hulls.linearize import roll_mode
 from plant.scenarios import SCENARIOS, default_scenario, scenario
 from plant.sensors.preview import PREVIEW_KINDS
@@ -302,10 +302,11 @@ def _base_config(args) -> ExperimentConfig:
         sc = replace(sc, speed=knots_to_ms(given))
     lo, hi = vessel.speed_range
     if not lo <= sc.speed <= hi:
-        what = f"got {given:g} kn" if given is not None else f"scenario {sc.name} sails at {sc.speed / KNOT:.3g} kn"
-        raise ValueError(f"speed must be within the {vessel.name} model's speed range {lo / KNOT:.3g}-"
-                         f"{hi / KNOT:.3g} kn ({lo:g}-{hi:g} m/s), {what}" + ("" if given is not None else
-                                                                               ": give --speed within it"))
+        where = f"the {vessel.name} model's speed range {lo / KNOT:.3g}-{hi / KNOT:.3g} kn ({lo:g}-{hi:g} m/s)"
+        if given is not None:
+            raise ValueError(f"--speed {given:g} kn lies outside {where}")
+        raise ValueError(f"scenario {sc.name} sails at {sc.speed / KNOT:.3g} kn, outside {where}: give --speed "
+                         "within it")
     # The checks come first: the config derives its settings from the hull's linearisation.
     _check_hull(args, vessel, rudder, [sc.speed])
     cfg = ExperimentConfig(scenario=sc, vessel=vessel, rudder=rudder,
@@ -421,14 +422,26 @@ def _preview_block(base: ExperimentConfig) -> dict:
 
 def vessel_parameters(vessel, rudder, speed: float) -> dict:
     """A hull's facts as ``rrs vessels`` lists them (SI, degrees at the edge): dimensions, GM, roll period and
-    damping at ``speed``, rudder area, limits and servo, speed range, source."""
+    damping at ``speed``, rudder area, limits and servo, speed range, the deck point of the MII, the rudder's own
+    numbers, source."""
     mach = vessel.machinery()
     wn, zeta = roll_mode(vessel, rudder, speed)
     return {"name": vessel.name, "length_m": vessel.length, "beam_m": vessel.beam, "draught_m": vessel.draught,
             "displacement_m3": vessel.displacement, "GM_m": vessel.GM, "roll_period_s": 2 * math.pi / wn,
             "roll_damping": zeta, "at_speed_m_s": speed, "rudder_area_m2": getattr(rudder, "area", None),
             "max_rudder_deg": mach["max_angle"] / DEG, "max_rudder_rate_deg_s": mach["max_rate"] / DEG,
-            "servo_s": mach["time_constant"], "speed_range_m_s": list(vessel.speed_range), "source": vessel.source}
+            "servo_s": mach["time_constant"], "speed_range_m_s": list(vessel.speed_range),
+            "deck_point_m": list(deck_point(vessel)), "rudder": _rudder_fields(rudder), "source": vessel.source}
+
+
+def _rudder_fields(rudder) -> dict:
+    """The rudder's own numbers (a dataclass's fields, and the lift slope where it has one) for the JSON."""
+    import dataclasses
+
+    out = dataclasses.asdict(rudder) if dataclasses.is_dataclass(rudder) else {}
+    if getattr(rudder, "lift_slope", None) is not None:
+        out["lift_slope_per_rad"] = float(rudder.lift_slope)
+    return {k: v for k, v in out.items() if isinstance(v, int | float | str | bool)}
 
 
 
@@ -506,7 +519,8 @@ def add_common(q, realisations):
                         "the hull, rounded to 100 s: 200 s naval, 1000 s container)")
     q.add_argument("--vessel", type=_vessel, default="naval",
                    help="the hull: naval (51.5 m naval vessel), container (Son & Nomoto 175 m container ship) "
-                        "or module:Class (your own plant.hulls.interface.Vessel); see 'rrs vessels'")
+                        "or your own hull (a plant.hulls.interface.Vessel) as path/to/file.py:Class or "
+                        "module:Class; see 'rrs vessels'")
     q.add_argument("--rudder-limits", type=_rudder_limits, default=None, metavar="DEG,DEG_PER_S",
                    help="rudder magnitude and rate limits in deg and deg/s, at most the hull's own (naval 25,20; "
                         "container 10,5); default the hull's own")

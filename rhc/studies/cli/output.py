@@ -57,7 +57,8 @@ LEGEND = {
     "max |psi|": "largest heading deviation from the course",
     "max rud": "largest rudder angle",
     "max rate": "largest rudder rate",
-    "viol": "commands outside the rudder bounds (the steering machinery clips them)",
+    "viol": "commands outside the rudder bounds (the steering machinery clips them; the open loop's are its "
+            "course autopilot's)",
     "fallbacks": "steps where the QP hit its budget or failed and the safe command was used",
 }
 

@@ -118,6 +118,9 @@ def cmd_run(args, argv) -> int:
         print(_bound_line(summary, names))
     if "rhc" in names and base.disturbance == "load":
         print(derived_line(sailed))
+    few = _few_interruptions(summary, args.duration)
+    if few:
+        print(few)
     if not cheap_limit:  # realisation 0 failed: the limit was not computed beside it
         try:
             cheap_limit["bound"] = scenario_bound(sc, base, args.rudder_area)
@@ -166,6 +169,24 @@ def cmd_run(args, argv) -> int:
                             "failures": study["failures"]})
     return _exit_status(study["failures"], args.realisations, "realisation")
 
+
+
+# Fewest open-loop motion induced interruptions, over all realisations, for an MII reduction to be read as one:
+# with 10 the count's Poisson error is about a third of it.
+FEW_INTERRUPTIONS = 10
+
+
+def _few_interruptions(summary: dict, duration: float) -> str | None:
+    """A note when the MII reductions rest on fewer than ``FEW_INTERRUPTIONS`` open-loop interruptions."""
+    entry = summary.get("open") or {}
+    rate, n = entry.get("mii_per_min"), entry.get("n", 0)
+    if rate is None:
+        return None
+    count = rate * duration / 60.0 * n
+    if count >= FEW_INTERRUPTIONS:
+        return None
+    return (f"MII red rests on {count:.0f} open-loop interruption(s) in {n} x {duration:g} s: too few to compare "
+            "controllers by (more --realisations or a longer --duration)")
 
 
 def add_parser(sub, own: dict) -> None:

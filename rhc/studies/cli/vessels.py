@@ -8,6 +8,35 @@ from plant.scenarios import SCENARIOS, default_scenario
 from plant.units import KNOT, knots_to_ms
 from rhc.studies.cli.options import _Formatter, _positive, _vessel, vessel_parameters
 
+# What check_vessel measures, in the units it returns.
+CHECK_UNITS = {"trim_acceleration": "m/s^2", "trim_speed_error": "(fraction of the speed)", "roll_period": "s",
+               "roll_damping": "(damping ratio)", "first_heel_deg_per_deg": "deg of heel per deg of rudder, at 2 s",
+               "steady_heel_deg_per_deg": "deg of heel per deg of rudder, in the turn",
+               "slope_ratio": "(beam-sea roll per wave slope)"}
+
+
+def _particulars(vessel, rudder, speed: float) -> str:
+    """What the package reads from the hull, in the units a naval architect checks them in: the speed range in
+    both units with its Froude numbers, the machinery, the deck point of the MII, and the settings derived at
+    ``speed`` (``rhc.settings``)."""
+    import math
+
+    from plant.hulls.interface import deck_point
+    from plant.units import DEG
+    from rhc.settings import hull_settings
+
+    lo, hi = vessel.speed_range
+    fn = [v / math.sqrt(float(vessel.g) * float(vessel.length)) for v in (lo, hi)]
+    mach = vessel.machinery()
+    s = hull_settings(vessel, rudder, speed)
+    x, z = deck_point(vessel)
+    return (f"  speed range {lo:g}-{hi:g} m/s ({lo / KNOT:.3g}-{hi / KNOT:.3g} kn), Froude number "
+            f"{fn[0]:.2f}-{fn[1]:.2f} at L = {vessel.length:g} m\n"
+            f"  steering machinery {mach['max_angle'] / DEG:.4g} deg, {mach['max_rate'] / DEG:.4g} deg/s, servo "
+            f"{mach['time_constant']:g} s; MII counted at deck point x = {x:g} m, z = {z:g} m (z down)\n"
+            f"  derived at this speed: roll period {s.roll_period:.3g} s, horizon N = {s.horizon}, load model "
+            f"AR({s.load_order}), identification {s.identification_time:g} s, warm-up {s.warm_up:g} s")
+
 
 def cmd_vessels(args, argv) -> int:
     """``rrs vessels``: the built-in hulls, or the checks of one (``--check NAME``)."""
@@ -19,11 +48,12 @@ def cmd_vessels(args, argv) -> int:
         lo, hi = vessel.speed_range
         if not lo <= speed <= hi:
             raise ValueError(f"--speed {speed / KNOT:g} kn lies outside the {vessel.name} model's speed range "
-                             f"{lo / KNOT:.3g}-{hi / KNOT:.3g} kn")
+                             f"{lo / KNOT:.3g}-{hi / KNOT:.3g} kn ({lo:g}-{hi:g} m/s)")
         out = check_vessel(vessel, rudder, speed)
         print(f"{vessel.name} at {speed / KNOT:.3g} kn ({speed:.4g} m/s): every check passed")
         for k, v in out.items():
-            print(f"  {k:<26} {v:.6g}")
+            print(f"  {k:<26} {v:<10.6g} {CHECK_UNITS.get(k, '')}")
+        print(_particulars(vessel, rudder, speed))
         return 0
     print(f"{'name':<10} {'L [m]':>6} {'GM [m]':>6} {'roll T [s]':>10} {'rudder [deg, deg/s, s]':>24} "
           f"{'speeds [kn]':>13}  source")
