@@ -244,6 +244,16 @@ def test_rrs_export_writes_an_fmu_and_says_what_it_exported(tmp_path, capsys):
     assert {"p", "r", "phi", "psi", "psi_ref", "u_prev", "rudder_command", "measurement_valid"} <= names
     assert (c_dir / "rrs_controller.c").is_file() and (c_dir / "librrs_controller.so").is_file()
     assert main(["export", "--fmu", str(tmp_path)]) == 2  # a folder is not an FMU file
+    # From the ship's own log (here realisation 0's open-loop record, as a logger writes it).
+    from rhc.studies.experiment import ExperimentConfig, Realisation
+
+    ident = Realisation(ExperimentConfig(identification_time=100.0), 0).ident
+    log = tmp_path / "log.csv"
+    log.write_text("p,r,phi,psi,u\n" + "".join(",".join(repr(float(v)) for v in (*y, u)) + "\n"
+                                               for y, u in zip(ident.y, ident.command, strict=True)))
+    assert main(["export", "--fmu", str(tmp_path / "log.fmu"), "--record", str(log)]) == 0
+    assert f"identified on the log {log}, 400 rows = 100 s (load disturbance model)" in capsys.readouterr().out
+    assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(tmp_path / "none.csv")]) == 2
 
 
 def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():

@@ -1,10 +1,10 @@
 """``rrs export``: the RHC that ``rrs run`` builds, exported as an FMI 2.0 co-simulation FMU (``rhc.export``).
 
 The controller is the one realisation ``--seed`` of ``rrs run`` builds with the same options (hull, sea,
-horizon, disturbance model, heading limit): identified on that realisation's open-loop record and handed over
-where the open loop ends, whose estimate and last command become the FMU's hand-over parameters. It prints
-what it exported: hull, sea, horizon, solver, bounds and sizes. Needs a C compiler and fmpy (FMI 2.0's headers;
-``pip install ".[fmu]"``).
+horizon, disturbance model, heading limit): identified on that realisation's open-loop record, or on the ship's
+own log with ``--record`` (``rhc.studies.record``), and handed over where the open loop ends, whose estimate and
+last command become the FMU's hand-over parameters. It prints what it exported: hull, sea, horizon, solver,
+bounds and sizes. Needs a C compiler and fmpy (FMI 2.0's headers; ``pip install ".[fmu]"``).
 
 Sources: the slides [DeDona2004].
 """
@@ -14,13 +14,12 @@ from __future__ import annotations
 import os
 
 from plant.scenarios import SCENARIOS
-from plant.units import DEG
+from plant.units import DEG, KNOT
 from rhc.controller import HEADING_MARGIN
 from rhc.qp import MAX_HORIZON
 from rhc.studies.cli.options import (
     _base_config,
     _choices_list,
-    _describe,
     _Formatter,
     _heading_limit,
     _int_at_least,
@@ -39,18 +38,25 @@ def cmd_export(args, argv) -> int:
     """``rrs export``: build the controller of realisation ``--seed`` and write its FMU (module docstring)."""
     from rhc.export.fmu import export_fmu
     from rhc.studies.experiment import Realisation
+    from rhc.studies.record import controller_from_record, read_record
 
     if os.path.isdir(args.fmu):
         raise ValueError(f"--fmu {args.fmu!r} is a folder; give the FMU's file name")
     base = _base_config(args)
     sc = _sailing(args, vessel=base.vessel)
     sailed = _sailed(args, base, sc)
-    ctrl = Realisation(sailed, args.seed).controller("rhc")
+    if args.record is None:
+        ctrl = Realisation(sailed, args.seed).controller("rhc")
+        origin = f"realisation seed {args.seed}"
+    else:
+        record = read_record(args.record, sailed.Ts, IDENTIFICATION_MIN)
+        ctrl = controller_from_record(sailed, record)
+        origin = f"the log {args.record}, {len(record.command)} rows = {len(record.command) * sailed.Ts:g} s"
     desc = export_fmu(ctrl, args.fmu, args.c_dir)
     limit = (f", {sailed.heading_constraint} heading limit {sailed.heading_limit / DEG:g} deg"
              if sailed.heading_limit else "")
-    print(f"Exported the RHC of hull {sailed.vessel.name} in scenario {_describe(sc)} (realisation seed "
-          f"{args.seed}, {sailed.disturbance} disturbance model): horizon N = {desc.N}, solver {desc.solver} "
+    print(f"Exported the RHC of hull {sailed.vessel.name} at {sailed.scenario.speed / KNOT:.3g} kn, identified on "
+          f"{origin} ({sailed.disturbance} disturbance model): horizon N = {desc.N}, solver {desc.solver} "
           f"(iteration budget {desc.iteration_budget}){limit}; rudder bounds {desc.u_max / DEG:g} deg and "
           f"{desc.du_max / desc.Ts / DEG:g} deg/s, period {desc.Ts:g} s; {desc.n} filter states, {desc.nvar} QP "
           f"variables, {desc.A_con.shape[0]} constraint rows")
@@ -70,6 +76,10 @@ def add_parser(sub, own: dict) -> None:
                     help="A, B, C, M (naval vessel) or S1, S2 (container ship); default the hull's first (A, S1)")
     ex.add_argument("--seed", type=_int_at_least(0), default=0,
                     help="the realisation whose open-loop record the controller is identified on")
+    ex.add_argument("--record", default=None, metavar="CSV",
+                    help="identify on the ship's own open-loop log instead: a CSV with columns p, r, phi, psi "
+                         "(rad/s, rad) and u (the rudder command, rad), one row every 0.25 s, at least "
+                         f"{IDENTIFICATION_MIN:g} s (rhc.studies.record); --speed is the speed it was logged at")
     ex.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=None,
                     help="RHC horizon N (samples); default as rrs run")
     ex.add_argument("--heading-limit", type=_heading_limit, default=None,

@@ -1,0 +1,88 @@
+"""The RHC of ``rrs run`` identified on a ship's own open-loop log instead of a simulated realisation.
+
+A ship that logged its motions and rudder with the stabiliser off (the course autopilot steering) gives the
+record that step 1 of ``rhc.studies.experiment`` simulates: ``y = [p, r, phi, psi]`` (rad/s, rad/s, rad, rad)
+and the rudder command ``u`` (rad), one row every control period. ``controller_from_record`` builds from it the
+controller ``Realisation.controller("rhc")`` builds from a simulated one, by the same functions: the load
+filters through the hull model (``fit_load_estimator``, the yaw load kept or not by ``choose_load_model``), the
+RHC on them (``make_rhc``), and the hand-over where the record ends (the filter run over its last ``warm_up``
+s, the last command as the previous one).
+
+Sources: the slides [DeDona2004] (identification with the stabiliser off, then the RHC).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from plant.sensors.motion import Sensors
+from rhc.controller import RHCController
+from rhc.studies.experiment import ExperimentConfig, choose_load_model, fit_load_estimator, make_rhc
+
+COLUMNS = ("p", "r", "phi", "psi", "u")
+
+
+@dataclass(frozen=True)
+class OpenLoopRecord:
+    """An open-loop log: ``y`` ``(n, 4)`` ``[p, r, phi, psi]`` (NaN where a sensor dropped out) and the rudder
+    commands ``command`` ``(n,)`` (rad), one row every control period."""
+
+    y: np.ndarray
+    command: np.ndarray
+
+
+def read_record(path: str, Ts: float, least: float) -> OpenLoopRecord:
+    """The log at ``path``: a CSV whose header names the columns ``p, r, phi, psi, u`` (rad/s, rad/s, rad, rad,
+    rad; others are ignored), one row per control period ``Ts`` (s), at least ``least`` s of them; a
+    ``ValueError`` naming the file, the row or the column that is wrong."""
+    if not os.path.isfile(path):
+        raise ValueError(f"no file {path} (a relative path starts from the current folder {os.getcwd()})")
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ValueError(f"{path}: empty; want a header p,r,phi,psi,u and one row every {Ts:g} s")
+    head = [h.strip() for h in rows[0]]
+    missing = [c for c in COLUMNS if c not in head]
+    if missing:
+        raise ValueError(f"{path}: no column {', '.join(missing)} in the header {head} (want p, r, phi, psi in "
+                         "rad/s and rad, u the rudder command in rad)")
+    idx = [head.index(c) for c in COLUMNS]
+    data = np.empty((len(rows) - 1, len(COLUMNS)))
+    for i, row in enumerate(rows[1:], 2):
+        try:
+            data[i - 2] = [float(row[j]) if row[j].strip() else math.nan for j in idx]
+        except (ValueError, IndexError):
+            raise ValueError(f"{path}, line {i}: want numbers in {', '.join(COLUMNS)}, got {row}") from None
+    if not np.all(np.isfinite(data[:, 4])):
+        line = 2 + int(np.flatnonzero(~np.isfinite(data[:, 4]))[0])
+        raise ValueError(f"{path}, line {line}: the rudder command u must be given on every row")
+    if data.shape[0] * Ts < least:
+        raise ValueError(f"{path}: {data.shape[0]} rows are {data.shape[0] * Ts:g} s at {Ts:g} s a row; the "
+                         f"identification needs at least {least:g} s")
+    if np.abs(data[:, 4]).max() > math.pi / 2 or np.nanmax(np.abs(data[:, 2:4])) > 2 * math.pi:
+        raise ValueError(f"{path}: angles beyond pi/2 (u) or 2 pi (phi, psi) look like degrees: give radians")
+    return OpenLoopRecord(data[:, :4], data[:, 4])
+
+
+def controller_from_record(config: ExperimentConfig, record: OpenLoopRecord) -> RHCController:
+    """The load-model RHC of ``config`` identified on ``record`` and handed over where it ends (module
+    docstring); the same controller ``Realisation(config, seed).controller("rhc")`` builds from a simulated
+    record equal to this one."""
+    if config.disturbance != "load":
+        raise ValueError("a record identifies the load model (disturbance='load', the default); the slides' "
+                         "shaping filter is identified on a simulated realisation only")
+    if config.yaw_load == "auto":
+        est, _ = choose_load_model(config, fit_load_estimator(config, record, config.load_order, True),
+                                   fit_load_estimator(config, record, config.load_order, False), record)
+    else:
+        est = fit_load_estimator(config, record, config.load_order, bool(config.yaw_load))
+    ctrl = make_rhc(config, est, Sensors(config.sensor_noise).covariance)
+    n = min(len(record.command), int(round(config.warm_up / config.Ts)))
+    ctrl.reset(ctrl.kalman.run(record.y[-n:], record.command[-n:]))
+    ctrl.u_prev = float(np.clip(record.command[-1], -config.u_max, config.u_max))
+    return ctrl

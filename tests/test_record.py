@@ -1,0 +1,73 @@
+"""A ship's own open-loop log (rhc.studies.record): read from CSV as written, and the controller it gives the
+same as the one a simulated realisation gives from the same record."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rhc.studies.experiment import ExperimentConfig, Realisation
+from rhc.studies.record import COLUMNS, OpenLoopRecord, controller_from_record, read_record
+
+
+def _write(path, y, u, extra=True):
+    with open(path, "w") as fh:
+        fh.write(("t," if extra else "") + ",".join(COLUMNS) + "\n")
+        for k, (row, c) in enumerate(zip(y, u, strict=True)):
+            cells = ["" if not np.isfinite(v) else repr(float(v)) for v in row]
+            fh.write((f"{0.25 * k}," if extra else "") + ",".join([*cells, repr(float(c))]) + "\n")
+
+
+@pytest.fixture(scope="module")
+def real():
+    return Realisation(replace(ExperimentConfig(), identification_time=100.0, duration=30.0), 0)
+
+
+def test_a_log_gives_the_controller_a_realisation_gives_from_the_same_record(real, tmp_path):
+    """The record written to CSV (17 significant digits, a time column the reader ignores, a dropout as an
+    empty cell) and read back is the realisation's to the bit; the controller identified on it commands what
+    the realisation's RHC commands, to the bit, over 40 steps of the realisation's own measurements."""
+    y = real.ident.y.copy()
+    y[10, 2] = np.nan
+    path = tmp_path / "log.csv"
+    _write(path, y, real.ident.command)
+    record = read_record(str(path), 0.25, 30.0)
+    np.testing.assert_array_equal(record.y, y)
+    np.testing.assert_array_equal(record.command, real.ident.command)
+    exact = OpenLoopRecord(real.ident.y, real.ident.command)
+    ours, theirs = controller_from_record(real.config, exact), real.controller("rhc")
+    assert ours.u_prev == theirs.u_prev
+    np.testing.assert_array_equal(ours.kalman.x, theirs.kalman.x)
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        m = real.ident.y[-1] + rng.normal(0, 0.002, 4)
+        assert ours.step(m) == theirs.step(m)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t.replace("phi,", "roll,", 1), r"no column phi in the header"),
+    (lambda t: t.replace("\n0.25,", "\n0.25,x", 1), r"line 3: want numbers in p, r, phi, psi, u"),
+    (lambda t: "\n".join(t.splitlines()[:50]) + "\n", r"49 rows are 12.25 s at 0.25 s a row; the identification "
+                                                        r"needs at least 30 s"),
+])
+def test_a_log_that_is_not_what_it_must_be_is_refused_naming_the_line_or_column(real, tmp_path, edit, message):
+    path = tmp_path / "log.csv"
+    _write(path, real.ident.y, real.ident.command)
+    path.write_text(edit(path.read_text()))
+    with pytest.raises(ValueError, match=message):
+        read_record(str(path), 0.25, 30.0)
+
+
+def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
+    path = tmp_path / "log.csv"
+    _write(path, np.degrees(real.ident.y), np.degrees(real.ident.command))
+    with pytest.raises(ValueError, match="look like degrees: give radians"):
+        read_record(str(path), 0.25, 30.0)
+    u = real.ident.command.copy()
+    u[5] = np.nan
+    _write(path, real.ident.y, u)
+    with pytest.raises(ValueError, match="line 7: the rudder command u must be given on every row"):
+        read_record(str(path), 0.25, 30.0)
+    with pytest.raises(ValueError, match="a record identifies the load model"):
+        controller_from_record(replace(real.config, disturbance="slides"),
+                               OpenLoopRecord(real.ident.y, real.ident.command))
