@@ -282,3 +282,16 @@ def test_the_default_iteration_budgets_are_the_documented_ones(beam_model, noise
     assert RHCController(beam_model, Q, R, horizon=30, solver="daqp").iteration_budget == 150
     soft = RHCController(beam_model, Q, R, horizon=30, solver="daqp", heading_limit=0.1)
     assert soft._nvar == 31 and soft.iteration_budget == 155
+
+
+def test_a_model_built_from_matrices_gets_the_documented_rudder_limits(beam_model, noise):
+    """Without limits in the model (built from matrices) and none given: 25 deg and 20 deg/s, the slides'
+    rudder; a model of a hull carries the hull's own (the naval vessel's are the same numbers); given ones win."""
+    from dataclasses import replace
+
+    bare = replace(beam_model, u_max=None, rate=None)
+    ctrl = RHCController(bare, *noise, horizon=10)
+    assert ctrl.u_max == pytest.approx(np.radians(25), rel=1e-15)
+    assert ctrl.du_max == pytest.approx(np.radians(20) * 0.25, rel=1e-15)
+    given = RHCController(bare, *noise, horizon=10, u_max=0.3, rate=0.1)
+    assert (given.u_max, given.du_max) == (0.3, pytest.approx(0.025))
