@@ -212,3 +212,16 @@ def test_course_autopilot_places_the_heading_poles_on_the_full_linear_hull(speed
     assert np.all(ev.real < 0)
     slow = ev[np.argmin(np.abs(ev))]
     assert abs(slow) == pytest.approx(0.05, rel=0.15) and -slow.real / abs(slow) == pytest.approx(0.8, abs=0.1)
+
+
+@pytest.mark.parametrize("k", [1.0, 0.5, 2.0])
+def test_a_frequency_scale_moves_every_design_frequency_of_the_cheap_controller(k):
+    """Eq. 5.29's parameters on a hull rolling ``k`` times as fast: the high-pass ``T s / (T1 s + 1)`` with
+    ``T1 = 70 / k`` puts a pole at ``-k / 70`` and the biproper double pole sits at ``-2.5 k`` (rad/s)."""
+    from rhc.comparators import thesis_design
+
+    C, w = thesis_design("cheap", G, k)
+    poles = np.sort_complex(control.poles(C))
+    assert w == pytest.approx(k * math.pi / 4)
+    assert np.min(np.abs(poles + k / 70.0)) < 1e-9 * k
+    assert np.sum(np.abs(poles + 2.5 * k) < 1e-5 * k) == 2

@@ -247,3 +247,75 @@ def test_the_gate_s_yardstick_is_the_running_innovation_variance():
         v = np.where(np.isfinite(y), v + a * (nu2 - v), v)
         kf.predict(float(rng.normal(scale=0.01)))
     np.testing.assert_allclose(kf._nu_var, v, rtol=1e-10)
+
+
+def test_a_channel_rejected_reinit_after_times_in_a_row_restarts_the_filter_inflated():
+    """``REINIT_AFTER`` = 8: the 8th consecutive rejection of a channel (here out of range) re-initialises from
+    the usable channels, not the 7th nor the 9th; the restart's covariance is ``REINIT_INFLATION`` = 10 times
+    the steady-state prior, so the filter is not stationary until it has converged again."""
+    from estimation.augmented_kf import REINIT_AFTER, REINIT_INFLATION
+
+    assert (REINIT_AFTER, REINIT_INFLATION) == (8, 10.0)
+    rng = np.random.default_rng(2)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    counts = []
+    for _ in range(10):
+        kf.update(np.array([5.0, 0.01, 0.02, 0.03]))  # channel 0 beyond its 1.0 limit
+        counts.append(kf.rejections["reinitialised"])
+        kf.predict(0.0)
+    assert counts.index(1) == REINIT_AFTER - 1
+    kf.reinitialise(np.array([0.01, 0.02, 0.03, 0.04]))
+    from scipy import linalg
+
+    prior = linalg.solve_discrete_are(model.A.T, model.C.T, Q, R)  # the steady-state prior, from scipy
+    np.testing.assert_allclose(kf.P, REINIT_INFLATION * prior, rtol=1e-8)
+    assert not kf.stationary
+
+
+def test_a_gated_frame_leaves_the_running_innovation_variance_alone():
+    """After the gate opens (``reinit_after`` samples), an outlier frame is gated whole and the yardstick
+    ``_nu_var`` is what it was, so the same outlier next time is gated again."""
+    rng = np.random.default_rng(3)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
+    for _ in range(30):
+        kf.update(rng.normal(scale=0.05, size=4))
+        kf.predict(0.0)
+    before = list(kf._nu_var)
+    outlier = np.array([0.0, 0.0, 50.0, 0.0])
+    kf.update(outlier)
+    assert kf.rejections["gated"] == 4 and kf._nu_var == before
+    kf.predict(0.0)
+    kf.update(outlier)
+    assert kf.rejections["gated"] == 8
+
+
+def test_the_roll_forecast_error_of_a_record_the_model_made_itself_is_zero():
+    """A noiseless record of ``x+ = A x + B u``, ``y = C x``, the filter started on the true state: every
+    innovation is zero, every forecast ``C_phi x_{k+j|k}`` the measured ``phi_{k+j}``, the error 0 (and the
+    same record one sample shifted is not)."""
+    from estimation.forecast import roll_forecast_error
+
+    rng = np.random.default_rng(4)
+    model, Q, R = random_augmented(rng)
+    x = rng.normal(scale=0.1, size=7)
+    x0 = x.copy()
+    u = rng.normal(scale=0.05, size=300)
+    y = np.empty((300, 4))
+    for k in range(300):
+        y[k] = model.C @ x
+        x = model.A @ x + model.B[:, 0] * u[k]
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, x0=x0, gate=np.inf)
+    assert roll_forecast_error(kf, model.A, model.B, model.C, y, u, 12) < 1e-24
+    kf.reset(x0)
+    shifted = np.vstack([y[:1], y[:-1]])
+    assert roll_forecast_error(kf, model.A, model.B, model.C, shifted, u, 12) > 1e-8
+
+
+def test_a_dropout_starts_a_new_regressor_pair():
+    """Ten samples with the 6th missing: pairs (0,1)..(3,4) and (6,7)..(8,9), 4 + 3 = 7, none across the gap."""
+    est = ShapingFilterEstimator(Ts=0.25)
+    for k in range(10):
+        est.update(p=np.nan if k == 5 else 0.01 * k, phi=0.02 * k)
+    assert est.n_samples == 7 and est.skipped == 1

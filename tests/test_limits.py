@@ -103,17 +103,36 @@ def test_preview_model_predicts_the_hull_driven_by_the_previewed_loads():
 def test_oracles_stay_within_bounds_and_order_as_knowledge_grows():
     from rhc.studies.oracles import PreviewRHC, TrueStateRHC
 
-    real = Realisation(replace(ExperimentConfig(), duration=60.0), 0)
-    real.evaluate("rhc")
-    cfg = real.config
-    out = {}
-    for label, oracle in (("true", TrueStateRHC(real)), ("preview", PreviewRHC(real, 20))):
-        real.run_controller(oracle, label, {"controller": "rhc"}, oracle.observe)
-        m = real.measures(label)
-        # Within both bounds always; the step's iteration budget may stop a few solves (0.4-0.8 % of the naval
-        # vessel's steps in case A with its AR(33) load model), each answered by the shifted previous plan.
-        assert m.bound_violations == 0 and m.fallbacks <= 0.02 * real.results[label].command.size
-        out[label] = m.roll_rms_reduction_pct
+    from threadpoolctl import threadpool_limits
+
+    # One BLAS thread, the engines' execution model: OSQP's iteration counts, and so the budget's stops, follow
+    # the rounding of the products, which a multi-threaded BLAS (or OPENBLAS_NUM_THREADS) would change.
+    with threadpool_limits(1):
+        real = Realisation(replace(ExperimentConfig(), duration=60.0), 0)
+        real.evaluate("rhc")
+        cfg = real.config
+        out = {}
+        for label, oracle in (("true", TrueStateRHC(real)), ("preview", PreviewRHC(real, 20))):
+            real.run_controller(oracle, label, {"controller": "rhc"}, oracle.observe)
+            m = real.measures(label)
+            # Within both bounds always; the step's iteration budget may stop a few solves (0.4-0.8 % of the
+            # naval vessel's steps in case A over 20 x 300 s; up to 3.3 % of this 60 s record), each answered
+            # by the shifted previous plan.
+            assert m.bound_violations == 0 and m.fallbacks <= 0.05 * real.results[label].command.size
+            out[label] = m.roll_rms_reduction_pct
     # Exact preview of the loads is worth more than the true state alone, which is worth more than the filter.
     assert out["preview"] > out["true"] > real.measures("rhc").roll_rms_reduction_pct
     assert cfg.disturbance == "load"
+
+
+def test_the_cheap_control_limit_is_a_variance_ratio_read_as_an_rms_reduction():
+    """Eq. 5.8 bounds the roll *variance* ratio; the RMS reduction it allows is ``100 (1 - sqrt(ratio))``:
+    case A's ratio 0.0027 is 94.8 % (what ``rrs`` prints), not 99.7 %."""
+    from rhc.studies.experiment import cheap_control_bound
+    from rhc.studies.runner import scenario_bound
+
+    cfg = ExperimentConfig()
+    ratio = cheap_control_bound(cfg)
+    assert ratio == pytest.approx(0.0027, abs=0.0002)
+    assert scenario_bound("A", cfg) == pytest.approx(100 * (1 - ratio**0.5), rel=1e-12)
+    assert scenario_bound("A", cfg) == pytest.approx(94.8, abs=0.05)

@@ -127,3 +127,23 @@ def test_cheap_control_bound_against_h2_norms():
     w = np.linspace(0.05, 20, 200)
     SH = H(1j * w) / (1 + C(1j * w) * G(1j * w))
     np.testing.assert_allclose(SH, 2 * q * complex(H(q)).real / (1j * w + q), rtol=5e-3)
+
+
+def test_the_deck_point_s_acceleration_is_the_rigid_body_one():
+    """At ``r = (x, 0, z)`` (z down) on a ship turning at ``w = (p, 0, r)``: ``a = a_O + w' x r + w x (w x r)``
+    with the origin's ``a_O = (., v' + u r, v p)``, by numpy's cross products; the tipping ratio's numerator
+    ``g sin phi - a_y - (h/3) p'`` and denominator ``g cos phi - a_z`` (Graham's, h = 0.91 m)."""
+    rng = np.random.default_rng(11)
+    state = rng.normal(scale=[1.0, 0.5, 0.2, 0.1, 0.2, 0.3], size=(20, 6))
+    state[:, 0] += 8.0
+    accel = rng.normal(scale=[0.5, 0.3, 0.1], size=(20, 3))
+    point = (-12.0, -7.5)
+    num, den = sk.lateral_force_estimator(state, accel, point)
+    r_vec = np.array([point[0], 0.0, point[1]])
+    for k in range(20):
+        u, v, p, r, phi = state[k, :5]
+        vd, pd, rd = accel[k]
+        w, wd = np.array([p, 0.0, r]), np.array([pd, 0.0, rd])
+        a = np.array([0.0, vd + u * r, v * p]) + np.cross(wd, r_vec) + np.cross(w, np.cross(w, r_vec))
+        assert num[k] == pytest.approx(9.81 * np.sin(phi) - a[1] - 0.91 / 3 * pd, rel=1e-12, abs=1e-12)
+        assert den[k] == pytest.approx(9.81 * np.cos(phi) - a[2], rel=1e-12)

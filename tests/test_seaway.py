@@ -181,3 +181,21 @@ def test_wave_loads_time_series_match_component_sum():
                                * np.cos(r.omega_e * tk + np.angle(loads.gain[d]) + r.phase)) for tk in t]
                        for d in range(3)])
     np.testing.assert_allclose(loads.forces(t), direct, rtol=1e-9, atol=1e-6)
+
+
+def test_the_elevation_at_a_moving_ship_oscillates_at_the_encounter_frequency():
+    """One component of 1 m at 0.8 rad/s met from 45 deg off the stern at 5 m/s: at the ship the elevation is
+    ``cos(w_e t + eps)`` with ``w_e = w - w^2 U cos(chi) / g`` = 0.5693 rad/s (by hand), not ``cos(w t + eps)``."""
+    from dataclasses import replace
+
+    from plant.sea.seaway import SeaState
+
+    sea = SeaState(2.0, 7.0, math.radians(45.0))
+    one = WaveRealisation.sample(sea, 5.0, 0, n_components=1)
+    w = 0.8
+    we = w - w**2 * 5.0 * math.cos(math.radians(45.0)) / 9.81
+    assert we == pytest.approx(0.5693, abs=1e-4)
+    one = replace(one, omega=np.array([w]), omega_e=np.array([we]), amplitude=np.array([1.0]),
+                  phase=np.array([0.3]))
+    t = np.linspace(0.0, 60.0, 241)
+    np.testing.assert_allclose(one.elevation(t), np.cos(we * t + 0.3), atol=1e-12)

@@ -56,6 +56,10 @@ def test_motion_superposition_adds_the_linear_roll_disturbance():
     phi_w, p_w = roll_disturbance(r, res.t)
     np.testing.assert_allclose(res.roll, phi_w, atol=1e-12)
     np.testing.assert_allclose(res.roll_rate, p_w, atol=1e-12)
+    # What the noiseless sensors measure every 0.25 s is that superposed motion: [p, r, phi, psi].
+    i = np.searchsorted(res.t, res.t_ctrl)
+    np.testing.assert_allclose(res.y[:, 0], p_w[i], atol=1e-12)
+    np.testing.assert_allclose(res.y[:, 2], phi_w[i], atol=1e-12)
 
 
 def test_run_is_reproducible_and_rhc_respects_bounds():

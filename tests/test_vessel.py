@@ -189,3 +189,18 @@ def test_bad_input_raises_clear_errors():
         RudderMachinery(max_rate=0.0)
     variant = dataclasses.replace(vessel, Kp=-6e5)
     assert variant.Kp == -6e5 and vessel.Kp == -5e5
+
+
+def test_rudder_forces_by_hand():
+    """The default rudder (2 m^2, span 2 m, chord 1 m: aspect ratio 2 x 2 / 1 = 4 with the hull as a mirror)
+    at 0.3 rad and 7.7 m/s, by hand: q = 1/2 1025 7.7^2 2 = 60772.25 N, C_L = 3.09 x 0.3 = 0.927 (below the
+    23 deg stall), lift 56335.9 N, drag q (0.0065 + 0.927^2 / (0.9 pi 4)) = 5012.6 N."""
+    rudder = Rudder()
+    assert rudder.aspect_ratio == 4.0
+    q = 0.5 * 1025 * 7.7**2 * 2
+    cl = 3.09 * 0.3
+    drag = q * (0.0065 + cl**2 / (0.9 * math.pi * 4))
+    assert drag == pytest.approx(5012.6, abs=0.1)
+    X, Y, K, N = rudder.forces(0.3, 7.7)
+    assert (X, Y) == (pytest.approx(-drag, rel=1e-12), pytest.approx(q * cl, rel=1e-12))
+    assert (K, N) == (pytest.approx(-2.61 * q * cl, rel=1e-12), pytest.approx(-19.82 * q * cl, rel=1e-12))
