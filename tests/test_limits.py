@@ -101,9 +101,9 @@ def test_preview_model_predicts_the_hull_driven_by_the_previewed_loads():
 
 
 def test_oracles_stay_within_bounds_and_order_as_knowledge_grows():
-    from rhc.studies.oracles import PreviewRHC, TrueStateRHC
-
     from threadpoolctl import threadpool_limits
+
+    from rhc.studies.oracles import PreviewRHC, TrueStateRHC
 
     # One BLAS thread, the engines' execution model: OSQP's iteration counts, and so the budget's stops, follow
     # the rounding of the products, which a multi-threaded BLAS (or OPENBLAS_NUM_THREADS) would change.
