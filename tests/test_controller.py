@@ -295,3 +295,72 @@ def test_a_model_built_from_matrices_gets_the_documented_rudder_limits(beam_mode
     assert ctrl.du_max == pytest.approx(np.radians(20) * 0.25, rel=1e-15)
     given = RHCController(bare, *noise, horizon=10, u_max=0.3, rate=0.1)
     assert (given.u_max, given.du_max) == (0.3, pytest.approx(0.025))
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"eps_abs": -1e-6}, r"osqp_settings\['eps_abs'\] must be a finite number >= 0, got -1e-06"),
+    ({"rho": float("inf")}, r"osqp_settings\['rho'\] must be a finite number >= 0, got inf"),
+    ({"sigma": "1e-6"}, r"osqp_settings\['sigma'\] must be a finite number >= 0, got '1e-6'"),
+    ({"scaling": 2.5}, r"osqp_settings\['scaling'\] must be a whole number >= 0, got 2.5"),
+    ({"max_iter": 10}, r"osqp_settings\['max_iter'\]: give the step's budget as iteration_budget="),
+])
+def test_osqp_settings_are_checked_by_name(beam_model, noise, settings, message):
+    with pytest.raises(ValueError, match=message):
+        RHCController(beam_model, *noise, horizon=10, osqp_settings=settings)
+
+
+def test_the_solve_time_is_the_solve_s_own(beam_model, noise):
+    """``last_solve_time`` is the backend's solve, timed around it: positive and within the whole step's wall
+    time (a clock reading added instead of subtracted would be the machine's uptime)."""
+    import time
+
+    ctrl = RHCController(beam_model, *noise, horizon=10)
+    t0 = time.perf_counter()
+    ctrl.step(np.array([0.01, 0.001, 0.02, 0.0]))
+    wall = time.perf_counter() - t0
+    assert 0.0 < ctrl.last_solve_time <= wall
+
+
+@pytest.mark.parametrize("constraint", ["soft", "hard"])
+def test_a_preview_shifts_the_heading_rows_by_its_simulated_heading_response(noise, constraint):
+    """With a heading limit and a preview, each heading row's bound moves by the heading's response to the
+    preview's load correction ``w`` (``G_w w``): here ``G_w`` by simulating ``x+ = A x + E_w w_i`` for each unit
+    ``w_i`` from rest and reading ``psi`` (not ``rhc.qp.output_prediction``)."""
+    from conftest import AR_BEAM
+
+    from estimation import ar_companion
+    from plant import NavalVessel, Rudder
+    from plant.sensors.preview import Preview
+    from rhc import AugmentedModel
+
+    model = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
+    Q = np.diag([1e-6, 1e-7, 1e-8, 1e-7, 1e-8] + [1e-5] + [1e-12] * (model.n - 6))
+    N = 12
+    ctrl = RHCController(model, Q, noise[1], horizon=N, heading_limit=0.1, heading_constraint=constraint)
+    E = np.zeros(model.n)
+    E[:model.hull_size] = model.load_input[:, 0]
+    i_psi = model.index("psi")
+    G_w = np.zeros((N, N))
+    for i in range(N):
+        x = np.zeros(model.n)
+        for j in range(N):
+            x = model.A @ x + (E if j == i else 0.0)
+            G_w[j, i] = x[i_psi]
+    y = np.array([0.002, 0.0001, 0.005, 0.001])
+    ctrl.step(y)
+    rows = ctrl._heading_rows
+    x0 = ctrl.kalman.x.copy()
+    lead = np.arange(0.0, 6.0, 0.25)
+    ctrl.step(None, preview=Preview(lead, np.full(lead.size, 0.0), age=0.0, latency=0.0, update_period=0.25))
+    lo_0, hi_0 = ctrl._l[rows].copy(), ctrl._u[rows].copy()
+    fusion = ctrl._fusion
+    w = fusion.fuse(Preview(lead, np.full(lead.size, 0.01), age=0.0, latency=0.0, update_period=0.25), x0)[1]
+    w0 = fusion.fuse(Preview(lead, np.full(lead.size, 0.0), age=0.0, latency=0.0, update_period=0.25), x0)[1]
+    ctrl.kalman.reset(x0)
+    ctrl.step(None, preview=Preview(lead, np.full(lead.size, 0.01), age=0.0, latency=0.0, update_period=0.25))
+    # Each row's finite side (a soft limit's slack rows are one-sided: the other side is infinite).
+    finite = np.isfinite(lo_0)
+    shift = np.where(finite, lo_0, hi_0) - np.where(finite, ctrl._l[rows], ctrl._u[rows])
+    shift = shift.reshape(-1, N)
+    for block in shift:  # hard: one block of N heading rows; soft: two (upper and lower slack rows)
+        np.testing.assert_allclose(block, G_w @ (w - w0), rtol=1e-9, atol=1e-12)

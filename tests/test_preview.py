@@ -316,3 +316,15 @@ def test_reset_forgets_the_preview_count(load_model, noise):
     assert ctrl.preview_steps == 0
     ctrl.step(np.zeros(4), preview=exact)
     assert ctrl.preview_steps == 1
+
+
+def test_calibration_refuses_a_record_too_short_or_of_the_wrong_shape(load_model, noise):
+    """At least 4 N samples to measure N leads; X has one column per state."""
+    _, fusion, _ = _fusion(load_model, noise)
+    n = load_model.n
+    with pytest.raises(ValueError, match=r"a record of 47 samples is too short to measure 12 leads \(at least 48\)"):
+        fusion.calibrate(np.zeros((47, n)), np.zeros(47))
+    with pytest.raises(ValueError, match=rf"X must be \(n_samples, {n}\) and load \(n_samples,\), got \(60, 3\)"):
+        fusion.calibrate(np.zeros((60, 3)), np.zeros(60))
+    with pytest.raises(ValueError, match="X and load must be finite"):
+        fusion.calibrate(np.full((60, n), np.nan), np.zeros(60))
