@@ -262,7 +262,7 @@ def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():
     from rhc.studies.cli.run import FEW_INTERRUPTIONS, _few_interruptions
 
     assert FEW_INTERRUPTIONS == 10
-    assert _few_interruptions({"open": {"mii_per_min": 1.0, "n": 2}}, 150.0) == (
+    assert " ".join(_few_interruptions({"open": {"mii_per_min": 1.0, "n": 2}}, 150.0).split()) == (
         "MII red rests on 5 open-loop interruption(s) in 2 x 150 s: too few to compare controllers by (more "
         "--realisations or a longer --duration)")
     assert _few_interruptions({"open": {"mii_per_min": 4.0, "n": 2}}, 150.0) is None

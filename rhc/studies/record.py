@@ -70,9 +70,10 @@ def read_record(path: str, Ts: float, least: float) -> OpenLoopRecord:
 
 
 def controller_from_record(config: ExperimentConfig, record: OpenLoopRecord) -> RHCController:
-    """The load-model RHC of ``config`` identified on ``record`` and handed over where it ends (module
-    docstring); the same controller ``Realisation(config, seed).controller("rhc")`` builds from a simulated
-    record equal to this one."""
+    """The load-model RHC of ``config`` identified on ``record`` and handed over where it ends.
+
+    It is the controller ``Realisation(config, seed).controller("rhc")`` builds from a simulated record equal to
+    this one: the same load filters, RHC and hand-over (module docstring)."""
     if config.disturbance != "load":
         raise ValueError("a record identifies the load model (disturbance='load', the default); the slides' "
                          "shaping filter is identified on a simulated realisation only")

@@ -10,6 +10,7 @@ Sources: [Macovez2008], [DeDona2004].
 from __future__ import annotations
 
 import os
+import textwrap
 import time
 from dataclasses import replace
 
@@ -185,8 +186,9 @@ def _few_interruptions(summary: dict, duration: float) -> str | None:
     count = rate * duration / 60.0 * n
     if count >= FEW_INTERRUPTIONS:
         return None
-    return (f"MII red rests on {count:.0f} open-loop interruption(s) in {n} x {duration:g} s: too few to compare "
-            "controllers by (more --realisations or a longer --duration)")
+    return "\n".join(textwrap.wrap(f"MII red rests on {count:.0f} open-loop interruption(s) in {n} x {duration:g} "
+                                   "s: too few to compare controllers by (more --realisations or a longer "
+                                   "--duration)", 100))
 
 
 def add_parser(sub, own: dict) -> None:
