@@ -243,10 +243,13 @@ def test_each_backend_hands_its_solver_the_step_s_budget_and_reports_what_it_sol
 
 
 @pytest.mark.parametrize("flag, ok, status", [(1, True, "solved"), (2, False, "daqp exitflag 2"),
-                                              (-1, False, "daqp exitflag -1")])
+                                              (-1, False, "daqp exitflag -1"),
+                                              (-4, False, "budget exceeded: daqp exitflag -4"),
+                                              (-7, False, "budget exceeded: daqp exitflag -7")])
 def test_only_daqp_s_optimal_exit_counts_as_solved(flag, ok, status):
-    """DAQP's exit flags (its docs: 1 optimal, 2 soft-optimal, i.e. soft constraints given up, -1 infeasible):
-    only 1 is a solution the controller may apply; any other flag is named in the status."""
+    """DAQP's exit flags (its docs: 1 optimal, 2 soft-optimal, i.e. soft constraints given up, -1 infeasible,
+    -4 its iteration limit, -7 its time limit): only 1 is a solution the controller may apply; any other flag
+    is named in the status, the two limits as the step's budget."""
     from rhc.backends import DAQPBackend
 
     backend = DAQPBackend(2 * np.eye(2), np.vstack([np.eye(2), [[1.0, -1.0]]]), -np.ones(3), np.ones(3), 50, None)
@@ -364,3 +367,12 @@ def test_a_preview_shifts_the_heading_rows_by_its_simulated_heading_response(noi
     shift = shift.reshape(-1, N)
     for block in shift:  # hard: one block of N heading rows; soft: two (upper and lower slack rows)
         np.testing.assert_allclose(block, G_w @ (w - w0), rtol=1e-9, atol=1e-12)
+
+
+def test_a_solver_name_built_at_run_time_is_the_same_name():
+    """Names are compared by value: a ``"daqp"`` read from a file or joined from parts is DAQP."""
+    from rhc.backends import DAQPBackend, make_backend
+
+    name = "".join(["da", "qp"])
+    H, A = 2 * np.eye(2), np.vstack([np.eye(2), [[1.0, -1.0]]])
+    assert isinstance(make_backend(name, H, A, -np.ones(3), np.ones(3), {}, 10), DAQPBackend)

@@ -133,6 +133,10 @@ def test_the_deck_point_of_the_measures_is_the_hull_s_own():
     bad.deck_point = "bridge"
     with pytest.raises(ValueError, match=r"Bare.deck_point must be \(x, z\) in m, got 'bridge'"):
         deck_point(bad)
+    for point in ((float("nan"), -5.0), (0.0, float("inf"))):
+        bad.deck_point = point
+        with pytest.raises(ValueError, match=r"Bare.deck_point must be finite \(x, z\) in m"):
+            deck_point(bad)
 
 
 def test_another_hull_s_rudder_is_refused_by_name_and_none_is_the_hull_s_own():

@@ -277,3 +277,19 @@ def test_a_hull_class_whose_signature_cannot_be_read_is_built_by_calling_it():
     with pytest.raises(TypeError):
         inspect.signature(Odd)
     assert isinstance(_build("odd", "Odd", Odd), Odd)
+
+
+def test_a_missing_class_lists_only_the_file_s_own_classes_and_a_failing_local_module_says_why(
+        tmp_path, monkeypatch, clean_modules):
+    """The classes a file imports (``dataclasses.Field``, ``plant.hulls.LinearHull``: module names either side
+    of the file's own in sort order) are not its own; a module in the current folder whose import raises is
+    reported with its error, not as missing."""
+    path = tmp_path / "hull_mixed.py"
+    path.write_text("from dataclasses import Field\nfrom plant.hulls import LinearHull\n\n\n"
+                    "class Corvette(LinearHull):\n    pass\n")
+    with pytest.raises(ValueError, match=r"has no 'Frigate' \(its classes: Corvette\)"):
+        load_vessel(f"{path}:Frigate")
+    (tmp_path / "hull_broken.py").write_text("raise RuntimeError('hydrostatics not entered yet')\n")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match=r"importing hull_broken failed: RuntimeError: hydrostatics not entered yet"):
+        load_vessel("hull_broken:Hull")
