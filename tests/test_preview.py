@@ -86,6 +86,7 @@ def test_preview_of_the_filters_own_forecast_changes_nothing(load_model, noise):
     (dict(lead=np.zeros(40)), "preview_malformed"),
     (dict(lead=np.r_[0.0, 2.0, 1.0, np.linspace(3, 10, 37)]), "preview_malformed"),  # all after the first
     (dict(roll=np.zeros((40, 2))), "preview_malformed"),
+    (dict(lead=np.tile(np.linspace(0, 10, 40)[:, None], 2), roll=np.zeros((40, 2))), "preview_malformed"),
     (dict(roll_variance=-np.ones(40)), "preview_absurd"),
 ])
 def test_a_bad_preview_is_ignored_and_counted(load_model, noise, bad, kind):

@@ -291,5 +291,7 @@ def test_a_missing_class_lists_only_the_file_s_own_classes_and_a_failing_local_m
         load_vessel(f"{path}:Frigate")
     (tmp_path / "hull_broken.py").write_text("raise RuntimeError('hydrostatics not entered yet')\n")
     monkeypatch.chdir(tmp_path)
+    # As under the installed rrs script: the current folder is not on the path, the loader looks there itself.
+    monkeypatch.setattr(sys, "path", [p for p in sys.path if p not in ("", ".", str(tmp_path))])
     with pytest.raises(ValueError, match=r"importing hull_broken failed: RuntimeError: hydrostatics not entered yet"):
         load_vessel("hull_broken:Hull")
