@@ -289,6 +289,12 @@ def test_a_missing_class_lists_only_the_file_s_own_classes_and_a_failing_local_m
                     "class Corvette(LinearHull):\n    pass\n")
     with pytest.raises(ValueError, match=r"has no 'Frigate' \(its classes: Corvette\)"):
         load_vessel(f"{path}:Frigate")
+    on_path = tmp_path / "on_path"
+    on_path.mkdir()
+    (on_path / "hull_raises.py").write_text("raise RuntimeError('stability booklet missing')\n")
+    monkeypatch.syspath_prepend(str(on_path))
+    with pytest.raises(ValueError, match=r"importing hull_raises failed: RuntimeError: stability booklet missing"):
+        load_vessel("hull_raises:Hull")
     (tmp_path / "hull_broken.py").write_text("raise RuntimeError('hydrostatics not entered yet')\n")
     monkeypatch.chdir(tmp_path)
     # As under the installed rrs script: the current folder is not on the path, the loader looks there itself.
