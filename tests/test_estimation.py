@@ -275,20 +275,25 @@ def test_a_channel_rejected_reinit_after_times_in_a_row_restarts_the_filter_infl
 
 def test_a_gated_frame_leaves_the_running_innovation_variance_alone():
     """After the gate opens (``reinit_after`` samples), an outlier frame is gated whole and the yardstick
-    ``_nu_var`` is what it was, so the same outlier next time is gated again."""
+    ``_nu_var`` is what it was, so the same outlier next time is gated again: on the slow path (noisy frames)
+    and on the stationary fast path (exact frames before it; an outlier in every channel, each checked)."""
     rng = np.random.default_rng(3)
     model, Q, R = random_augmented(rng)
-    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
-    for _ in range(30):
-        kf.update(rng.normal(scale=0.05, size=4))
+    for clean in ("noisy", "exact"):  # the slow path, and the stationary fast path (zero innovations)
+        kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
+        for _ in range(30):
+            kf.update(rng.normal(scale=0.05, size=4) if clean == "noisy" else np.zeros(4))
+            kf.predict(0.0)
+        assert clean == "noisy" or (kf.stationary and kf.rejections["gated"] == 0)
+        gated = kf.rejections["gated"]
+        before = list(kf._nu_var)
+        outlier = np.array([0.0, 0.0, 50.0, 0.0]) if clean == "noisy" else np.full(4, 50.0)
+        kf.update(outlier)
+        assert kf.rejections["gated"] == gated + 4 and kf._nu_var == before, clean
+        assert kf.last_rejected.tolist() == [True] * 4
         kf.predict(0.0)
-    before = list(kf._nu_var)
-    outlier = np.array([0.0, 0.0, 50.0, 0.0])
-    kf.update(outlier)
-    assert kf.rejections["gated"] == 4 and kf._nu_var == before
-    kf.predict(0.0)
-    kf.update(outlier)
-    assert kf.rejections["gated"] == 8
+        kf.update(outlier)
+        assert kf.rejections["gated"] == gated + 8
 
 
 def test_the_roll_forecast_error_of_a_record_the_model_made_itself_is_zero():
@@ -319,3 +324,17 @@ def test_a_dropout_starts_a_new_regressor_pair():
     for k in range(10):
         est.update(p=np.nan if k == 5 else 0.01 * k, phi=0.02 * k)
     assert est.n_samples == 7 and est.skipped == 1
+
+
+def test_last_rejected_names_the_channels_left_out():
+    rng = np.random.default_rng(6)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    kf.update(np.array([np.nan, 0.0, 0.0, 0.0]))
+    assert kf.last_rejected.tolist() == [True, False, False, False]
+    kf.predict(0.0)
+    kf.update(np.array([0.0, 0.0, 0.0, 3.0]))  # beyond its limit
+    assert kf.last_rejected.tolist() == [False, False, False, True]
+    kf.predict(0.0)
+    kf.update(np.zeros(4))
+    assert kf.last_rejected.tolist() == [False] * 4
