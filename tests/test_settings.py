@@ -255,3 +255,17 @@ def test_the_heading_horizon_is_the_longer_of_the_hull_s_horizon_and_30():
     assert round(0.45 * slow.roll_period / 0.25) == 52
     assert (naval.horizon, naval.heading_horizon) == (10, 30)
     assert (slow.horizon, slow.heading_horizon) == (52, 52)
+
+
+def test_the_rules_at_their_edges_by_hand():
+    """``Ts`` defaults to 0.25 s; a 0.2 s roll period still gets a horizon of 1 (round(0.36) = 0, at least 1);
+    a 2 s one 100 s of identification (36 x 2 = 72, rounded to 100, at least 100); 5 s gives a warm-up of 11 x 5
+    = 55 s, to 10 s: round(5.5) = 6 -> 60 s; ``hull_settings`` without a speed is at the middle of the range."""
+    assert HullSettings.from_roll_period(5.49).Ts == 0.25
+    assert HullSettings.from_roll_period(5.49).horizon == 10
+    assert HullSettings.from_roll_period(0.2).horizon == 1
+    assert HullSettings.from_roll_period(2.0).identification_time == 100.0
+    assert HullSettings.from_roll_period(5.0).warm_up == 60.0
+    hull = PATROL_BOAT
+    lo, hi = hull.speed_range
+    assert hull_settings(hull, None) == hull_settings(hull, None, 0.5 * (lo + hi))
