@@ -301,3 +301,21 @@ def test_a_missing_class_lists_only_the_file_s_own_classes_and_a_failing_local_m
     monkeypatch.setattr(sys, "path", [p for p in sys.path if p not in ("", ".", str(tmp_path))])
     with pytest.raises(ValueError, match=r"importing hull_broken failed: RuntimeError: hydrostatics not entered yet"):
         load_vessel("hull_broken:Hull")
+
+
+def test_the_roll_checks_refuse_with_the_measured_value():
+    """A wave slope factor of 0.1 rolls the template 0.1 / (1 - 1/16) = 0.1067 per wave slope in long beam
+    waves, below the documented 0.5-3; a GM of 0.01 m gives a roll period 2 pi / w_n (w_n from ``roll_mode``)
+    beyond the documented 2-60 s, and the message states that period."""
+    from plant.hulls import LinearHull
+    from plant.hulls.checks import ROLL_PERIOD_RANGE, SLOPE_RATIO_RANGE
+    from plant.hulls.linearize import roll_mode
+
+    assert SLOPE_RATIO_RANGE == (0.5, 3.0) and ROLL_PERIOD_RANGE == (2.0, 60.0)
+    low = r"roll per wave slope at [0-9.]+ rad/s is 0.106[0-9]*, expected in \[0.5, 3\]"
+    with pytest.raises(ValueError, match=low):
+        check_vessel(LinearHull(effective_slope=0.1), None, 6.0)
+    soft = LinearHull(GM=0.01)
+    period = 2 * math.pi / roll_mode(soft, None, 6.0)[0]
+    with pytest.raises(ValueError, match=rf"the natural roll period \(s\) is {period:.6g}, expected in \[2, 60\]"):
+        check_vessel(soft, None, 6.0)
