@@ -38,6 +38,7 @@ QUICK = {
     "hull_sweep.py": "hull_sweep.json",
     "export_equivalence.py": "export_equivalence.json",
     "export_timing.py": "export_timing.json",
+    "cosim_closed_loop.py": "cosim_closed_loop.json",
 }
 
 
@@ -51,6 +52,12 @@ def _export_equivalence(d):
     assert d["worst_roll_rel_diff"] == max(r["roll_rel_diff"] for r in d["rows"])
     assert d["worst_fallback_diff_per_1200"] == max(r["fallback_diff_per_1200"] for r in d["rows"])
     assert d["goal_met"], d
+
+
+def _cosim_closed_loop(d):
+    # libcosim's loop is the Python controller one period late, whatever the machine (rhc.studies.cosim).
+    assert d["worst_libcosim_minus_late_points"] == max(abs(r["libcosim_minus_late_points"]) for r in d["rows"])
+    assert d["late_goal_met"], d
 
 
 def _export_timing(d):

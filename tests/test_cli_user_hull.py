@@ -195,6 +195,6 @@ def test_speed_is_knots_at_the_cli_and_m_s_inside():
     args = build_parser().parse_args(["run", "--speed", "12"])
     assert _base_config(args).scenario.speed == pytest.approx(12 * 1852 / 3600, rel=1e-12)
     args = build_parser().parse_args(["run", "--speed", "18"])  # 9.26 m/s, beyond the naval vessel's 8.75
-    want = r"--speed 18 kn lies outside the naval model's speed range 1.94-17 kn \(1-8.7456 m/s\)"
+    want = r"--speed 18 kn lies outside the naval model's speed range 2.92-17 kn \(1.5-8.74556 m/s\)"
     with pytest.raises(ValueError, match=want):
         _base_config(args)

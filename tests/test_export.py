@@ -333,6 +333,8 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     finally:
         fmu.terminate()
         fmu.freeInstance()
+    # libcosim (the OSP master) runs the FMU on the same inputs, set by its override manipulator: the same commands.
+    assert _libcosim_commands(path, desc.Ts, record) == commands
     # A host without Python (tests/data/fmu_host.c) loads the FMU's library and gives the same commands.
     host = tmp_path / "fmu_host"
     subprocess.run([find_compiler(), "-std=c99", f"-I{tmp_path / 'c'}", str(HOST), "-o", str(host), "-ldl"],
@@ -348,3 +350,69 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     out = subprocess.run([str(host), str(library), md.guid, repr(desc.Ts), str(tmp_path / "inputs.txt")],
                          capture_output=True, text=True, check=True).stdout
     assert [float(v) for v in out.split()] == commands
+
+
+def _libcosim_commands(path: Path, Ts: float, record) -> list[float]:
+    """The controller FMU alone in libcosim, its inputs set before each step by an override manipulator."""
+    try:
+        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimManipulator import CosimManipulator
+        from libcosimpy.CosimObserver import CosimObserver
+        from libcosimpy.CosimSlave import CosimLocalSlave
+    except ImportError:
+        _unavailable("the FMU is run in libcosim with libcosimpy (pip install '.[fmu]')")
+    ex = CosimExecution.from_step_size(step_size=round(Ts * 1e9))  # libcosim's time is in nanoseconds
+    index = ex.add_local_slave(CosimLocalSlave(fmu_path=str(path), instance_name="rhc"))
+    vr = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
+    manipulator, observer = CosimManipulator.create_override(), CosimObserver.create_last_value()
+    ex.add_manipulator(manipulator)
+    ex.add_observer(observer)
+    commands = []
+    for meas, u_prev, psi_ref, *_ in record:
+        manipulator.slave_boolean_values(index, [vr["measurement_valid"], vr["override"]],
+                                         [meas is not None, u_prev is not None])
+        if meas is not None:
+            manipulator.slave_real_values(index, [vr[n] for n in ("p", "r", "phi", "psi")], meas.tolist())
+        if u_prev is not None:
+            manipulator.slave_real_values(index, [vr["u_prev"]], [u_prev])
+        if psi_ref is not None:
+            manipulator.slave_real_values(index, [vr["psi_ref"]], [psi_ref])
+        assert ex.step()
+        commands.append(observer.last_real_values(index, [vr["rudder_command"]])[0])
+    return commands
+
+
+def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_path):
+    """The controller FMU against the ship FMU (rhc.studies.cosim) in libcosim from the shipped system structure
+    file: the commands of the Python controller one period late (libcosim's Jacobi master) on the same
+    realisation, within the step's tolerance until a fallback only one side takes; the same roll RMS."""
+    if find_compiler() is None:
+        _unavailable("no C compiler found (cc, gcc or clang; or CC)")
+    try:
+        import libcosimpy  # noqa: F401
+        import pythonfmu  # noqa: F401
+    except ImportError:
+        _unavailable("the closed loop needs pythonfmu and libcosimpy (pip install '.[fmu]')")
+    from plant import seakeeping as sk
+    from plant.scenarios import scenario
+    from rhc.export.fmu import export_fmu
+    from rhc.studies.cosim import OnePeriodLate, build_ship_fmu, run_closed_loop, system_structure
+    from rhc.studies.experiment import ExperimentConfig, Realisation
+
+    shipped = Path(__file__).resolve().parents[1] / "docs" / "cosim" / "OspSystemStructure.xml"
+    assert shipped.read_text() == system_structure("rhc.fmu", "RrsShip.fmu", "A", 0)
+    real = Realisation(ExperimentConfig(scenario=scenario("A"), duration=40.0), 0)
+    export_fmu(real.controller("rhc"), tmp_path / "rhc.fmu")
+    build_ship_fmu(tmp_path)
+    shutil.copy(shipped, tmp_path)
+    rec = run_closed_loop(tmp_path / "OspSystemStructure.xml", 40.0)
+    late = OnePeriodLate(real.controller("rhc"))
+    py = real.run_controller(late, "late", {"controller": "rhc"})
+    # After libcosim's step k the controller has stepped on the measurement of sample k (the Python step at k)
+    # and its command is the one the late Python loop applies at sample k + 1.
+    fell_back = np.array([s == "fallback" for s in py.status[:rec.command.size]])
+    parted = next((k for k in range(fell_back.size) if fell_back[k] != rec.used_fallback[k]), fell_back.size)
+    assert parted > 80, parted
+    assert np.max(np.abs(rec.command[:parted - 1] - py.command[1:parted])) <= TOLERANCE
+    assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-3)
+    assert rec.fallback_count == pytest.approx(late.telemetry.fallback_count, abs=5)

@@ -125,7 +125,7 @@ def test_operability_is_the_weighted_share_of_operable_cells(polar):
 
 
 def test_the_polar_s_default_speeds_follow_the_hull_s_top_speed():
-    """60, 70, 88 and 100 % of the top of the hull's speed range, to 0.5 kn: the naval vessel's 8.7456 m/s
+    """60, 70, 88 and 100 % of the top of the hull's speed range, to 0.5 kn: the naval vessel's 8.74556 m/s
     (17 kn) gives 10.2, 11.9, 14.96, 17 -> 10, 12, 15, 17; a 3-10 m/s hull (19.44 kn) gives 11.66, 13.6, 17.1,
     19.44 -> 11.5, 13.5, 17, 19 (the top rounded down, inside the range)."""
     from plant import NavalVessel

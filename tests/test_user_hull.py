@@ -239,7 +239,7 @@ def test_check_speed_takes_the_range_s_ends_and_nothing_beyond():
     lo, hi = naval.speed_range
     assert (check_speed(naval, lo), check_speed(naval, hi)) == (lo, hi)
     for speed in (lo - 1e-9, hi + 1e-9, float("nan"), "fast"):
-        with pytest.raises(ValueError, match=r"lies outside the naval model's validity range \[1, 8.7456\] m/s"):
+        with pytest.raises(ValueError, match=r"lies outside the naval model's validity range \[1.5, 8.74556\] m/s"):
             check_speed(naval, speed)
 
 
@@ -319,3 +319,71 @@ def test_the_roll_checks_refuse_with_the_measured_value():
     period = 2 * math.pi / roll_mode(soft, None, 6.0)[0]
     with pytest.raises(ValueError, match=rf"the natural roll period \(s\) is {period:.6g}, expected in \[2, 60\]"):
         check_vessel(soft, None, 6.0)
+
+
+def test_the_heel_per_rudder_angle_is_the_step_response_after_2_s_and_in_the_turn():
+    """Check 3's two heels are the unit-step response of ``lateral_model``'s [v, p, r, phi] block, integrated here
+    by an ODE solver instead of the check's matrix exponential, at the documented times: 2 s, and a tenth of the
+    slowest real mode's time constant (at most 60 s, at least four roll periods)."""
+    from scipy.integrate import solve_ivp
+
+    from plant import NavalVessel
+    from plant.hulls.linearize import lateral_model, roll_mode
+
+    for vessel, speed in ((NavalVessel(), 7.717), (NavalVessel(), 4.0)):
+        A, B, _ = lateral_model(vessel, vessel.default_rudder(), speed)
+        A4, B4 = A[:4, :4], B[:4].ravel()
+        slow = [abs(e.real) for e in np.linalg.eigvals(A4) if abs(e.imag) < 1e-9 and e.real < 0]
+        wn = roll_mode(vessel, None, speed)[0]
+        t_turn = max(min(60.0, 0.1 / min(slow)), 4 * 2 * math.pi / wn)
+        sol = solve_ivp(lambda t, x, A4=A4, B4=B4: A4 @ x + B4, (0.0, t_turn), np.zeros(4), t_eval=[2.0, t_turn],
+                        rtol=1e-11, atol=1e-14)
+        out = check_vessel(vessel, None, speed)
+        assert out["first_heel_deg_per_deg"] == pytest.approx(sol.y[3, 0], rel=1e-6)
+        assert out["steady_heel_deg_per_deg"] == pytest.approx(sol.y[3, 1], rel=1e-6)
+
+
+def test_a_rudder_that_does_not_steer_as_one_below_the_centre_of_gravity_is_refused():
+    """A rudder above the centre of gravity (roll arm -2.61 m) heels the naval vessel the same way first and in
+    the turn: refused, stating the product; one of 1e-12 m^2 leaves the heading integrator's eigenvalue 0
+    uncontrollable within the PBH tolerance 1e-9 max(1, max |A_ij|): rank 4."""
+    from plant import NavalVessel, Rudder
+
+    with pytest.raises(ValueError, match=r"the product of the first \(2 s\) and the steady heel per rudder angle is "
+                                         r"0\.1[0-9]*, expected negative"):
+        check_vessel(NavalVessel(), Rudder(roll_arm=-2.61), 7.717)
+    with pytest.raises(ValueError, match=r"the PBH rank of \(A, B\) at an eigenvalue with Re >= 0 is 4, expected 5"):
+        check_vessel(NavalVessel(), Rudder(area=1e-12), 7.717)
+
+
+def test_check_vessel_sails_the_middle_of_the_speed_range_by_default():
+    """No speed: the middle of ``speed_range`` (0.5 (1.5 m/s + 17 kn) for the naval vessel), not an end of it; both
+    ends of every built-in hull's range are sailable (the top is the RAO table's last speed, 17 kn)."""
+    from plant import ContainerShip, NavalVessel
+    from plant.units import KNOT
+
+    v = NavalVessel()
+    assert v.speed_range == (1.5, 17 * KNOT)
+    assert check_vessel(v) == check_vessel(v, None, 0.5 * (1.5 + 17 * KNOT))
+    assert check_vessel(v)["roll_period"] != check_vessel(v, None, 17 * KNOT)["roll_period"]
+    for hull in (NavalVessel(), ContainerShip()):
+        for speed in hull.speed_range:
+            check_vessel(hull, None, speed)
+
+
+def test_the_roll_period_and_slope_ranges_are_closed_and_refuse_on_both_sides(monkeypatch):
+    """A GM of 40 m gives the template a roll period below 2 s and a wave slope factor of 5 a slope ratio of
+    5 / (1 - 1/16) = 5.33 above 3: both refused. A hull exactly at the top of a range passes (the ranges are
+    closed): with the range's end moved onto the template's own period and slope ratio, it is accepted."""
+    import plant.hulls.checks as checks
+    from plant.hulls import LinearHull
+
+    with pytest.raises(ValueError, match=r"the natural roll period \(s\) is 1\.[0-9]+, expected in \[2, 60\]"):
+        check_vessel(LinearHull(GM=40.0), None, 6.0)
+    with pytest.raises(ValueError, match=r"roll per wave slope at [0-9.]+ rad/s is 5\.3[0-9]*, expected in \[0.5, 3\]"):
+        check_vessel(LinearHull(effective_slope=5.0), None, 6.0)
+    out = check_vessel(LinearHull(), None, 6.0)
+    monkeypatch.setattr(checks, "ROLL_PERIOD_RANGE", (out["roll_period"], out["roll_period"]))
+    monkeypatch.setattr(checks, "SLOPE_RATIO_RANGE", (out["slope_ratio"], out["slope_ratio"]))
+    monkeypatch.setattr(checks, "ROLL_DAMPING_RANGE", (out["roll_damping"], out["roll_damping"]))
+    assert check_vessel(LinearHull(), None, 6.0) == out

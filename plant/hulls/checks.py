@@ -17,8 +17,11 @@ enough for both built-in hulls (whose values are in the ``Returns`` section):
    decelerates it by 0.001 m/s^2 - and the speed after 100 s within 1 %);
 2. roll mode (``plant.hulls.linearize.roll_mode``): natural period 2-60 s, damping ratio 0.005-0.5;
 3. rudder-to-roll step: the inverse response of a rudder below the centre of gravity - the first heel
-   (after 2 s) is opposite to the heel of the steady turn (after a tenth of the yaw time constant, or 60 s);
-4. the linearisation is stabilisable by the rudder (PBH test on every eigenvalue with ``Re >= 0``);
+   (after 2 s) is opposite to the heel of the steady turn (after a tenth of the slowest real mode's time
+   constant, at most 60 s, and at least four roll periods: the step response of ``lateral_model``'s
+   ``[v, p, r, phi]`` block);
+4. the linearisation is stabilisable by the rudder (PBH test on every eigenvalue with ``Re >= 0``, rank
+   tolerance ``1e-9 max(1, max |A_ij|)``);
 5. long waves: the roll in beam waves at a quarter of the roll natural frequency, divided by the wave slope
    ``k zeta``, lies in 0.5-3 (a ship follows the slope of a long wave: 1 / (1 - 1/16) for a perfect follower;
    the naval vessel's 2.2 comes from its RAO table's sway force acting through the manoeuvring model's

@@ -47,10 +47,11 @@ import numpy as np
 
 from plant.rudder import OSWALD, STALL_DROP_ANGLE, Rudder
 from plant.sea.seaway import check_heading
-from plant.units import DEG, G
+from plant.units import DEG, KNOT, G
 
-# The force RAO table's speeds (0-17 kn); below 1 m/s the rudder hardly steers.
-SPEED_RANGE = (1.0, 8.7456)
+# The force RAO table's speeds (0-17 kn); below 1.5 m/s the rudder hardly steers (at 1 m/s its first heel and
+# the heel of the turn are both below 0.01 deg per deg and no longer of opposite sign: check_vessel's check 3).
+SPEED_RANGE = (1.5, 17 * KNOT)
 SOURCE = ("Blanke & Christensen (1993) 4-DOF model of the 51.5 m naval vessel as in MSS navalvessel.m "
           "(MIT licence, Copyright (c) 2004 Thor I. Fossen); force RAO table from MSS")
 
@@ -424,7 +425,7 @@ class ForceRAO:
         Parameters
         ----------
         speed : float
-            Ship speed (m/s) within the table's range [0, 8.7456].
+            Ship speed (m/s) within the table's range [0, 8.74556] (0-17 kn).
         heading : float
             ``chi`` (rad) in [0, 2 pi), from the stern.
         omega : array_like
