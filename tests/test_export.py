@@ -98,8 +98,9 @@ def _measure(y: np.ndarray, fault: str | None, stuck: np.ndarray) -> np.ndarray 
     return y
 
 
-def _closed_loop(ctrl: RHCController, seed: int = 3):
-    """The Python controller on its own linear model with faults: measurements, arguments and commands."""
+def _closed_loop(ctrl: RHCController, seed: int = 3, steps: int = STEPS):
+    """The Python controller on its own linear model with faults (in the first 400 steps): measurements,
+    arguments and commands."""
     m = ctrl.model
     rng = np.random.default_rng(seed)
     sd_w = np.sqrt(np.diag(ctrl.process_noise))
@@ -108,7 +109,7 @@ def _closed_loop(ctrl: RHCController, seed: int = 3):
     x[m.index("psi")] = 0.01
     record = []
     stuck = None
-    for k in range(STEPS):
+    for k in range(steps):
         y = m.C @ x + rng.normal(size=4) * sd_v
         fault, u_prev, psi_ref = _inputs(k)
         stuck = y if stuck is None or fault != "stuck" else stuck
@@ -146,9 +147,10 @@ def test_the_qp_layer_gives_the_python_solutions_and_iteration_counts(exported):
 
 
 def test_the_filter_layer_agrees_to_1e_12_with_identical_counters_under_faults(exported):
+    """Over 1200 steps (issue 35's filter goal), the faults in the first 400."""
     build, desc, lib = exported
     ctrl = build()
-    record = _closed_loop(ctrl)
+    record = _closed_loop(ctrl, steps=1200)
     kf = ctrl.kalman
     py = AugmentedKalmanFilter(kf.A, kf.B, kf.C, kf.Q, kf.R, limits=kf.limits, initial_state=ctrl.model.initial_state)
     c = CFilter(lib, desc)
