@@ -1,5 +1,7 @@
 """Wave preview: the QP's disturbance term, the fusion, fault handling, and the sensors' stated quality."""
 
+import math
+
 import numpy as np
 import pytest
 from conftest import AR_BEAM
@@ -331,3 +333,19 @@ def test_calibration_refuses_a_record_too_short_or_of_the_wrong_shape(load_model
         fusion.calibrate(np.zeros((60, 3)), np.zeros(60))
     with pytest.raises(ValueError, match="X and load must be finite"):
         fusion.calibrate(np.full((60, n), np.nan), np.zeros(60))
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"dropout": (-0.1, 0.5)}, r"dropout must be two probabilities in \[0, 1\), got \(-0.1, 0.5\)"),
+    ({"dropout": (0.1, 1.0)}, r"dropout must be two probabilities in \[0, 1\)"),
+    ({"dropout": (0.1,)}, r"dropout must be two probabilities"),
+    ({"range_min": 500.0, "range_max": 500.0}, r"range_max \(500.0 m\) must exceed range_min \(500.0 m\)"),
+    ({"sector": math.pi / 2}, r"sector must be a half-angle in \[0, pi/2\) rad"),
+    ({"sector": -0.1}, r"sector must be a half-angle"),
+])
+def test_the_radar_refuses_what_is_not_a_radar(sea_a, kw, match):
+    """Dropout probabilities lie in [0, 1) (a certain loss is no radar), the range window is not empty, the
+    scanned half-angle lies in [0, pi/2): each refused at construction, naming the argument."""
+    real, _, vessel = sea_a
+    with pytest.raises(ValueError, match=match):
+        RadarPreview(real, vessel, Rudder(), seed=0, **kw)
