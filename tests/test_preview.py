@@ -207,6 +207,19 @@ def test_radar_coverage_says_why_a_quartering_sea_near_group_speed_has_no_foreca
     head = RadarPreview(WaveRealisation.sample(SeaState(3.0, 9.0 / 1.2958, np.pi), speed, 1, n_components=200),
                         vessel, Rudder(), seed=1)
     assert head.coverage(2.5).startswith("forecasts leads 0-25 s")
+    # Sailing at the group speed itself, what is seen never arrives.
+    r.V = cg
+    assert r.coverage(2.5).endswith(", so what the radar sees never reaches the ship")
+
+
+def test_the_radar_loses_cells_with_a_probability_linear_in_range(sea_a):
+    """The documented dropout: 0.1 at range_min, 0.5 at range_max and linear in range between, on every bearing
+    upwave and downwave."""
+    real, _, vessel = sea_a
+    r = RadarPreview(real, vessel, Rudder(), seed=0)
+    assert r.dropout == (0.1, 0.5)
+    per_bearing = 0.1 + 0.4 * (r.ranges - r.range_min) / (r.range_max - r.range_min)
+    np.testing.assert_allclose(r._p_lost, np.tile(per_bearing, 2 * r.bearings.size), rtol=0, atol=1e-15)
 
 
 def test_preview_faults_schedule(sea_a):

@@ -97,7 +97,8 @@ class RadarPreview(_ForecastSensor):
     noise : float
         Elevation noise SD as a fraction of the sea's elevation SD (0.15).
     dropout : (float, float)
-        Probability that a cell's sample is lost at ``range_min`` and at ``range_max`` (0.1, 0.5).
+        Probability that a cell's sample is lost at ``range_min`` and at ``range_max`` (0.1, 0.5), linear in range
+        between.
     scan_period, latency, window, span : float
         Seconds between scans (and forecasts, 2.5), the forecast's latency (1), the assimilation window
         ``T_a`` (60) and the longest lead forecast from the observation time (25).
