@@ -203,6 +203,7 @@ def test_radar_coverage_says_why_a_quartering_sea_near_group_speed_has_no_foreca
     v = speed * np.cos(np.radians(30.0))
     assert text.startswith("forecasts no lead from 0 to 2.5 s (only ")
     assert f"{cg:.3g} m/s" in text and f"{v:.3g} m/s" in text and "the ship overtakes them" in text
+    assert f"the wave groups of period {2 * np.pi / r.omega[m]:.3g} s, which carry most of the roll load" in text
     assert f"{100.0 / abs(cg - v) - 60.0:.0f}-{1000.0 / abs(cg - v):.0f} s" in text
     head = RadarPreview(WaveRealisation.sample(SeaState(3.0, 9.0 / 1.2958, np.pi), speed, 1, n_components=200),
                         vessel, Rudder(), seed=1)
@@ -220,6 +221,24 @@ def test_the_radar_loses_cells_with_a_probability_linear_in_range(sea_a):
     assert r.dropout == (0.1, 0.5)
     per_bearing = 0.1 + 0.4 * (r.ranges - r.range_min) / (r.range_max - r.range_min)
     np.testing.assert_allclose(r._p_lost, np.tile(per_bearing, 2 * r.bearings.size), rtol=0, atol=1e-15)
+
+
+def test_the_radar_assimilates_the_scans_of_its_window_and_no_more(sea_a):
+    """The reconstruction at scan n is the Gaussian posterior of the scans in [t_n - T_a, t_n]: with the
+    documented T_a = 60 s and a scan every 2.5 s, the 24 scans n - 23 .. n (information summed, the prior's
+    precision added) - worked here from the scans themselves."""
+    from scipy import linalg
+
+    real, _, vessel = sea_a
+    r = RadarPreview(real, vessel, Rudder(), seed=0)
+    assert (r.window, r.update_period) == (60.0, 2.5)
+    n = 30
+    scans = [r._scan(j) for j in range(n - 23, n + 1)]
+    info = sum(s[0] for s in scans) + np.diag(1.0 / r.prior)
+    mean, cov = r._posterior(n)
+    np.testing.assert_allclose(mean, linalg.solve(info, sum(s[1] for s in scans), assume_a="pos"), rtol=1e-8,
+                               atol=1e-12)
+    np.testing.assert_allclose(cov, linalg.inv(info), rtol=1e-8, atol=1e-14)
 
 
 def test_preview_faults_schedule(sea_a):
