@@ -155,3 +155,31 @@ def test_a_switch_needs_confirm_consecutive_mismatches_and_keeps_the_course():
     check(1.5)
     assert r.controller is new_ctrl and len(r.switch_times) == 1 and r._over == 0
     assert new_ctrl.psi_ref == 0.3 and new_ctrl.u_prev == old.u_prev
+
+
+def test_telemetry_counts_the_fallbacks_and_faults_of_every_model_since_reset():
+    """Across two switches the telemetry's fallback and fault counts are the sums over the three controllers
+    run (2 + 3 + 4 fallbacks; 1 + 5 + 7 budget faults), counted by hand; ``reset`` starts them again."""
+    from concurrent.futures import Future
+
+    cfg = replace(ExperimentConfig(), identification_time=120.0, duration=30.0)
+    reals = [Realisation(cfg, 1) for _ in range(3)]
+    est = reals[0].estimator()
+    r = ReidentifyingRHC(reals[0].controller("rhc"), est, confirm=1)
+    ctrls = [r.controller] + [real.controller("rhc") for real in reals[1:]]
+    for _ in range(8):
+        r.step(np.array([0.002, 0.0, 0.01, 0.3]))
+    for k, (fallbacks, budget) in enumerate(((2, 1), (3, 5), (4, 7))):
+        # What the controller in use counted while it ran (a switch resets the next one's counts).
+        assert r.controller is ctrls[k]
+        r.controller.fallback_count = fallbacks
+        r.controller._faults["budget_exceeded"] = budget
+        if k < 2:
+            f = Future()
+            f.set_result((1.5, est, est, ctrls[k + 1]))
+            r._apply(f, 2)
+    t = r.telemetry
+    assert t.fallback_count == 2 + 3 + 4
+    assert t.fault_counts["budget_exceeded"] == 1 + 5 + 7
+    r.reset()
+    assert r.telemetry.fallback_count == 0 and r.telemetry.fault_counts["budget_exceeded"] == 0
