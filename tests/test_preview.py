@@ -223,6 +223,22 @@ def test_the_radar_loses_cells_with_a_probability_linear_in_range(sea_a):
     np.testing.assert_allclose(r._p_lost, np.tile(per_bearing, 2 * r.bearings.size), rtol=0, atol=1e-15)
 
 
+def test_the_radars_prior_holds_the_seas_variance_over_its_band(sea_a):
+    """Each basis component's cosine and sine coefficients have the prior variance S(w) dw: summed (halved, two
+    per component), the variance of the sea over the basis band, integrated here by quadrature (midpoint rule
+    of 80 cells: within 1 %), and most of the sea's Hs^2 / 16."""
+    from scipy.integrate import quad
+
+    real, _, vessel = sea_a
+    r = RadarPreview(real, vessel, Rudder(), seed=0)
+    sea = real.sea
+    dw = r.omega[1] - r.omega[0]
+    lo, hi = r.omega[0] - dw / 2, r.omega[-1] + dw / 2
+    band = quad(lambda w: float(sea.density(np.array([w]))[0]), lo, hi, limit=200)[0]
+    assert 0.5 * r.prior.sum() == pytest.approx(band, rel=0.01)
+    assert 0.9 * sea.hs**2 / 16 < band <= sea.hs**2 / 16 * 1.001
+
+
 def test_the_radar_assimilates_the_scans_of_its_window_and_no_more(sea_a):
     """The reconstruction at scan n is the Gaussian posterior of the scans in [t_n - T_a, t_n]: with the
     documented T_a = 60 s and a scan every 2.5 s, the 24 scans n - 23 .. n (information summed, the prior's
