@@ -397,3 +397,22 @@ def test_the_radar_refuses_what_is_not_a_radar(sea_a, kw, match):
     real, _, vessel = sea_a
     with pytest.raises(ValueError, match=match):
         RadarPreview(real, vessel, Rudder(), seed=0, **kw)
+
+
+def test_the_exact_preview_is_the_loads_at_its_leads_on_and_off_the_grid(sea_a):
+    """ExactPreview's roll and yaw at each lead are ``forces(t + lead) / restoring`` (to rounding), whether its
+    observation times fall on the 0.25 s lead grid (block path) or between (0.1 s forecasts), across a block's
+    end (200 s of loads per block); a span of 2.125 s gives the 18 leads 0, 0.125, .., 2.125 (the documented
+    0.125 s resolution)."""
+    from plant.sensors.preview_sensors import ExactPreview
+
+    _, loads, vessel = sea_a
+    for period in (0.25, 0.1):
+        sensor = ExactPreview(loads, vessel.restoring, update_period=period)
+        for t in (0.3, 12.7, 199.9, 201.3):
+            p = sensor.preview(t)
+            _, K, N = np.asarray(loads.forces(t + p.lead)) / vessel.restoring
+            np.testing.assert_allclose(p.roll, K, rtol=1e-9, atol=1e-12 * np.abs(K).max())
+            np.testing.assert_allclose(p.yaw, N, rtol=1e-9, atol=1e-12 * np.abs(N).max())
+    short = ExactPreview(loads, vessel.restoring, span=2.125).preview(0.0)
+    np.testing.assert_allclose(short.lead, 0.125 * np.arange(18), atol=1e-12)
