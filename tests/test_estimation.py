@@ -338,3 +338,33 @@ def test_last_rejected_names_the_channels_left_out():
     kf.predict(0.0)
     kf.update(np.zeros(4))
     assert kf.last_rejected.tolist() == [False] * 4
+
+
+def test_the_shaping_filter_starts_from_the_documented_guess_and_refuses_bad_arguments():
+    """theta0 defaults to [1, 0, 0, 1] (A_w = I, a random walk: no sea assumed); Ts must be a positive finite
+    period; ``theta_average`` needs at least 1 estimate, ``settled`` a window of at least 1 and a positive
+    tolerance."""
+    est = ShapingFilterEstimator()
+    np.testing.assert_array_equal(est.theta, [1.0, 0.0, 0.0, 1.0])
+    for Ts in (-0.25, 0.0, float("nan"), float("inf"), "0.25"):
+        with pytest.raises(ValueError, match="Ts must be a positive sampling period in s"):
+            ShapingFilterEstimator(Ts=Ts)
+    with pytest.raises(ValueError, match="last must be an integer >= 1, got 0"):
+        est.theta_average(last=0)
+    for tol in (0.0, -0.5):
+        with pytest.raises(ValueError, match="tol must be positive"):
+            est.settled(tol=tol)
+    assert est.settled(window=1) is False  # no history yet: a window of 1 is allowed
+
+
+def test_settled_compares_the_newest_estimate_with_the_one_window_samples_before():
+    """With a hand-made history whose parameters move by 0.004 per sample for the last 3 samples and 1.0 before:
+    over a window of 1 the change is 0.004 (settled at tol 5e-3), over 3 it is 0.012, over 4 it is 1.012, and
+    a window as long as the history is never settled."""
+    est = ShapingFilterEstimator()
+    est.history = [np.full(4, v) for v in (0.0, 1.0, 1.004, 1.008, 1.012)]
+    assert est.settled(window=1, tol=5e-3)
+    assert not est.settled(window=3, tol=5e-3)
+    assert est.settled(window=3, tol=0.0121) and not est.settled(window=3, tol=0.0119)
+    assert est.settled(window=4, tol=1.013) and not est.settled(window=4, tol=1.011)
+    assert not est.settled(window=5, tol=10.0)
