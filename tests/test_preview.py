@@ -416,3 +416,27 @@ def test_the_exact_preview_is_the_loads_at_its_leads_on_and_off_the_grid(sea_a):
             np.testing.assert_allclose(p.yaw, N, rtol=1e-9, atol=1e-12 * np.abs(N).max())
     short = ExactPreview(loads, vessel.restoring, span=2.125).preview(0.0)
     np.testing.assert_allclose(short.lead, 0.125 * np.arange(18), atol=1e-12)
+
+
+def test_the_surrogates_biases_and_current_are_what_they_say(sea_a):
+    """At correlation 1 the surrogate is the exact preview apart from its stated errors: a phase error of pi and
+    a gain error of 0.1 give -1.1 times the exact loads; an unknown current U_c advances each component's phase
+    by k U_c per second of lead, with the deep-water wavenumber k = w^2 / g - summed here directly in numpy."""
+    from plant.sensors.preview_sensors import ExactPreview
+
+    real, loads, vessel = sea_a
+    t = 40.0
+    exact = ExactPreview(loads, vessel.restoring, update_period=2.5, latency=1.0).preview(t)
+    biased = SurrogatePreview(loads, vessel.restoring, 1.0, seed=0, gain_error=0.1, phase_error=math.pi).preview(t)
+    np.testing.assert_allclose(biased.lead, exact.lead)
+    np.testing.assert_allclose(biased.roll, -1.1 * exact.roll, rtol=1e-9, atol=1e-12 * np.abs(exact.roll).max())
+    np.testing.assert_allclose(biased.yaw, -1.1 * exact.yaw, rtol=1e-9, atol=1e-12 * np.abs(exact.yaw).max())
+    current = 0.8
+    p = SurrogatePreview(loads, vessel.restoring, 1.0, seed=0, current=current).preview(t)
+    t_obs = 37.5  # the newest forecast at 40 s: observed at 37.5 s, available 1 s later
+    lead_obs = t + p.lead - t_obs
+    k = real.omega**2 / 9.81  # plant.units.G
+    gain = np.asarray(loads.gain)[1] / vessel.restoring
+    phase = np.outer(t + p.lead, real.omega_e) + np.outer(lead_obs, k * current)
+    want = np.real(np.exp(1j * phase) @ (gain * real.complex_amplitude))
+    np.testing.assert_allclose(p.roll, want, rtol=1e-8, atol=1e-10 * np.abs(want).max())
