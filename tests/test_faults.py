@@ -273,3 +273,17 @@ def test_the_gate_uses_the_larger_of_the_model_and_running_innovation_variance(b
     before = kf.rejections["gated"]
     kf.update(y)
     assert kf.rejections["gated"] == before
+
+
+def test_the_motion_sensors_default_noise_is_the_documented_one():
+    """0.05 deg/s, 0.05 deg/s, 0.05 deg and 0.1 deg (plant.sensors.motion): the sample standard deviations of
+    20000 measurements of a still ship lie within 3 % of them (the sample SD's relative error is 1/sqrt(2n) =
+    0.5 %), and R is their square."""
+    from plant.sensors.motion import Sensors
+
+    want = np.radians([0.05, 0.05, 0.05, 0.1])
+    s = Sensors(seed=5)
+    np.testing.assert_allclose(s.noise_std, want, rtol=1e-15)
+    np.testing.assert_allclose(np.diag(s.covariance), want**2, rtol=1e-15)
+    y = np.array([s.measure(0.0, 0.0, 0.0, 0.0) for _ in range(20000)])
+    np.testing.assert_allclose(y.std(axis=0), want, rtol=0.03)
