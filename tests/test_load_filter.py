@@ -207,3 +207,24 @@ def test_model_step_timing_benchmark_runs(tmp_path):
     # 0.25 s period (a tenth of it, on a shared machine).
     assert data["ratio"] == pytest.approx(best["load"] / best["slides"], rel=1e-12)
     assert 0 < best["slides"] < 0.025 and 0 < best["load"] < 0.025
+
+
+def test_the_forecast_helpers_refuse_records_that_do_not_fit():
+    """``kstep_forecasts`` needs at least one sample more than its steps (steps + 1 samples give one forecast,
+    worked here by hand: A x + B u applied twice); ``filtered_states`` a 2-D y of one row per input."""
+    from estimation import AugmentedKalmanFilter
+    from estimation.forecast import filtered_states
+
+    A, B = np.array([[0.5, 0.0], [0.0, 0.25]]), np.array([1.0, 2.0])
+    X, u = np.array([[1.0, 1.0], [0.0, 0.0], [9.0, 9.0]]), np.array([1.0, -1.0, 0.0])
+    out = kstep_forecasts(A, B, X, u, 2)
+    assert out.shape == (1, 2, 2)
+    first = A @ X[0] + B * u[0]
+    np.testing.assert_allclose(out[0], [first, A @ first + B * u[1]])
+    with pytest.raises(ValueError, match="record of 3 samples too short for 3 steps"):
+        kstep_forecasts(A, B, X, u, 3)
+    kf = AugmentedKalmanFilter(np.eye(2), np.ones(2), np.eye(2), np.eye(2), np.eye(2))
+    with pytest.raises(ValueError, match=r"y must be \(n, p\) and u \(n,\)"):
+        filtered_states(kf, np.zeros(3), np.zeros(3))
+    with pytest.raises(ValueError, match=r"y must be \(n, p\) and u \(n,\)"):
+        filtered_states(kf, np.zeros((3, 2)), np.zeros(4))
