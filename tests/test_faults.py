@@ -287,3 +287,30 @@ def test_the_motion_sensors_default_noise_is_the_documented_one():
     np.testing.assert_allclose(np.diag(s.covariance), want**2, rtol=1e-15)
     y = np.array([s.measure(0.0, 0.0, 0.0, 0.0) for _ in range(20000)])
     np.testing.assert_allclose(y.std(axis=0), want, rtol=0.03)
+
+
+def test_each_fault_kind_spoils_the_measurement_as_documented():
+    """``corrupt`` by hand for every kind of FAULT_KINDS (kinds built at run time, as from a file or the command
+    line, so that nothing rests on string interning): roll NaN, all NaN, no measurement, +inf roll, every channel
+    1e3 / 1e9 / 1.7e308, the last good sample, negated, +10 deg on roll, the sample 2 s (8 samples) before, the
+    previous sample."""
+    from plant.sensors.motion import FAULT_KINDS, corrupt
+
+    history = [np.full(4, float(k)) for k in range(12)]
+    y, good = history[-1], np.array([7.0, 7.5, 8.0, 8.5])
+    nan = math.nan
+    want = {"nan_one": [11, 11, nan, 11], "nan_all": [nan] * 4, "none": None, "inf": [11, 11, math.inf, 11],
+            "big_1e3": [1e3] * 4, "big_1e9": [1e9] * 4, "overflow": [1.7e308] * 4, "stuck": good,
+            "sign_flip": [-11] * 4, "bias_phi": [11, 11, 11 + 10 * math.pi / 180, 11], "delayed": [3] * 4,
+            "duplicated": [10] * 4}
+    assert set(want) == set(FAULT_KINDS)
+    for kind, expected in want.items():
+        runtime = "".join(list(kind))
+        out = corrupt(y, runtime, history, good)
+        if expected is None:
+            assert out is None
+        else:
+            np.testing.assert_array_equal(out, np.asarray(expected, dtype=float), err_msg=kind)
+    # Early in a record the delayed and duplicated samples are the first one.
+    np.testing.assert_array_equal(corrupt(history[1], "delayed", history[:2], good), history[0])
+    np.testing.assert_array_equal(corrupt(history[0], "duplicated", history[:1], good), history[0])

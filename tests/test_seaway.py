@@ -199,3 +199,22 @@ def test_the_elevation_at_a_moving_ship_oscillates_at_the_encounter_frequency():
                   phase=np.array([0.3]))
     t = np.linspace(0.0, 60.0, 241)
     np.testing.assert_allclose(one.elevation(t), np.cos(we * t + 0.3), atol=1e-12)
+
+
+def test_the_spectra_take_a_calm_sea_and_zero_frequency_and_refuse_what_is_not_a_sea():
+    """hs = 0 (calm water) gives a zero spectrum and omega = 0 a zero density (each spectrum's limit there);
+    a negative height or frequency, or a non-finite one, is refused."""
+    from plant.sea.spectra import ittc_spectrum, jonswap_spectrum, pierson_moskowitz_spectrum
+
+    w = np.array([0.0, 0.3, 0.6, 1.2])
+    for spectrum, period in ((ittc_spectrum, 7.0), (pierson_moskowitz_spectrum, 9.0), (jonswap_spectrum, 9.0)):
+        np.testing.assert_array_equal(spectrum(w, 0.0, period), np.zeros(4))
+        s = spectrum(w, 3.0, period)
+        assert s[0] == 0.0 and np.all(s[1:] > 0)
+        with pytest.raises(ValueError, match="hs .significant wave height. must be >= 0 and finite"):
+            spectrum(w, -0.1, period)
+        with pytest.raises(ValueError, match="hs .significant wave height. must be >= 0 and finite"):
+            spectrum(w, float("nan"), period)
+        for bad in (np.array([-0.1, 0.5]), np.array([np.inf])):
+            with pytest.raises(ValueError, match="omega must be finite and >= 0"):
+                spectrum(bad, 3.0, period)
