@@ -55,3 +55,37 @@ def test_every_controller_implements_the_interface(beam_model, noise):
     assert tel.status == "solved" and tel.fallback_count == 0 and not tel.used_fallback
     assert tel.fault_counts == dict.fromkeys(FAULT_KINDS, 0)
     assert comp.telemetry == Telemetry() and comp.telemetry.status == "n/a"
+
+
+def test_the_measures_are_the_records_statistics_by_hand():
+    """On one short realisation, the measures ``rrs`` tabulates, recomputed here from the simulated record: roll
+    and rudder RMS (mean removed), the fractions of samples at the angle limit (|delta| >= u_max (1 - 1e-6)) and
+    at the rate limit (|d delta / dt| >= rate (1 - 1e-3), the rate in rad/s)."""
+    from rhc.studies.experiment import ExperimentConfig, Realisation
+
+    cfg = ExperimentConfig(duration=60.0, identification_time=120.0)
+    real = Realisation(cfg, 4)
+    res = real.evaluate("rhc")
+    m = real.measures("rhc")
+    assert m.roll_rms == pytest.approx(np.std(res.state[:, 4]), rel=1e-12)
+    assert m.rudder_rms == pytest.approx(np.std(res.delta), rel=1e-12)
+    assert m.fraction_at_angle_limit == np.mean(np.abs(res.delta) >= cfg.u_max * (1 - 1e-6))
+    at_rate = np.mean(np.abs(res.delta_rate) >= cfg.rate * (1 - 1e-3))
+    assert m.fraction_at_rate_limit == at_rate and 0.05 < at_rate < 0.95
+
+
+def test_summaries_average_every_measure_of_the_records():
+    """``summarise``: per controller, the mean and SD of every numeric field after the record's labels
+    (``roll_rms_deg`` first) and of the extra fields, and the sums of the counts, by hand on two records."""
+    from rhc.studies.runner import EXTRA_FIELDS, RECORD_FIELDS, summarise
+
+    numeric = [f for f in RECORD_FIELDS[4:] + EXTRA_FIELDS if f not in ("bound_violations", "fallbacks", "faults")]
+    assert numeric[0] == "roll_rms_deg"
+    recs = [{"controller": "rhc", "disturbance": "load", "horizon": 10, "realisation": i,
+             **{f: float(j + 2 * i) for j, f in enumerate(numeric)},
+             "bound_violations": 0, "fallbacks": 3 + i, "faults": i} for i in range(2)]
+    entry = summarise(recs)[("rhc",)]
+    assert entry["n"] == 2 and entry["fallbacks"] == 3 + 4 and entry["faults"] == 1
+    for j, f in enumerate(numeric):
+        assert entry[f] == pytest.approx(j + 1.0), f
+        assert entry[f + "_std"] == pytest.approx(1.0), f

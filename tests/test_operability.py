@@ -159,3 +159,12 @@ def test_every_engine_runs_its_tasks_on_one_blas_thread_whatever_the_caller_set(
                 out = engine.map(_blas_threads, [0, 1])
             assert all(o and set(o) == {1} for o in out), (scheduler, out)
         assert set(_blas_threads(None)) == {2}
+
+
+@pytest.mark.parametrize("scheduler", ["none", "local"])
+def test_progress_counts_the_tasks_done_from_one_to_all(scheduler):
+    """``progress(done, total)`` after each task: done runs 1, 2, .., total (never 0), whatever the order."""
+    calls = []
+    with Engine(scheduler, 2) as engine:
+        engine.map(abs, [-1, -2, -3], progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(1, 3), (2, 3), (3, 3)]

@@ -107,3 +107,16 @@ def test_local_dask_cluster_gives_the_serial_numbers():
     parallel = run_study(scheduler="local", workers=2, **kw)["runs"]
     assert serial == parallel
     assert len(serial) == 2 * 2 * 3
+
+
+def test_a_simulator_run_from_another_start_time_sails_that_times_waves():
+    """The simulator keeps the wave series of its last window: a run of the same length from another ``t0``
+    must sail that time's waves, as a fresh simulator does (the cache is keyed by start time and length)."""
+    sc = scenario("A")
+    real = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(2), 200)
+    loads = WaveLoads.for_vessel(NavalVessel(), Rudder(), real)
+    sim = ShipSimulator(NavalVessel(), Rudder(), sc.speed, loads)
+    sim.run(None, 20.0, 0.0)
+    again = sim.run(None, 20.0, 100.0)[0]
+    fresh = ShipSimulator(NavalVessel(), Rudder(), sc.speed, loads).run(None, 20.0, 100.0)[0]
+    np.testing.assert_array_equal(again.roll, fresh.roll)

@@ -204,3 +204,16 @@ def test_rudder_forces_by_hand():
     X, Y, K, N = rudder.forces(0.3, 7.7)
     assert (X, Y) == (pytest.approx(-drag, rel=1e-12), pytest.approx(q * cl, rel=1e-12))
     assert (K, N) == (pytest.approx(-2.61 * q * cl, rel=1e-12), pytest.approx(-19.82 * q * cl, rel=1e-12))
+
+
+def test_the_cached_linearisation_is_the_callers_own_copy():
+    """``lateral_model`` caches per (hull, rudder, speed): a caller that writes into the matrices it got (as a
+    design study might) leaves the next caller's untouched."""
+    from plant.hulls.linearize import lateral_model
+
+    first = lateral_model(NavalVessel(), Rudder(), 7.717)
+    kept = [m.copy() for m in first]
+    for m in first:
+        m[...] = 0.0
+    for m, want in zip(lateral_model(NavalVessel(), Rudder(), 7.717), kept, strict=True):
+        np.testing.assert_array_equal(m, want)
