@@ -217,3 +217,31 @@ def test_the_cached_linearisation_is_the_callers_own_copy():
         m[...] = 0.0
     for m, want in zip(lateral_model(NavalVessel(), Rudder(), 7.717), kept, strict=True):
         np.testing.assert_array_equal(m, want)
+
+
+def test_the_dropping_stall_halves_the_lift_over_the_documented_angle_and_holds_there():
+    """stall="drop": C_L = a C_La up to the stall angle, then falls linearly to half the stall lift over
+    STALL_DROP_ANGLE and stays at half beyond (by hand at the stall, a quarter, half, all and twice the drop
+    angle past it, both signs); a stall angle at or past pi/2 (degrees given as radians) is refused."""
+    from plant.rudder import STALL_DROP_ANGLE
+
+    r = Rudder(stall="drop")
+    cl_stall = r.lift_slope * r.stall_angle
+    past = np.array([0.0, 0.25, 0.5, 1.0, 2.0])
+    want = cl_stall * np.array([1.0, 0.875, 0.75, 0.5, 0.5])
+    np.testing.assert_allclose(r.lift_coefficient(r.stall_angle + past * STALL_DROP_ANGLE), want, rtol=1e-12)
+    np.testing.assert_allclose(r.lift_coefficient(-(r.stall_angle + past * STALL_DROP_ANGLE)), -want, rtol=1e-12)
+    assert r.lift_coefficient(0.5 * r.stall_angle) == pytest.approx(0.5 * cl_stall)
+    for bad in (math.pi / 2, 2.0, 23.0):
+        with pytest.raises(ValueError, match="looks like degrees"):
+            Rudder(stall_angle=bad)
+
+
+def test_the_machinery_resets_amidships_by_default():
+    from plant.rudder import RudderMachinery
+
+    m = RudderMachinery()
+    m.reset(0.2)
+    m.advance(-0.3, 1.0)
+    m.reset()
+    assert m.delta == 0.0
