@@ -218,3 +218,15 @@ def test_the_spectra_take_a_calm_sea_and_zero_frequency_and_refuse_what_is_not_a
         for bad in (np.array([-0.1, 0.5]), np.array([np.inf])):
             with pytest.raises(ValueError, match="omega must be finite and >= 0"):
                 spectrum(bad, 3.0, period)
+
+
+def test_a_calm_seas_band_is_the_ship_wave_band_and_a_realisation_needs_a_real_speed():
+    """A calm sea (hs 0) has no variance to bound: its band is the documented 0.1-3 rad/s; a realisation is
+    refused a negative or non-finite ship speed."""
+    from plant.sea.seaway import SeaState
+
+    assert SeaState(0.0, 7.0, math.pi / 2).band() == (0.1, 3.0)
+    sea = SeaState(2.5, 7.5, math.pi / 2)
+    for bad in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="speed must be >= 0 and finite"):
+            WaveRealisation.sample(sea, bad, 0, 10)

@@ -112,7 +112,8 @@ class SeaState:
         return jonswap_spectrum(omega, self.hs, tp, self.gamma)
 
     def band(self, fraction_out: float = 1e-3) -> tuple[float, float]:
-        """Frequency band ``[w_lo, w_hi]`` outside which lies ``fraction_out`` of the variance (0 < f < 1)."""
+        """Frequency band ``[w_lo, w_hi]`` outside which lies ``fraction_out`` of the variance (0 < f < 1); for
+        a calm sea (no variance) 0.1-3 rad/s, the band of ship-relevant waves."""
         if not (isinstance(fraction_out, int | float) and 0 < fraction_out < 1):
             raise ValueError(f"fraction_out must be a fraction in (0, 1), got {fraction_out!r}")
         w = np.linspace(1e-3, 12.0, 24000)
