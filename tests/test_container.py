@@ -212,3 +212,101 @@ def test_the_wave_roll_moment_off_beam_is_the_slope_averaged_along_the_hull(head
     want = 1j * EFFECTIVE_SLOPE * ship.restoring * mean
     np.testing.assert_allclose(gain[1], want, rtol=1e-6, atol=1e-6 * np.abs(want).max())
     assert not np.any(gain[0]) and not np.any(gain[2])
+
+
+def _container_m(x, ui):
+    """MSS ``container.m`` (tests/data/mss_container), transcribed statement by statement, for the comparison
+    below: x = [u v r x y psi p phi delta n], ui = [delta_c (rad), n_c (rpm)]."""
+    L = 175
+    U = math.sqrt(x[0] ** 2 + x[1] ** 2)
+    delta_max, Ddelta_max, n_max = 10, 5, 160
+    delta_c = ui[0]
+    n_c = ui[1] / 60 * L / U
+    u, v = x[0] / U, x[1] / U
+    p, r = x[6] * L / U, x[2] * L / U
+    phi, psi = x[7], x[5]
+    delta, n = x[8], x[9] / 60 * L / U
+    m, mx, my = 0.00792, 0.000238, 0.007049
+    Ix, alphay, lx = 0.0000176, 0.05, 0.0313
+    ly, Iz = 0.0313, 0.000456
+    Jx, Jz = 0.0000034, 0.000419
+    g, nabla, AR, Delta, D, GM = 9.81, 21222, 33.0376, 1.8219, 6.533, 0.3 / L
+    rho, t = 1025, 0.175
+    W = rho * g * nabla / (rho * L**2 * U**2 / 2)
+    Xuu, Xvr, Xrr, Xphiphi, Xvv = -0.0004226, -0.00311, 0.00020, -0.00020, -0.00386
+    Kv, Kr, Kp, Kphi, Kvvv, Krrr = 0.0003026, -0.000063, -0.0000075, -0.000021, 0.002843, -0.0000462
+    Kvvr, Kvrr, Kvvphi, Kvphiphi, Krrphi, Krphiphi = -0.000588, 0.0010565, -0.0012012, -0.0000793, -0.000243, 0.00003569
+    Yv, Yr, Yp, Yphi, Yvvv, Yrrr = -0.0116, 0.00242, 0, -0.000063, -0.109, 0.00177
+    Yvvr, Yvrr, Yvvphi, Yvphiphi, Yrrphi, Yrphiphi = 0.0214, -0.0405, 0.04605, 0.00304, 0.009325, -0.001368
+    Nv, Nr, Np, Nphi, Nvvv, Nrrr = -0.0038545, -0.00222, 0.000213, -0.0001424, 0.001492, -0.00229
+    Nvvr, Nvrr, Nvvphi, Nvphiphi, Nrrphi, Nrphiphi = -0.0424, 0.00156, -0.019058, -0.0053766, -0.0038592, 0.0024195
+    kk, epsilon, xR, wp, tau, xp = 0.631, 0.921, -0.5, 0.184, 1.09, -0.526
+    cpv, cpr, ga, cRr, cRrrr, cRrrv = 0.0, 0.0, 0.088, -0.156, -0.275, 1.96
+    cRX, aH, zR, xH = 0.71, 0.237, 0.033, -0.48
+    m11, m22, m32, m42, m33, m44 = m + mx, m + my, -my * ly, my * alphay, Ix + Jx, Iz + Jz
+    if abs(delta_c) >= delta_max * math.pi / 180:
+        delta_c = math.copysign(delta_max * math.pi / 180, delta_c)
+    delta_dot = delta_c - delta
+    if abs(delta_dot) >= Ddelta_max * math.pi / 180:
+        delta_dot = math.copysign(Ddelta_max * math.pi / 180, delta_dot)
+    n_c, n = n_c * U / L, n * U / L
+    if abs(n_c) >= n_max / 60:
+        n_c = math.copysign(n_max / 60, n_c)
+    Tm = 5.65 / n if n > 0.3 else 18.83
+    n_dot = 1 / Tm * (n_c - n) * 60
+    vR = ga * v + cRr * r + cRrrr * r**3 + cRrrv * r**2 * v
+    uP = u * ((1 - wp) + tau * ((v + xp * r) ** 2 + cpv * v + cpr * r))
+    J = uP * U / (n * D)
+    KT = 0.527 - 0.455 * J
+    uR = uP * epsilon * math.sqrt(1 + 8 * kk * KT / (math.pi * J**2))
+    alphaR = delta + math.atan(vR / uR)
+    FN = -((6.13 * Delta) / (Delta + 2.25)) * (AR / L**2) * (uR**2 + vR**2) * math.sin(alphaR)
+    T = 2 * rho * D**4 / (U**2 * L**2 * rho) * KT * n * abs(n)
+    X = (Xuu * u**2 + (1 - t) * T + Xvr * v * r + Xvv * v**2 + Xrr * r**2 + Xphiphi * phi**2
+         + cRX * FN * math.sin(delta) + (m + my) * v * r)
+    Y = (Yv * v + Yr * r + Yp * p + Yphi * phi + Yvvv * v**3 + Yrrr * r**3 + Yvvr * v**2 * r + Yvrr * v * r**2
+         + Yvvphi * v**2 * phi + Yvphiphi * v * phi**2 + Yrrphi * r**2 * phi + Yrphiphi * r * phi**2
+         + (1 + aH) * FN * math.cos(delta) - (m + mx) * u * r)
+    K = (Kv * v + Kr * r + Kp * p + Kphi * phi + Kvvv * v**3 + Krrr * r**3 + Kvvr * v**2 * r + Kvrr * v * r**2
+         + Kvvphi * v**2 * phi + Kvphiphi * v * phi**2 + Krrphi * r**2 * phi + Krphiphi * r * phi**2
+         - (1 + aH) * zR * FN * math.cos(delta) + mx * lx * u * r - W * GM * phi)
+    N = (Nv * v + Nr * r + Np * p + Nphi * phi + Nvvv * v**3 + Nrrr * r**3 + Nvvr * v**2 * r + Nvrr * v * r**2
+         + Nvvphi * v**2 * phi + Nvphiphi * v * phi**2 + Nrrphi * r**2 * phi + Nrphiphi * r * phi**2
+         + (xR + aH * xH) * FN * math.cos(delta))
+    detM = m22 * m33 * m44 - m32**2 * m44 - m42**2 * m33
+    return np.array([
+        X * (U**2 / L) / m11,
+        -((-m33 * m44 * Y + m32 * m44 * K + m42 * m33 * N) / detM) * (U**2 / L),
+        ((-m42 * m33 * Y + m32 * m42 * K + N * m22 * m33 - N * m32**2) / detM) * (U**2 / L**2),
+        (math.cos(psi) * u - math.sin(psi) * math.cos(phi) * v) * U,
+        (math.sin(psi) * u + math.cos(psi) * math.cos(phi) * v) * U,
+        math.cos(phi) * r * (U / L),
+        ((-m32 * m44 * Y + K * m22 * m44 - K * m42**2 + m32 * m42 * N) / detM) * (U**2 / L**2),
+        p * (U / L),
+        delta_dot,
+        n_dot])
+
+
+@pytest.mark.parametrize("x, ui", [
+    # straight ahead at 7 m/s, 67 rpm; turning and heeled with the rudder over; a slow shaft (n <= 0.3, the
+    # other time constant) with a command past the rudder's and shaft's limits; drifting with a yaw rate
+    ([7.0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 67.0], [0.0, 67.0]),
+    ([6.5, 0.4, 0.01, 10, 20, 0.3, 0.02, 0.05, 0.1, 80.0], [0.05, 90.0]),
+    ([4.0, -0.3, -0.02, 0, 0, -1.0, -0.01, -0.08, -0.15, 15.0], [0.5, 200.0]),
+    ([8.0, 0.8, 0.03, 0, 0, 2.0, 0.05, 0.1, 0.17, 120.0], [-0.5, -10.0]),
+])
+def test_the_hulls_derivatives_are_mss_container_m(x, ui):
+    """``ContainerShip.derivatives`` against ``container.m`` transcribed above, to rounding: every state's
+    derivative, the rudder and shaft machinery included."""
+    np.testing.assert_allclose(ContainerShip().derivatives(x, ui), _container_m(x, ui), rtol=1e-10, atol=1e-14)
+
+
+def test_the_particulars_are_container_ms():
+    """Main dimensions and limits as ``container.m`` states them: L 175 m, B 25.40 m, draught d 8.50 m,
+    nabla 21222 m^3, GM 0.3 m, propeller D 6.533 m, rudder area 33.0376 m^2, 10 deg, 5 deg/s, 160 rpm."""
+    s = ContainerShip()
+    assert (s.L, s.B, s.draught, s.nabla, s.GM, s.D, s.rho, s.g) == (175.0, 25.40, 8.50, 21222.0, 0.3, 6.533,
+                                                                        1025.0, 9.81)
+    assert (s.delta_max, s.rate_max, s.n_max) == (10.0 * DEG, 5.0 * DEG, 160.0)
+    assert ContainerRudder().area == 33.0376
+    assert (s.length, s.beam) == (175.0, 25.40) and s.draught == 8.50
