@@ -14,12 +14,11 @@ which includes the latency's cost), fallbacks of each.
 Usage: python benchmarks/cosim_closed_loop.py [--realisations 1] [--seed 0] [--quick] [--out DIR]
 """
 
-import argparse
-import json
-import os
 import shutil
 import tempfile
 from pathlib import Path
+
+from _report import realisation_parser, write_report
 
 from plant import seakeeping as sk
 from plant.scenarios import scenario
@@ -27,7 +26,6 @@ from rhc.export.fmu import export_fmu
 from rhc.studies.cosim import OnePeriodLate, build_ship_fmu, run_closed_loop, system_structure
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
-RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 GOAL_POINTS = 0.5
 
 
@@ -55,12 +53,7 @@ def run(case: str, seed: int, duration: float, ship_fmu: Path) -> dict:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(prog="cosim_closed_loop.py", description=__doc__.split("\n")[0])
-    p.add_argument("--realisations", type=int, default=1, help="realisations per case (default 1)")
-    p.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
-    p.add_argument("--quick", action="store_true", help="case A, one realisation of 60 s (what the test runs)")
-    p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
-    args = p.parse_args()
+    args = realisation_parser("cosim_closed_loop.py", __doc__, 1, "case A, one realisation of 60 s").parse_args()
     cases, realisations, duration = (("A",), 1, 60.0) if args.quick else (("A", "B"), args.realisations, 300.0)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -79,9 +72,7 @@ def main() -> None:
                "late_goal_met": worst_late <= GOAL_POINTS, "rrs_run_goal_met": worst_run <= GOAL_POINTS}
     print(f"libcosim against the late Python loop: at most {worst_late:.2g} point (goal {GOAL_POINTS}); against "
           f"rrs run: at most {worst_run:.2f} points (the latency's cost included)")
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "cosim_closed_loop.json"), "w") as fh:
-        json.dump({"quick": args.quick, "seed": args.seed, "rows": rows, **summary}, fh, indent=1)
+    write_report(args.out, "cosim_closed_loop", args.quick, args.seed, rows, summary)
 
 
 if __name__ == "__main__":

@@ -14,12 +14,10 @@ Goals (issue 35): roll RMS within a relative 1e-3 of the Python controller's and
 Usage: python benchmarks/export_equivalence.py [--realisations 5] [--seed 0] [--quick] [--out DIR]
 """
 
-import argparse
-import json
-import os
 import tempfile
 
 import numpy as np
+from _report import realisation_parser, write_report
 
 from plant import seakeeping as sk
 from plant.scenarios import scenario
@@ -27,7 +25,6 @@ from plant.units import DEG
 from rhc.export import CController, build_shared, export_c
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
-RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 CONFIGS = (("A", None), ("A", 5.0), ("B", None), ("B", 5.0))
 ROLL_GOAL = 1e-3
 FALLBACK_GOAL = 5  # per 1200 steps
@@ -58,13 +55,8 @@ def run(case: str, limit: float | None, seed: int, duration: float) -> dict:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(prog="export_equivalence.py", description=__doc__.split("\n")[0])
-    p.add_argument("--realisations", type=int, default=5, help="realisations per configuration (default 5)")
-    p.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
-    p.add_argument("--quick", action="store_true", help="case A without the limit, one realisation of 60 s "
-                   "(what the test runs)")
-    p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
-    args = p.parse_args()
+    args = realisation_parser("export_equivalence.py", __doc__, 5,
+                              "case A without the limit, one realisation of 60 s").parse_args()
     configs = CONFIGS[:1] if args.quick else CONFIGS
     realisations, duration = (1, 60.0) if args.quick else (args.realisations, 300.0)
     rows = []
@@ -84,9 +76,7 @@ def main() -> None:
     verdict = "met" if summary["goal_met"] else "missed"
     print(f"worst relative roll RMS difference {worst_roll:.1e} (goal {ROLL_GOAL:g}), worst fallback difference "
           f"{worst_fallbacks:.1f} per 1200 steps (goal {FALLBACK_GOAL}): goal {verdict}")
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "export_equivalence.json"), "w") as fh:
-        json.dump({"quick": args.quick, "seed": args.seed, "rows": rows, **summary}, fh, indent=1)
+    write_report(args.out, "export_equivalence", args.quick, args.seed, rows, summary)
 
 
 if __name__ == "__main__":

@@ -12,20 +12,17 @@ Goals (issue 35): the C step's median <= 0.8x the Python step's and its p99 <= 3
 Usage: python benchmarks/export_timing.py [--realisations 3] [--seed 0] [--quick] [--out DIR]
 """
 
-import argparse
-import json
-import os
 import tempfile
 import time
 
 import numpy as np
+from _report import realisation_parser, write_report
 
 from plant.scenarios import scenario
 from plant.units import DEG
 from rhc.export import CController, build_shared, export_c
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
-RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
 CONFIGS = (("A", None), ("B", 5.0))
 MEDIAN_RATIO_GOAL = 0.8
 P99_GOAL_US = 300.0
@@ -77,12 +74,7 @@ def run(case: str, limit: float | None, seed: int, duration: float) -> dict:
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(prog="export_timing.py", description=__doc__.split("\n")[0])
-    p.add_argument("--realisations", type=int, default=3, help="realisations per configuration (default 3)")
-    p.add_argument("--seed", type=int, default=0, help="first seed (default 0)")
-    p.add_argument("--quick", action="store_true", help="case A, one realisation of 60 s (what the test runs)")
-    p.add_argument("--out", default=RESULTS, help="folder for the JSON (default benchmarks/results)")
-    args = p.parse_args()
+    args = realisation_parser("export_timing.py", __doc__, 3, "case A, one realisation of 60 s").parse_args()
     configs = CONFIGS[:1] if args.quick else CONFIGS
     realisations, duration = (1, 60.0) if args.quick else (args.realisations, 300.0)
     rows = []
@@ -100,9 +92,7 @@ def main() -> None:
                "goal_met": worst_ratio <= MEDIAN_RATIO_GOAL and worst_p99 <= P99_GOAL_US}
     print(f"worst median ratio C / Python {worst_ratio:.2f} (goal {MEDIAN_RATIO_GOAL}), worst C p99 "
           f"{worst_p99:.0f} us (goal {P99_GOAL_US:g}): goal {'met' if summary['goal_met'] else 'missed'}")
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "export_timing.json"), "w") as fh:
-        json.dump({"quick": args.quick, "seed": args.seed, "rows": rows, **summary}, fh, indent=1)
+    write_report(args.out, "export_timing", args.quick, args.seed, rows, summary)
 
 
 if __name__ == "__main__":
