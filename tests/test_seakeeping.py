@@ -147,3 +147,13 @@ def test_the_deck_point_s_acceleration_is_the_rigid_body_one():
         a = np.array([0.0, vd + u * r, v * p]) + np.cross(wd, r_vec) + np.cross(w, np.cross(w, r_vec))
         assert num[k] == pytest.approx(9.81 * np.sin(phi) - a[1] - 0.91 / 3 * pd, rel=1e-12, abs=1e-12)
         assert den[k] == pytest.approx(9.81 * np.cos(phi) - a[2], rel=1e-12)
+
+
+def test_the_rice_rate_of_a_sinusoid_by_hand():
+    """x = A sin(w t) over whole periods: m0 = A^2 / 2, m2 = A^2 w^2 / 2, so the Rice rate is
+    60 / pi * w * exp(-level^2 / A^2) per minute; at level^2 / A^2 = 1.5 (not a whole number) to 1e-4."""
+    A, w = 0.8, 1.3
+    t = np.linspace(0.0, 40 * 2 * np.pi / w, 200001)
+    level = A * np.sqrt(1.5)
+    want = 60.0 / np.pi * w * np.exp(-1.5)
+    assert sk.rice_mii_per_minute(A * np.sin(w * t), t, level) == pytest.approx(want, rel=1e-4)
