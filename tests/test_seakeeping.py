@@ -157,3 +157,14 @@ def test_the_rice_rate_of_a_sinusoid_by_hand():
     level = A * np.sqrt(1.5)
     want = 60.0 / np.pi * w * np.exp(-1.5)
     assert sk.rice_mii_per_minute(A * np.sin(w * t), t, level) == pytest.approx(want, rel=1e-4)
+
+
+def test_the_shaping_filter_fit_recovers_the_filter_that_made_the_spectrum():
+    """A spectrum made by thesis eq. 3.13's filter itself (w0 0.87 rad/s, lambda 0.25) on a coarse grid that
+    misses w0 (its peak sample is below the true peak): the fit returns w0 and lambda to 1e-4."""
+    w0, lam, sigma = 0.87, 0.25, 0.3
+    w = np.linspace(0.2, 2.0, 40)
+    s = (2 * lam * w0 * sigma * w) ** 2 / ((w0 * w0 - w * w) ** 2 + (2 * lam * w0 * w) ** 2) / np.pi
+    assert np.min(np.abs(w - w0)) > 0.01
+    fw0, flam, _ = sk.fit_shaping_filter(w, s)
+    assert fw0 == pytest.approx(w0, rel=1e-4) and flam == pytest.approx(lam, rel=1e-4)
