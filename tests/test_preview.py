@@ -440,3 +440,16 @@ def test_the_surrogates_biases_and_current_are_what_they_say(sea_a):
     phase = np.outer(t + p.lead, real.omega_e) + np.outer(lead_obs, k * current)
     want = np.real(np.exp(1j * phase) @ (gain * real.complex_amplitude))
     np.testing.assert_allclose(p.roll, want, rtol=1e-8, atol=1e-10 * np.abs(want).max())
+
+
+def test_the_radar_forecasts_only_inside_its_zone_and_span(sea_a):
+    """Every lead of a radar forecast, counted from its observation time, lies in the predictable zone and
+    within the span, [zone start, min(zone end, span)], and reaches its end."""
+    real, _, vessel = sea_a
+    r = RadarPreview(real, vessel, Rudder(), seed=0)
+    p = r.preview(90.0)
+    from_obs = p.lead + p.age
+    lo, hi = r.zone
+    assert from_obs.min() >= lo - 1e-9 and from_obs.max() <= min(hi, r.span) + 1e-9
+    # ... up to its end: the last lead on the 0.125 s grid at or before it.
+    assert from_obs.max() == pytest.approx(np.floor(min(hi, r.span) / 0.125 + 1e-9) * 0.125)

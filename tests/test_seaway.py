@@ -230,3 +230,36 @@ def test_a_calm_seas_band_is_the_ship_wave_band_and_a_realisation_needs_a_real_s
     for bad in (-1.0, float("nan"), float("inf")):
         with pytest.raises(ValueError, match="speed must be >= 0 and finite"):
             WaveRealisation.sample(sea, bad, 0, 10)
+
+
+def test_jonswap_takes_the_ittc_peak_period_and_the_band_leaves_out_its_fraction():
+    """Without ``tp`` a JONSWAP sea peaks at the ITTC peak period 1.2958 t1; ``band(f)`` leaves out f of the
+    variance, half on each side (quadrature of the ITTC spectrum, whose m0 is hs^2 / 16)."""
+    from scipy.integrate import quad
+
+    from plant.sea.seaway import SeaState
+    from plant.sea.spectra import ITTC_TP_OVER_T1, ittc_spectrum, jonswap_spectrum
+
+    assert ITTC_TP_OVER_T1 == pytest.approx(1.2958, abs=1e-4)
+    w = np.linspace(0.2, 2.5, 50)
+    np.testing.assert_allclose(SeaState(2.5, 7.5, math.pi / 2, "jonswap").density(w),
+                               jonswap_spectrum(w, 2.5, ITTC_TP_OVER_T1 * 7.5, 3.3), rtol=1e-12)
+    sea = SeaState(2.5, 7.5, math.pi / 2)
+    lo, hi = sea.band(0.01)
+    below = quad(lambda x: float(ittc_spectrum(np.array([x]), 2.5, 7.5)[0]), 1e-6, lo, limit=200)[0]
+    above = quad(lambda x: float(ittc_spectrum(np.array([x]), 2.5, 7.5)[0]), hi, 50.0, limit=200)[0]
+    m0 = 2.5**2 / 16
+    assert below / m0 == pytest.approx(0.005, rel=0.02) and above / m0 == pytest.approx(0.005, rel=0.05)
+
+
+def test_the_harmonic_sum_off_a_uniform_grid_is_the_direct_sum_over_its_chunks():
+    """On times that are not a uniform grid the sum runs in chunks of 2e6 / n_components times: with 1000
+    components and 3000 times (two chunks, the second partial) it equals the direct sum."""
+    from plant.sea.seaway import harmonic_sum
+
+    rng = np.random.default_rng(3)
+    omega = rng.uniform(0.2, 2.0, 1000)
+    coeffs = rng.normal(size=1000) + 1j * rng.normal(size=1000)
+    t = np.sort(rng.uniform(0.0, 500.0, 3000))
+    want = np.real(np.exp(1j * np.outer(t, omega)) @ coeffs)
+    np.testing.assert_allclose(harmonic_sum(t, omega, coeffs), want, rtol=1e-9, atol=1e-9)
