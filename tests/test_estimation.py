@@ -367,4 +367,25 @@ def test_settled_compares_the_newest_estimate_with_the_one_window_samples_before
     assert not est.settled(window=3, tol=5e-3)
     assert est.settled(window=3, tol=0.0121) and not est.settled(window=3, tol=0.0119)
     assert est.settled(window=4, tol=1.013) and not est.settled(window=4, tol=1.011)
-    assert not est.settled(window=5, tol=10.0)
+    assert not est.settled(window=5, tol=10.0) and not est.settled(window=10, tol=10.0)
+
+
+def test_the_shaping_filters_residual_statistics_by_hand():
+    """After 6 samples (5 regressor pairs) the process-noise covariance is the residuals' e'e / (5 - 2) with
+    the current A_w, and the k-step prediction error is x_{k+steps} - A_w^steps x_k, both worked in numpy; a
+    theta0 that is not 4 finite numbers is refused."""
+    est = ShapingFilterEstimator()
+    phi = np.array([0.01, 0.02, 0.015, -0.005, -0.02, -0.01])
+    p = np.array([0.004, 0.001, -0.003, -0.006, 0.0, 0.005])
+    for a, b in zip(p, phi, strict=True):
+        est.update(p=a, phi=b)
+    X = np.column_stack([phi, p])
+    e = X[1:] - X[:-1] @ est.A_w.T
+    np.testing.assert_allclose(est.process_noise_covariance(), e.T @ e / 3, rtol=1e-12)
+    M = est.A_w @ est.A_w
+    np.testing.assert_allclose(est.prediction_error(phi, p, 2), X[2:] - X[:-2] @ M.T, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(est.prediction_error(phi, p, 0), np.zeros((6, 2)), atol=0)
+    for bad in ([1.0, 0.0, 0.0], [1.0, 0.0, 0.0, float("nan")]):
+        with pytest.raises(ValueError, match="theta0 must be 4 finite numbers"):
+            ShapingFilterEstimator(theta0=bad)
+    assert ShapingFilterEstimator(Ts=0.5).Ts == 0.5
