@@ -183,3 +183,39 @@ def test_telemetry_counts_the_fallbacks_and_faults_of_every_model_since_reset():
     assert t.fault_counts["budget_exceeded"] == 1 + 5 + 7
     r.reset()
     assert r.telemetry.fallback_count == 0 and r.telemetry.fault_counts["budget_exceeded"] == 0
+
+
+def test_a_check_is_applied_four_steps_after_it_was_started_and_catches_up_those_steps():
+    """A check starts when the record is full on a multiple of ``every``; APPLY_AFTER = 4 steps later its
+    outcome is applied, and the new filter then catches up the 4 steps that followed the checked record."""
+    from rhc.adaptive import APPLY_AFTER
+
+    assert APPLY_AFTER == 4
+    cfg = replace(ExperimentConfig(), identification_time=120.0, duration=30.0)
+    real = Realisation(cfg, 1)
+    r = ReidentifyingRHC(real.controller("rhc"), real.estimator(), window=30.0, every=5.0)
+    applied = []
+    r._apply = lambda future, since: applied.append((r.steps, since))
+    for y in real.ident.y[:130]:
+        r.step(y)
+    # The record of 120 steps is full at step 120 (a multiple of 20 steps): applied at 124, 4 steps caught up.
+    assert applied == [(124, 4)]
+
+
+def test_a_confirmed_mismatch_switches_once_a_model_is_there():
+    """confirm = 1: a mismatch whose refit was unstable (no controller) leaves the count at 1; the next
+    mismatch with a controller switches, the count being past ``confirm``."""
+    from concurrent.futures import Future
+
+    cfg = replace(ExperimentConfig(), identification_time=120.0, duration=30.0)
+    real, spare = Realisation(cfg, 1), Realisation(cfg, 1)
+    est = real.estimator()
+    r = ReidentifyingRHC(real.controller("rhc"), est, confirm=1)
+    for _ in range(8):
+        r.step(np.array([0.002, 0.0, 0.01, 0.3]))
+    new_ctrl = spare.controller("rhc")
+    for ctrl in (None, new_ctrl):
+        f = Future()
+        f.set_result((1.5, est, None if ctrl is None else est, ctrl))
+        r._apply(f, 2)
+    assert r.controller is new_ctrl and len(r.switch_times) == 1

@@ -287,6 +287,12 @@ def test_the_motion_sensors_default_noise_is_the_documented_one():
     np.testing.assert_allclose(np.diag(s.covariance), want**2, rtol=1e-15)
     y = np.array([s.measure(0.0, 0.0, 0.0, 0.0) for _ in range(20000)])
     np.testing.assert_allclose(y.std(axis=0), want, rtol=0.03)
+    # Noiseless sensors are allowed (R floored at 1e-12 to stay positive definite); a negative SD is not.
+    quiet = Sensors(noise_std=(0.0, 0.0, 0.0, 0.0), seed=0)
+    np.testing.assert_array_equal(quiet.measure(0.1, 0.2, 0.3, 0.4), [0.1, 0.2, 0.3, 0.4])
+    np.testing.assert_array_equal(np.diag(quiet.covariance), [1e-12] * 4)
+    with pytest.raises(ValueError, match="noise_std must be 4 non-negative numbers"):
+        Sensors(noise_std=(0.01, -0.01, 0.01, 0.01))
 
 
 def test_each_fault_kind_spoils_the_measurement_as_documented():
