@@ -345,15 +345,16 @@ def test_the_heel_per_rudder_angle_is_the_step_response_after_2_s_and_in_the_tur
 
 def test_a_rudder_that_does_not_steer_as_one_below_the_centre_of_gravity_is_refused():
     """A rudder above the centre of gravity (roll arm -2.61 m) heels the naval vessel the same way first and in
-    the turn: refused, stating the product; one of 1e-12 m^2 leaves the heading integrator's eigenvalue 0
-    uncontrollable within the PBH tolerance 1e-9 max(1, max |A_ij|): rank 4."""
+    the turn: refused, stating the product; one of 1e-9 m^2 leaves the heading integrator's eigenvalue 0
+    uncontrollable within the PBH tolerance 1e-9 max(1, max |A_ij|) = 1.3e-9 (the PBH matrix's smallest singular
+    value is then 3e-11): rank 4."""
     from plant import NavalVessel, Rudder
 
     with pytest.raises(ValueError, match=r"the product of the first \(2 s\) and the steady heel per rudder angle is "
                                          r"0\.1[0-9]*, expected negative"):
         check_vessel(NavalVessel(), Rudder(roll_arm=-2.61), 7.717)
     with pytest.raises(ValueError, match=r"the PBH rank of \(A, B\) at an eigenvalue with Re >= 0 is 4, expected 5"):
-        check_vessel(NavalVessel(), Rudder(area=1e-12), 7.717)
+        check_vessel(NavalVessel(), Rudder(area=1e-9), 7.717)
 
 
 def test_check_vessel_sails_the_middle_of_the_speed_range_by_default():
