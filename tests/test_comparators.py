@@ -214,7 +214,7 @@ def test_course_autopilot_places_the_heading_poles_on_the_full_linear_hull(speed
     assert abs(slow) == pytest.approx(0.05, rel=0.15) and -slow.real / abs(slow) == pytest.approx(0.8, abs=0.1)
 
 
-@pytest.mark.parametrize("k", [1.0, 0.5, 2.0])
+@pytest.mark.parametrize("k", [1.0, 0.5, 2.0, 0.7])
 def test_a_frequency_scale_moves_every_design_frequency_of_the_cheap_controller(k):
     """Eq. 5.29's parameters on a hull rolling ``k`` times as fast: the high-pass ``T s / (T1 s + 1)`` with
     ``T1 = 70 / k`` puts a pole at ``-k / 70`` and the biproper double pole sits at ``-2.5 k`` (rad/s)."""
@@ -225,3 +225,32 @@ def test_a_frequency_scale_moves_every_design_frequency_of_the_cheap_controller(
     assert w == pytest.approx(k * math.pi / 4)
     assert np.min(np.abs(poles + k / 70.0)) < 1e-9 * k
     assert np.sum(np.abs(poles + 2.5 * k) < 1e-5 * k) == 2
+
+
+@pytest.mark.parametrize("k", [1.0, 0.7])
+def test_a_frequency_scale_moves_the_notches(k):
+    """Eq. 6.10's notch sits at k pi / 4 rad/s (a pole pair of that modulus, the frequency returned); eq. 6.19's
+    two notches at 0.6 k and 1.4 k (returned: k); the 3 rad/s roll-off pole stays."""
+    from rhc.comparators import thesis_design
+
+    for name, pairs, w_want in (("notch", [k * math.pi / 4], k * math.pi / 4), ("double-notch", [0.6 * k, 1.4 * k], k)):
+        C, w = thesis_design(name, G, k)
+        assert w == pytest.approx(w_want, rel=1e-12)
+        moduli = np.abs(control.poles(C))
+        for m in pairs:
+            assert np.sum(np.abs(moduli - m) < 1e-9) == 2, (name, m, moduli)
+        assert np.sum(np.abs(moduli - 3.0) < 1e-9) == 1
+
+
+def test_unknown_designs_and_a_still_autopilot_are_refused():
+    """Only the thesis designs' names are designs (a name sorting before "cheap" too); a course autopilot of
+    zero bandwidth or damping would not steer: refused."""
+    from rhc.comparators import THESIS_DESIGN_NAMES, thesis_design
+
+    for bad in ("bang-bang", "adaptive", "Cheap"):
+        with pytest.raises(ValueError, match=f"unknown comparator '{bad}'; choose from "
+                                             f"{', '.join(THESIS_DESIGN_NAMES)}"):
+            thesis_design(bad, G, 1.0)
+    for kwargs in ({"bandwidth": 0.0}, {"damping": 0.0}, {"bandwidth": float("nan")}):
+        with pytest.raises(ValueError, match="bandwidth and damping must be positive"):
+            CourseAutopilot.design(NavalVessel(), Rudder(), 7.717, **kwargs)
