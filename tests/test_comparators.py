@@ -254,3 +254,12 @@ def test_unknown_designs_and_a_still_autopilot_are_refused():
     for kwargs in ({"bandwidth": 0.0}, {"damping": 0.0}, {"bandwidth": float("nan")}):
         with pytest.raises(ValueError, match="bandwidth and damping must be positive"):
             CourseAutopilot.design(NavalVessel(), Rudder(), 7.717, **kwargs)
+
+
+def test_a_notch_needs_a_damping_below_one():
+    """Eq. 6.6's notch ``s^2 + 2 zeta wn s + wn^2`` is a notch only for zeta < 1: 1 and 1.5 refused."""
+    from rhc.comparators import single_notch
+
+    for zeta in (1.0, 1.5):
+        with pytest.raises(ValueError, match=f"damping must be < 1 for a notch, got {zeta}"):
+            single_notch(G, math.pi / 4, zeta, 3.0)
