@@ -263,3 +263,13 @@ def test_a_notch_needs_a_damping_below_one():
     for zeta in (1.0, 1.5):
         with pytest.raises(ValueError, match=f"damping must be < 1 for a notch, got {zeta}"):
             single_notch(G, math.pi / 4, zeta, 3.0)
+
+
+def test_a_plant_with_a_pole_on_the_imaginary_axis_is_refused():
+    """The designs invert the plant's poles, so a pole at 0 (a marginally stable hull) is refused like an
+    unstable one, naming it."""
+    from rhc.comparators import mirror_rhp_zero
+
+    marginal = control.tf([-1.0, 0.5], [1.0, 1.0, 0.0])  # a right-half-plane zero at 0.5, poles at 0 and -1
+    with pytest.raises(ValueError, match=r"plant must be stable .* poles at \[0\.\] 1/s"):
+        mirror_rhp_zero(marginal)

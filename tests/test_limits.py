@@ -136,3 +136,14 @@ def test_the_cheap_control_limit_is_a_variance_ratio_read_as_an_rms_reduction():
     assert ratio == pytest.approx(0.0027, abs=0.0002)
     assert scenario_bound("A", cfg) == pytest.approx(100 * (1 - ratio**0.5), rel=1e-12)
     assert scenario_bound("A", cfg) == pytest.approx(94.8, abs=0.05)
+
+
+def test_a_plan_plays_its_commands_then_holds_the_last():
+    """``Plan`` gives its commands in order, then holds the last one for as long as it is stepped; ``reset``
+    starts it again."""
+    from rhc.studies.limits import Plan
+
+    plan = Plan([0.1, -0.2, 0.3])
+    assert [plan.step(None) for _ in range(6)] == [0.1, -0.2, 0.3, 0.3, 0.3, 0.3]
+    plan.reset()
+    assert plan.step(None) == 0.1

@@ -168,3 +168,11 @@ def test_progress_counts_the_tasks_done_from_one_to_all(scheduler):
     with Engine(scheduler, 2) as engine:
         engine.map(abs, [-1, -2, -3], progress=lambda done, total: calls.append((done, total)))
     assert calls == [(1, 3), (2, 3), (3, 3)]
+
+
+def test_a_scheduler_port_is_one_of_the_65535():
+    """Ports 1..65535: 65535 passes, 0 and 65536 are refused."""
+    assert check_scheduler("tcp://10.0.0.1:65535") == "tcp://10.0.0.1:65535"
+    for bad in ("tcp://10.0.0.1:65536", "tls://host:0"):
+        with pytest.raises(ValueError, match="scheduler"):
+            check_scheduler(bad)

@@ -223,3 +223,14 @@ def test_the_load_model_s_initial_state_puts_each_measurement_in_its_own_state()
     x = slides.initial_state(y)
     want = {"p_w": 0.1, "phi_w": 0.3, "psi": 0.4}
     assert {k: x[slides.index(k)] for k in want} == want and np.count_nonzero(x) == 3
+
+
+def test_the_horizon_range_is_closed_at_both_ends():
+    """``check_horizon`` takes 1..MAX_HORIZON = 200 samples, both ends included; 0 and 201 are refused."""
+    from rhc.qp import MAX_HORIZON, check_horizon
+
+    assert MAX_HORIZON == 200
+    assert check_horizon(1) == 1 and check_horizon(200) == 200 and check_horizon(np.int64(200)) == 200
+    for bad in (0, 201):
+        with pytest.raises(ValueError, match=rf"horizon N must be in 1..200 samples, got {bad}"):
+            check_horizon(bad)
