@@ -418,3 +418,14 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     assert np.max(np.abs(rec.command[:parted - 1] - py.command[1:parted])) <= TOLERANCE
     assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-3)
     assert rec.fallback_count == pytest.approx(late.telemetry.fallback_count, abs=5)
+
+
+def test_the_exported_bound_templates_are_the_controllers_after_reset(noise):
+    """The description's bound templates (written into the C constants) are the Python controller's bounds as
+    ``reset`` leaves them: the box rows at +-u_max, the first rate row at u_prev = 0 (+-du_max)."""
+    ctrl = RHCController(_model("load"), *noise, horizon=10)
+    desc = describe(ctrl)
+    np.testing.assert_array_equal(desc.lower, ctrl._l)
+    np.testing.assert_array_equal(desc.upper, ctrl._u)
+    assert desc.lower[ctrl._rate_row] == -ctrl.du_max and desc.upper[ctrl._rate_row] == ctrl.du_max
+    np.testing.assert_array_equal(desc.upper[:ctrl.N], np.full(ctrl.N, ctrl.u_max))
