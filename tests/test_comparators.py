@@ -214,7 +214,7 @@ def test_course_autopilot_places_the_heading_poles_on_the_full_linear_hull(speed
     assert abs(slow) == pytest.approx(0.05, rel=0.15) and -slow.real / abs(slow) == pytest.approx(0.8, abs=0.1)
 
 
-@pytest.mark.parametrize("k", [1.0, 0.5, 2.0, 0.7])
+@pytest.mark.parametrize("k", [1.0, 0.5, 2.0, 0.6])
 def test_a_frequency_scale_moves_every_design_frequency_of_the_cheap_controller(k):
     """Eq. 5.29's parameters on a hull rolling ``k`` times as fast: the high-pass ``T s / (T1 s + 1)`` with
     ``T1 = 70 / k`` puts a pole at ``-k / 70`` and the biproper double pole sits at ``-2.5 k`` (rad/s)."""
@@ -273,3 +273,15 @@ def test_a_plant_with_a_pole_on_the_imaginary_axis_is_refused():
     marginal = control.tf([-1.0, 0.5], [1.0, 1.0, 0.0])  # a right-half-plane zero at 0.5, poles at 0 and -1
     with pytest.raises(ValueError, match=r"plant must be stable .* poles at \[0\.\] 1/s"):
         mirror_rhp_zero(marginal)
+
+
+def test_the_prewarp_frequency_lies_below_nyquist():
+    """Tustin prewarping at w maps tan(w Ts / 2): w must lie in (0, pi / Ts); both ends are refused, a frequency
+    just below Nyquist is taken."""
+    from rhc.comparators import DiscreteController
+
+    C = control.tf([1.0], [1.0, 1.0])
+    for bad in (0.0, math.pi / 0.25):
+        with pytest.raises(ValueError, match=r"prewarp must lie in \(0, pi/Ts\)"):
+            DiscreteController(C, Ts=0.25, prewarp=bad)
+    DiscreteController(C, Ts=0.25, prewarp=0.99 * math.pi / 0.25)
