@@ -157,6 +157,8 @@ def test_the_rice_rate_of_a_sinusoid_by_hand():
     level = A * np.sqrt(1.5)
     want = 60.0 / np.pi * w * np.exp(-1.5)
     assert sk.rice_mii_per_minute(A * np.sin(w * t), t, level) == pytest.approx(want, rel=1e-4)
+    # A still deck (no variance) crosses no level.
+    assert sk.rice_mii_per_minute(np.full(t.size, 0.3), t, level) == 0.0
 
 
 def test_the_shaping_filter_fit_recovers_the_filter_that_made_the_spectrum():
