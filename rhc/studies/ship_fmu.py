@@ -7,10 +7,10 @@ time 0 is the end of the open-loop identification, where ``rrs run`` hands the s
 (``plant.simulation.ShipSimulator``, RK4 at the realisation's ``dt``) from the state the last step left; the
 outputs are then the measurement at the step's end (``p``, ``r``, ``phi``, ``psi``: the realisation's noisy
 sensors, drawn in the order ``rrs run`` draws them), ``measurement_valid``, the true roll angle ``roll`` and
-the roll RMS so far ``roll_rms`` (thesis eq. 4.7's record statistic, over every RK4 grid point as
+the roll RMS so far ``roll_rms`` (the record statistic of thesis eq. 4.7 [Macovez2008], over every RK4 grid point as
 ``plant.seakeeping.rms`` takes it). Before the first step the outputs are the measurement at time 0.
 
-Its parameters are ``scenario`` ("A", "B" or "C" of the slides), ``seed`` and ``vessel`` (empty: the naval
+Its parameters are ``scenario`` ("A", "B" or "C" of the slides [DeDona2004]), ``seed`` and ``vessel`` (empty: the naval
 vessel; else a hull reference as ``rrs run --vessel`` takes it). The slave needs the Python environment that
 built it (``rudder-rhc`` and pythonfmu installed): it is a test ship, not a model to hand over.
 """
