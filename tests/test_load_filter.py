@@ -228,3 +228,65 @@ def test_the_forecast_helpers_refuse_records_that_do_not_fit():
         filtered_states(kf, np.zeros(3), np.zeros(3))
     with pytest.raises(ValueError, match=r"y must be \(n, p\) and u \(n,\)"):
         filtered_states(kf, np.zeros((3, 2)), np.zeros(4))
+
+
+def test_the_models_roll_period_and_hull_size_are_the_hulls():
+    """``roll_period`` is 2 pi / w_n of ``roll_mode`` (the ZOH hull block's eigenvalues are exp(s Ts)), with and
+    without the servo state; the hull block has 5 states, 6 with the servo."""
+    import math
+
+    from plant.hulls.linearize import roll_mode
+    from rhc.model import AugmentedModel
+
+    want = 2 * math.pi / roll_mode(NavalVessel(), Rudder(), 7.717)[0]
+    for servo, size in ((0.0, 5), (0.3, 6)):
+        m = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion([0.9, -0.2]), servo=servo)
+        assert m.hull_size == size
+        assert m.roll_period == pytest.approx(want, rel=1e-6)
+
+
+def test_build_load_takes_a_flat_load_column_and_refuses_a_misshapen_one():
+    """Ec may be given as the 5 entries of its one column (the same model as the 5x1 column); a 3x2 array is no
+    load input of a 5-state hull."""
+    from rhc.model import AugmentedModel, ship_load_model
+
+    Ac, Bc, E = ship_load_model(NavalVessel(), Rudder(), 7.717)
+    Ad = ar_companion([0.9, -0.2])
+    column = AugmentedModel.build_load(Ac, Bc, E.reshape(5, 1), Ad)
+    flat = AugmentedModel.build_load(Ac, Bc, E.ravel(), Ad)
+    np.testing.assert_array_equal(flat.A, column.A)
+    with pytest.raises(ValueError, match="Ec must be 5x1"):
+        AugmentedModel.build_load(Ac, Bc, np.ones((3, 2)), Ad)
+
+
+def test_the_slides_model_measures_the_sum_of_ship_and_wave_motion():
+    """Slides eq. (9): y = [p_c + p_w, r, phi_c + phi_w, psi] - the measurement rows by hand over the states."""
+    from conftest import AW_BEAM
+
+    from rhc.model import AugmentedModel
+
+    m = AugmentedModel.for_ship(NavalVessel(), Rudder(), 7.717, AW_BEAM)
+    want = np.zeros((4, m.n))
+    for row, names in enumerate((("p_c", "p_w"), ("r",), ("phi_c", "phi_w"), ("psi",))):
+        for name in names:
+            want[row, m.index(name)] = 1.0
+    np.testing.assert_array_equal(m.C, want)
+
+
+def test_the_models_roll_spectrum_integrates_to_the_lyapunov_variance():
+    """For the slides model the wave states are an output disturbance (block-diagonal A): the roll spectrum
+    ``roll_spectrum`` generates is the wave filter's, and its integral over (0, pi / Ts) is the variance of
+    phi_w from the discrete Lyapunov equation P = A_w P A_w' + Q_d (scipy), to 0.5 %."""
+    from conftest import AW_BEAM
+    from scipy import linalg
+
+    from rhc.model import AugmentedModel, roll_spectrum
+
+    m = AugmentedModel.for_ship(NavalVessel(), Rudder(), 7.717, AW_BEAM)
+    Qd = np.diag([1e-4, 2e-4])
+    w = np.linspace(1e-4, np.pi / m.Ts, 40001)
+    area = np.trapezoid(roll_spectrum(m, Qd, w), w)
+    P = linalg.solve_discrete_lyapunov(np.asarray(AW_BEAM), Qd)
+    sl = m.disturbance_slice
+    i = m.index("phi_w") - sl.start
+    assert area == pytest.approx(P[i, i], rel=5e-3)
