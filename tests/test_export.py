@@ -7,11 +7,14 @@ the same (q, l, u, warm start), the filter on the same measurements and commands
 measurements.
 """
 
+import json
 import math
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -336,7 +339,7 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
         fmu.terminate()
         fmu.freeInstance()
     # libcosim (the OSP master) runs the FMU on the same inputs, set by its override manipulator: the same commands.
-    assert _libcosim_commands(path, desc.Ts, record) == commands
+    assert _libcosim_commands(path, desc.Ts, record, tmp_path) == commands
     # A host without Python (tests/data/fmu_host.c) loads the FMU's library and gives the same commands.
     host = tmp_path / "fmu_host"
     subprocess.run([find_compiler(), "-std=c99", f"-I{tmp_path / 'c'}", str(HOST), "-o", str(host), "-ldl"],
@@ -354,34 +357,25 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     assert [float(v) for v in out.split()] == commands
 
 
-def _libcosim_commands(path: Path, Ts: float, record) -> list[float]:
-    """The controller FMU alone in libcosim, its inputs set before each step by an override manipulator."""
+LIBCOSIM = Path(__file__).resolve().parent / "data" / "libcosim_run.py"
+
+
+def _libcosim(*args: str) -> object:
+    """``tests/data/libcosim_run.py`` in a process of its own (libcosim's threads stay out of this one, whose
+    local Dask workers are forked from it); its JSON output."""
     try:
-        from libcosimpy.CosimExecution import CosimExecution
-        from libcosimpy.CosimManipulator import CosimManipulator
-        from libcosimpy.CosimObserver import CosimObserver
-        from libcosimpy.CosimSlave import CosimLocalSlave
+        import libcosimpy  # noqa: F401
     except ImportError:
         _unavailable("the FMU is run in libcosim with libcosimpy (pip install '.[fmu]')")
-    ex = CosimExecution.from_step_size(step_size=round(Ts * 1e9))  # libcosim's time is in nanoseconds
-    index = ex.add_local_slave(CosimLocalSlave(fmu_path=str(path), instance_name="rhc"))
-    vr = {v.name.decode(): v.reference for v in ex.slave_variables(index)}
-    manipulator, observer = CosimManipulator.create_override(), CosimObserver.create_last_value()
-    ex.add_manipulator(manipulator)
-    ex.add_observer(observer)
-    commands = []
-    for meas, u_prev, psi_ref, *_ in record:
-        manipulator.slave_boolean_values(index, [vr["measurement_valid"], vr["override"]],
-                                         [meas is not None, u_prev is not None])
-        if meas is not None:
-            manipulator.slave_real_values(index, [vr[n] for n in ("p", "r", "phi", "psi")], meas.tolist())
-        if u_prev is not None:
-            manipulator.slave_real_values(index, [vr["u_prev"]], [u_prev])
-        if psi_ref is not None:
-            manipulator.slave_real_values(index, [vr["psi_ref"]], [psi_ref])
-        assert ex.step()
-        commands.append(observer.last_real_values(index, [vr["rudder_command"]])[0])
-    return commands
+    out = subprocess.run([sys.executable, str(LIBCOSIM), *args], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _libcosim_commands(path: Path, Ts: float, record, tmp: Path) -> list[float]:
+    """The controller FMU alone in libcosim, its inputs set before each step by an override manipulator."""
+    inputs = [(None if meas is None else meas.tolist(), u_prev, psi_ref) for meas, u_prev, psi_ref, *_ in record]
+    (tmp / "libcosim_inputs.json").write_text(json.dumps(inputs))
+    return _libcosim("replay", str(path), repr(Ts), str(tmp / "libcosim_inputs.json"))
 
 
 def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_path):
@@ -398,7 +392,7 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     from plant import seakeeping as sk
     from plant.scenarios import scenario
     from rhc.export.fmu import export_fmu
-    from rhc.studies.cosim import OnePeriodLate, build_ship_fmu, run_closed_loop, system_structure
+    from rhc.studies.cosim import OnePeriodLate, build_ship_fmu, system_structure
     from rhc.studies.experiment import ExperimentConfig, Realisation
 
     shipped = Path(__file__).resolve().parents[1] / "docs" / "cosim" / "OspSystemStructure.xml"
@@ -407,7 +401,8 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     export_fmu(real.controller("rhc"), tmp_path / "rhc.fmu")
     build_ship_fmu(tmp_path)
     shutil.copy(shipped, tmp_path)
-    rec = run_closed_loop(tmp_path / "OspSystemStructure.xml", 40.0)
+    rec = SimpleNamespace(**{k: np.asarray(v) if isinstance(v, list) else v
+                             for k, v in _libcosim("loop", str(tmp_path / "OspSystemStructure.xml"), "40.0").items()})
     late = OnePeriodLate(real.controller("rhc"))
     py = real.run_controller(late, "late", {"controller": "rhc"})
     # After libcosim's step k the controller has stepped on the measurement of sample k (the Python step at k)
