@@ -18,7 +18,6 @@ built it (``rudder-rhc`` and pythonfmu installed): it is a test ship, not a mode
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
@@ -71,7 +70,8 @@ class RrsShip(Fmi2Slave):
         self._quiet = Sensors(noise_std=(0.0, 0.0, 0.0, 0.0), seed=0)
         self._t, self._x, self._delta = config.identification, real.x_id, real.d_id
         self.Ts = config.Ts
-        self._rolls: list[np.ndarray] = []
+        # Running sums of the roll over the RK4 grid so far (the step's end point is counted by the next step).
+        self._n, self._sum, self._sum2 = 0, 0.0, 0.0
         self._measure(self._x)
 
     def _measure(self, x) -> None:
@@ -86,25 +86,17 @@ class RrsShip(Fmi2Slave):
             self.log(f"the ship steps once per controller period Ts = {self.Ts} s, got {step_size} s")
             return False
 
-        res, self._x, self._delta = self._ship.run(_Hold(float(self.rudder_command)), self.Ts, self._t, self._x,
+        from rhc.studies.limits import Plan
+
+        res, self._x, self._delta = self._ship.run(Plan([float(self.rudder_command)]), self.Ts, self._t, self._x,
                                                    self._delta, self._quiet, self.Ts)
         self._t += self.Ts
-        self._rolls.append(res.roll[:-1])
-        self.roll_rms = float(np.std(np.concatenate([*self._rolls, [self._x[4]]])))
+        grid = res.roll[:-1]
+        self._n += grid.size
+        self._sum += float(np.sum(grid))
+        self._sum2 += float(np.sum(grid * grid))
+        n, mean = self._n + 1, (self._sum + self._x[4]) / (self._n + 1)
+        self.roll_rms = math.sqrt(max((self._sum2 + self._x[4] ** 2) / n - mean * mean, 0.0))
         self._measure(self._x)
         return True
 
-
-class _Hold:
-    """The input command, held over one step (``plant.simulation.Controller``'s protocol)."""
-
-    telemetry = SimpleNamespace(used_fallback=False, status="input", fallback_count=0, fault_counts={})
-
-    def __init__(self, command: float) -> None:
-        self.command = command
-
-    def step(self, y, u_prev=None) -> float:
-        return self.command
-
-    def reset(self, x0=None) -> None:
-        pass
