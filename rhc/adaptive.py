@@ -246,7 +246,7 @@ class ReidentifyingRHC:
                 ctrl = RHCController(aug, model.augmented_process_noise(), old.measurement_noise, old.weights,
                                      old.N, old.u_max, old.du_max / old.Ts, old.osqp_settings, old.solver,
                                      old.heading_limit, old.heading_constraint, old.heading_margin,
-                                     old.iteration_budget, old.time_budget)
+                                     old.iteration_budget, old.time_budget, old.command_delay)
                 if old.preview_calibrated and len(u) >= 4 * old.N:
                     ctrl.calibrate_preview(y, u, model.loads)
                 n = min(len(u), int(round(self.warm_up / old.Ts)))

@@ -178,6 +178,14 @@ class RHCController:
         may add it to bound the step whatever the machine's load; runs that hit it are not reproducible.
         DAQP checks its limit between active-set iterations, so a solve of one or two iterations ends anyway.
         Either budget leaves the qpsolvers backend alone (it is for comparisons).
+    command_delay : {0, 1}
+        Periods between a measurement and the moment the command computed from it takes effect. 0 (default):
+        at once, the slides' procedure. 1: one period later, as in a loop whose master exchanges values once
+        per period after every unit has stepped (libcosim's fixed-step algorithm, ``rhc.studies.cosim``) or
+        whose computation takes the whole period. The step then predicts the state one period ahead with the
+        command already committed, ``x_{k+1|k} = A x_{k|k} + B u_{k-1}`` (eq. (17)), and plans from there;
+        ``u_prev`` is that committed command (the one acting during the current period), which the rate
+        bound counts from.
 
     Attributes
     ----------
@@ -207,7 +215,7 @@ class RHCController:
                  rate: float | None = None, osqp_settings: dict | None = None, solver: str = "auto",
                  heading_limit: float | None = None, heading_constraint: str = "soft",
                  heading_margin: float = HEADING_MARGIN, iteration_budget: int | None = None,
-                 time_budget: float | None = None) -> None:
+                 time_budget: float | None = None, command_delay: int = 0) -> None:
         if not isinstance(model, AugmentedModel):
             raise TypeError(f"model must be an AugmentedModel, got {type(model).__name__}")
         self.N = check_horizon(horizon)
@@ -237,6 +245,9 @@ class RHCController:
             time_budget = _real("time_budget", time_budget)
             if not (math.isfinite(time_budget) and time_budget > 0):
                 raise ValueError(f"time_budget must be a positive number of seconds, got {time_budget}")
+        if isinstance(command_delay, bool) or command_delay not in (0, 1):
+            raise ValueError(f"command_delay must be 0 or 1 (periods between a measurement and its command taking "
+                             f"effect), got {command_delay!r}")
         if weights is not None and not isinstance(weights, RHCWeights):
             raise TypeError(f"weights must be an RHCWeights, got {type(weights).__name__}")
         n = model.n
@@ -274,6 +285,7 @@ class RHCController:
                 iteration_budget = OSQP_ITERATION_BUDGET if heading_limit is None else OSQP_HEADING_ITERATION_BUDGET
         self.iteration_budget = int(iteration_budget)
         self.time_budget = time_budget
+        self.command_delay = int(command_delay)
         self.preview_calibrated = False
         self.reset()
 
@@ -586,7 +598,7 @@ class RHCController:
         TypeError, ValueError
             If ``y`` is not 4 real numbers (or None), ``u_prev`` is not a real number or ``psi_ref`` is not
             a finite one, or a preview is given to a controller whose model takes none (``model.load_input``
-            None): a programming error, not a sensor fault.
+            None) or to one with ``command_delay`` 1: a programming error, not a sensor fault.
 
         Returns
         -------
@@ -612,17 +624,24 @@ class RHCController:
             if self._fusion is None:
                 raise ValueError("this controller's model takes no preview: build it on the load-disturbance "
                                  "model with load_input (rhc.model.load_columns)")
+            if self.command_delay:
+                raise ValueError("a preview's leads count from the measurement; the step with command_delay 1 "
+                                 "plans from one period later and takes no preview")
             kind, w = self._fusion.fuse(preview, self.kalman.x)
             if kind is None:
                 self.preview_steps += 1
             else:
                 self._faults[kind] += 1
         self.last_preview_used = w is not None
+        if self.command_delay:
+            # The committed command acts over this period: predict across it, then plan from k + 1.
+            self.kalman.predict(self.u_prev)
         plan = self._solve(self.kalman.x, self.u_prev, w)
         u = float(plan[0])
         self._plan = plan
         self.u_prev = u
-        self.kalman.predict(u)
+        if not self.command_delay:
+            self.kalman.predict(u)
         self.steps += 1
         return u
 

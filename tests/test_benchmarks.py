@@ -55,7 +55,7 @@ def _export_equivalence(d):
 
 
 def _cosim_closed_loop(d):
-    # libcosim's loop is the Python controller one period late, whatever the machine (rhc.studies.cosim).
+    # libcosim's loop is rrs run --command-delay 1's, whatever the machine (rhc.studies.cosim, rhc.studies.latency).
     assert d["worst_libcosim_minus_late_points"] == max(abs(r["libcosim_minus_late_points"]) for r in d["rows"])
     assert d["late_goal_met"], d
 

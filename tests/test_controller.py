@@ -376,3 +376,38 @@ def test_a_solver_name_built_at_run_time_is_the_same_name():
     name = "".join(["da", "qp"])
     H, A = 2 * np.eye(2), np.vstack([np.eye(2), [[1.0, -1.0]]])
     assert isinstance(make_backend(name, H, A, -np.ones(3), np.ones(3), {}, 10), DAQPBackend)
+
+
+def test_a_step_with_one_period_of_latency_plans_from_the_state_one_period_ahead(beam_model, noise):
+    """``command_delay=1``: update with ``y_k`` (eq. (18)), predict across the period with the command already
+    acting, ``x_{k+1|k} = A x_{k|k} + B u_{k-1}`` (eq. (17)), and apply the first move of the unconstrained
+    optimum ``-H^-1 F x_{k+1|k}`` of the QP (16) (small motions keep the bounds inactive). The filter is
+    filterpy's own KalmanFilter; the delay-free step's commands differ from these."""
+    from filterpy.kalman import KalmanFilter
+
+    m = beam_model
+    ctrl = RHCController(m, *noise, horizon=10, solver="daqp", command_delay=1)
+    now = RHCController(m, *noise, horizon=10, solver="daqp")
+    kf = KalmanFilter(dim_x=m.n, dim_z=4, dim_u=1)
+    kf.F, kf.B, kf.H, (kf.Q, kf.R) = m.A, m.B, m.C, noise
+    kf.x, kf.P = np.zeros((m.n, 1)), ctrl.kalman.P
+    # Fixed measurements that do not answer the rudder: a short record, before the loop inside the filter grows.
+    t = np.arange(16) * m.Ts
+    Y = 2e-4 * np.column_stack([np.cos(0.9 * t), 0.1 * np.sin(0.3 * t), np.sin(0.9 * t), 0.2 * np.sin(0.2 * t)])
+    u_prev, apart = 0.0, 0.0
+    for y in Y:
+        u = ctrl.step(y)
+        kf.update(y[:, None])
+        kf.predict(u=np.array([[u_prev]]))
+        expected = -np.linalg.solve(ctrl.H, ctrl.F @ kf.x[:, 0])[0]
+        assert abs(expected) < UMAX and abs(expected - u_prev) < DU
+        assert u == pytest.approx(expected, abs=1e-9)
+        apart = max(apart, abs(now.step(y) - u))
+        u_prev = u
+    assert apart > 1e-3 * DEG
+
+
+@pytest.mark.parametrize("delay", [2, -1, True, 0.5, "1"])
+def test_a_command_delay_other_than_0_or_1_periods_is_refused(beam_model, noise, delay):
+    with pytest.raises(ValueError, match="command_delay must be 0 or 1"):
+        RHCController(beam_model, *noise, command_delay=delay)

@@ -37,11 +37,13 @@ def _model(kind: str) -> AugmentedModel:
     return AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
 
 
-# (model, iteration budget, heading limit): the two disturbance models with the default budget (no fallback in
-# these records); one with a budget so small that a fifth of the steps fall back (both sides on the same steps),
-# which exercises the fallback; and the 5 deg heading limit, whose default solver is DAQP.
-CASES = {"slides": ("slides", None, None), "load": ("load", None, None), "slides-budget-60": ("slides", 60, None),
-         "slides-heading-daqp": ("slides", None, 5 * DEG)}
+# (model, iteration budget, heading limit, command delay): the two disturbance models with the default budget (no
+# fallback in these records); one with a budget so small that a fifth of the steps fall back (both sides on the
+# same steps), which exercises the fallback; the 5 deg heading limit, whose default solver is DAQP; and the step
+# that predicts across one period of latency before it plans.
+CASES = {"slides": ("slides", None, None, 0), "load": ("load", None, None, 0),
+         "slides-budget-60": ("slides", 60, None, 0), "slides-heading-daqp": ("slides", None, 5 * DEG, 0),
+         "load-delay-1": ("load", None, None, 1)}
 # Largest difference of a QP solution on the same inputs: OSQP's generated code was bit-identical here, DAQP's
 # sources (compiled with its reassociating flags) within 1e-11.
 QP_TOLERANCE = {"osqp": 1e-12, "daqp": 1e-10}
@@ -58,11 +60,12 @@ def _unavailable(reason: str) -> None:
 def exported(request, tmp_path_factory, noise):
     if find_compiler() is None:
         _unavailable("no C compiler found (cc, gcc or clang; or CC)")
-    kind, budget, heading_limit = CASES[request.param]
+    kind, budget, heading_limit, delay = CASES[request.param]
     model = _model(kind)
 
     def build() -> RHCController:
-        return RHCController(model, *noise, horizon=10, iteration_budget=budget, heading_limit=heading_limit)
+        return RHCController(model, *noise, horizon=10, iteration_budget=budget, heading_limit=heading_limit,
+                             command_delay=delay)
 
     out = tmp_path_factory.mktemp(f"export_{request.param}")
     try:
@@ -204,7 +207,8 @@ def test_the_whole_step_replayed_agrees_to_0_002_deg_and_never_leaves_the_bounds
     assert violations == 0
     # The faults (steps 40-212), the overrides and the heading references (250-350) were all compared.
     assert parted > 360, parted
-    assert (fallbacks > 0) == (ctrl.iteration_budget == 60), fallbacks
+    # Fallbacks compared: a sixth of the steps with the budget of 60, at most one of 400 with the default budget.
+    assert fallbacks > 60 if ctrl.iteration_budget == 60 else fallbacks <= 1, fallbacks
     assert (slacks > 0) == (desc.nh > 0), slacks  # the heading bound was exceeded in the plan, and compared
 
 
@@ -379,9 +383,10 @@ def _libcosim_commands(path: Path, Ts: float, record, tmp: Path) -> list[float]:
 
 
 def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_path):
-    """The controller FMU against the ship FMU (rhc.studies.cosim) in libcosim from the shipped system structure
-    file: the commands of the Python controller one period late (libcosim's Jacobi master) on the same
-    realisation, within the step's tolerance until a fallback only one side takes; the same roll RMS."""
+    """The controller FMU (built with command_delay 1) against the ship FMU (rhc.studies.cosim) in libcosim from
+    the shipped system structure file: the commands of the Python loop with the same latency
+    (``ExperimentConfig.command_delay``, libcosim's Jacobi master) on the same realisation, within the step's
+    tolerance until a fallback only one side takes; the same roll RMS."""
     if find_compiler() is None:
         _unavailable("no C compiler found (cc, gcc or clang; or CC)")
     try:
@@ -392,24 +397,25 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     from plant import seakeeping as sk
     from plant.scenarios import scenario
     from rhc.export.fmu import export_fmu
-    from rhc.studies.cosim import OnePeriodLate, build_ship_fmu, system_structure
+    from rhc.studies.cosim import build_ship_fmu, system_structure
     from rhc.studies.experiment import ExperimentConfig, Realisation
 
     shipped = Path(__file__).resolve().parents[1] / "docs" / "cosim" / "OspSystemStructure.xml"
     assert shipped.read_text() == system_structure("rhc.fmu", "RrsShip.fmu", "A", 0)
-    real = Realisation(ExperimentConfig(scenario=scenario("A"), duration=40.0), 0)
+    real = Realisation(ExperimentConfig(scenario=scenario("A"), duration=40.0, command_delay=1), 0)
     export_fmu(real.controller("rhc"), tmp_path / "rhc.fmu")
     build_ship_fmu(tmp_path)
     shutil.copy(shipped, tmp_path)
     rec = SimpleNamespace(**{k: np.asarray(v) if isinstance(v, list) else v
                              for k, v in _libcosim("loop", str(tmp_path / "OspSystemStructure.xml"), "40.0").items()})
-    late = OnePeriodLate(real.controller("rhc"))
+    late = real.controller("rhc")
     py = real.run_controller(late, "late", {"controller": "rhc"})
     # After libcosim's step k the controller has stepped on the measurement of sample k (the Python step at k)
     # and its command is the one the late Python loop applies at sample k + 1.
     fell_back = np.array([s == "fallback" for s in py.status[:rec.command.size]])
     parted = next((k for k in range(fell_back.size) if fell_back[k] != rec.used_fallback[k]), fell_back.size)
-    assert parted > 80, parted
+    # Both sides fall back on steps 16-18 of this realisation; rounding (1e-6 rad here) decides a later one.
+    assert parted > 60 and np.any(fell_back[:parted]), parted
     assert np.max(np.abs(rec.command[:parted - 1] - py.command[1:parted])) <= TOLERANCE
     assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-3)
     assert rec.fallback_count == pytest.approx(late.telemetry.fallback_count, abs=5)

@@ -138,7 +138,7 @@ def constants_source(desc: StepDescription) -> tuple[str, str]:
         "RRS_RATE_ROW": desc.nvar, "RRS_NSLACK": desc.nvar - desc.N, "RRS_I_PSI": desc.i_psi,
         "RRS_NFAULTS": len(desc.fault_kinds), "RRS_REINIT_AFTER": desc.reinit_after,
         "RRS_INNOVATION_MEMORY": desc.innovation_memory, "RRS_FRAME_GATING": int(desc.frame_gating),
-        "RRS_ITERATION_BUDGET": desc.iteration_budget,
+        "RRS_ITERATION_BUDGET": desc.iteration_budget, "RRS_COMMAND_DELAY": desc.command_delay,
         "RRS_TS": _c_double(desc.Ts),
         "RRS_U_MAX": _c_double(desc.u_max), "RRS_DU_MAX": _c_double(desc.du_max), "RRS_GATE": _c_double(desc.gate),
         "RRS_REINIT_INFLATION": _c_double(desc.reinit_inflation), "RRS_SLACK_SCALE": _c_double(desc.slack_scale),

@@ -5,7 +5,8 @@ stationary gain, its screening limits and gate, the QP's linear-term map, bound 
 rudder bounds) into a ``StepDescription``; ``rhc.export.codegen`` writes exactly these numbers into C, so that
 the C step (``rhc/export/c/rrs_controller.c``) runs the same operations on the same constants in the same order
 as ``RHCController.step``. The step is the one of the slides [DeDona2004]: the filter's update (18), the QP (16)
-with the rudder bounds, the first move applied and the filter's prediction (17).
+with the rudder bounds, the first move applied and the filter's prediction (17); with ``command_delay`` 1 the
+prediction with the committed command comes before the QP, which plans from one period later.
 
 What the C step does not cover is refused here, with the reason: a preview-fusing step (the C step takes no
 preview; a controller whose model could take one is exported as its step without preview), a wall-clock budget
@@ -87,6 +88,9 @@ class StepDescription:
         ``FAULT_KINDS``, in order.
     iteration_budget : int
         Solver iterations per step.
+    command_delay : int
+        ``RHCController.command_delay``: 1 if the step predicts across one period with the committed command
+        before it plans, 0 if it plans from the measurement's instant.
     """
 
     solver: str
@@ -128,6 +132,7 @@ class StepDescription:
     frame_gating: bool
     fault_kinds: tuple[str, ...]
     iteration_budget: int
+    command_delay: int
 
 
 def describe(ctrl: RHCController) -> StepDescription:
@@ -172,7 +177,8 @@ def describe(ctrl: RHCController) -> StepDescription:
         initial_state=_initial_state_map(kf._initial_state, kf.n, kf.p), limits=kf.limits.copy(), gate=kf.gate,
         reinit_after=kf.reinit_after, innovation_memory=augmented_kf.INNOVATION_MEMORY,
         reinit_inflation=augmented_kf.REINIT_INFLATION, frame_gating=augmented_kf.FRAME_GATING,
-        fault_kinds=tuple(FAULT_KINDS), iteration_budget=ctrl.iteration_budget)
+        fault_kinds=tuple(FAULT_KINDS), iteration_budget=ctrl.iteration_budget,
+        command_delay=ctrl.command_delay)
 
 
 def _q_template(ctrl: RHCController) -> np.ndarray:

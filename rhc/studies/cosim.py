@@ -12,7 +12,8 @@ Three pieces (``pip install ".[fmu]"`` brings fmpy, pythonfmu and libcosimpy):
 libcosim's fixed-step master steps every FMU of a step at once and passes outputs on after the step (Jacobi
 order), so in a feedback loop the command computed from the measurement at ``t_k`` reaches the ship at
 ``t_{k+1}``: one period of latency that ``rrs run``'s loop (measure, solve, apply at once) does not have.
-``OnePeriodLate`` gives a Python controller the same latency, for comparing like with like.
+``rhc.studies.latency.OnePeriodLate`` gives a Python loop the same latency, for comparing like with like, and a
+controller exported with ``command_delay=1`` (``RHCController``) predicts across it.
 """
 
 from __future__ import annotations
@@ -49,29 +50,6 @@ class ClosedLoopRecord:
     used_fallback: np.ndarray
     roll_rms: float
     fallback_count: int
-
-
-class OnePeriodLate:
-    """A controller whose command takes effect one period after its measurement, as in libcosim's loop.
-
-    ``step(y)`` returns the command the wrapped controller computed at the previous sample (at the first, its
-    hand-over ``u_prev``), and steps it on ``y``: the order of ``run_closed_loop``'s master.
-    """
-
-    def __init__(self, ctrl) -> None:
-        self.controller = ctrl
-        self._late = float(ctrl.u_prev)
-
-    def step(self, y, u_prev: float | None = None) -> float:
-        out, self._late = self._late, float(self.controller.step(y))
-        return out
-
-    def reset(self, x0=None) -> None:
-        self.controller.reset(x0)
-
-    @property
-    def telemetry(self):
-        return self.controller.telemetry
 
 
 def build_ship_fmu(directory: str | Path) -> Path:

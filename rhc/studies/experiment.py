@@ -57,6 +57,7 @@ from rhc.cost import RHCWeights
 from rhc.model import MEASUREMENTS, AugmentedModel, check_disturbance, load_columns, ship_load_model
 from rhc.qp import check_horizon
 from rhc.settings import HullSettings
+from rhc.studies.latency import OnePeriodLate
 from rhc.studies.preview_feed import PreviewFeed, make_preview_sensor
 
 CONTROLLERS = ("open", "rhc", "cheap", "notch", "double-notch")
@@ -157,6 +158,10 @@ class ExperimentConfig:
     the surrogate and the radar. ``preview_faults`` ``((kind, start, end), ...)`` fails the sensor over those
     seconds of the evaluation window (``plant.sensors.preview_sensors.PreviewFaults``).
 
+    ``command_delay`` (0 or 1 periods) is the loop's latency: with 1, every controller's command takes effect
+    one period after the measurement it was computed from (``rhc.studies.latency.OnePeriodLate``), as in
+    libcosim's fixed-step loop, and the RHC predicts across that period (``RHCController.command_delay``).
+
     ``vessel`` is any hull of the ``plant.hulls.interface.Vessel`` interface (default the naval vessel) and
     ``rudder`` its rudder (None: ``vessel.default_rudder()``). ``rudder_limits = (max angle rad, max rate rad/s)``
     overrides the hull's steering-machinery limits and ``servo`` its servo time constant (s); ``u_max``, ``rate`` and
@@ -201,6 +206,7 @@ class ExperimentConfig:
     preview_noise: float = RADAR_NOISE
     preview_window: float = ASSIMILATION_WINDOW
     preview_faults: tuple = ()
+    command_delay: int = 0
 
     @property
     def rhc_horizon(self) -> int:
@@ -334,6 +340,11 @@ class ExperimentConfig:
             raise ValueError(f"yaw_load must be True, False or 'auto', got {self.yaw_load!r}")
         if self.reidentify and self.disturbance != "load":
             raise ValueError("reidentify needs the load-disturbance model (disturbance='load')")
+        if isinstance(self.command_delay, bool) or self.command_delay not in (0, 1):
+            raise ValueError(f"command_delay must be 0 or 1 (periods), got {self.command_delay!r}")
+        if self.command_delay and self.preview != "none":
+            raise ValueError("a wave preview's leads count from the measurement: it does not run with "
+                             "command_delay 1")
         self._check_preview()
 
     def _check_preview(self) -> None:
@@ -497,7 +508,7 @@ def make_rhc(config: ExperimentConfig, estimator, sensors_cov: np.ndarray) -> RH
     return RHCController(model, Q, sensors_cov, config.rhc_weights, config.rhc_horizon, config.u_max, config.rate,
                          solver=config.solver, heading_limit=config.heading_limit,
                          heading_constraint=config.heading_constraint, heading_margin=config.heading_margin,
-                         iteration_budget=config.iteration_budget)
+                         iteration_budget=config.iteration_budget, command_delay=config.command_delay)
 
 
 def measure(res: SimulationResult, open_res: SimulationResult, name: str, config: ExperimentConfig,
@@ -694,15 +705,20 @@ class Realisation:
 
         ``meta["controller"]`` names the kind of controller for the measures; ``observer`` is passed to
         ``ShipSimulator.run`` (true-state experiments); ``sensor_faults`` (sample index -> kind) injects
-        ``plant.sensors.motion.FaultySensors`` faults into the same noisy measurements.
+        ``plant.sensors.motion.FaultySensors`` faults into the same noisy measurements. With
+        ``config.command_delay`` 1 every controller but the open loop's autopilot (the ship as it sails without
+        the stabiliser, as while identifying) runs one period late (``OnePeriodLate``).
         """
         config = self.config
         noise = np.random.default_rng()
         noise.bit_generator.state = self._eval_state
         sensors = (Sensors(config.sensor_noise, noise) if sensor_faults is None
                    else FaultySensors(sensor_faults, config.sensor_noise, noise))
+        loop = ctrl
+        if config.command_delay and ctrl is not self.autopilot:
+            loop = OnePeriodLate(ctrl, float(np.clip(self.ident.command[-1], -config.u_max, config.u_max)))
         t0 = time.perf_counter()
-        res, _, _ = self.sim.run(ctrl, config.duration, config.identification, self.x_id, self.d_id,
+        res, _, _ = self.sim.run(loop, config.duration, config.identification, self.x_id, self.d_id,
                                  sensors, config.Ts, observer)
         self.wall_time[label] = time.perf_counter() - t0
         worst = float(np.max(np.abs(res.roll))) if res.roll.size else 0.0

@@ -592,7 +592,8 @@ static void override(rrs_controller *c, double u_prev)
     c->u_prev = clipped;
 }
 
-/* step(y, u_prev, psi_ref) without preview; NULL for an argument not given. */
+/* step(y, u_prev, psi_ref) without preview; NULL for an argument not given. With RRS_COMMAND_DELAY the
+   prediction with the committed command comes before the QP (RHCController.command_delay). */
 int rrs_step(rrs_controller *c, const double *y, const double *u_prev, const double *psi_ref, double *u)
 {
     double x[NX], plan[N];
@@ -605,11 +606,17 @@ int rrs_step(rrs_controller *c, const double *y, const double *u_prev, const dou
         c->faults[RRS_FAULT_FILTER_EXCEPTION] += 1;
         rrs_filter_reinitialise(&c->kf, y);
     }
+#if RRS_COMMAND_DELAY
+    /* The committed command acts over this period: predict across it, then plan from k + 1. */
+    rrs_filter_predict(&c->kf, c->u_prev);
+#endif
     rrs_filter_state(&c->kf, x);
     solve(c, x, c->u_prev, plan);
     memcpy(c->plan, plan, sizeof plan);
     c->u_prev = plan[0];
+#if !RRS_COMMAND_DELAY
     rrs_filter_predict(&c->kf, plan[0]);
+#endif
     c->steps += 1;
     *u = plan[0];
     return RRS_OK;

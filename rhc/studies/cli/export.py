@@ -28,6 +28,7 @@ from rhc.studies.cli.options import (
     _sailing,
     _vessel,
     _window,
+    add_command_delay,
     add_disturbance,
     add_sea,
 )
@@ -58,7 +59,8 @@ def cmd_export(args, argv) -> int:
     print(f"Exported the RHC of hull {sailed.vessel.name} at {sailed.scenario.speed / KNOT:.3g} kn, identified on "
           f"{origin} ({sailed.disturbance} disturbance model): horizon N = {desc.N}, solver {desc.solver} "
           f"(iteration budget {desc.iteration_budget}){limit}; rudder bounds {desc.u_max / DEG:g} deg and "
-          f"{desc.du_max / desc.Ts / DEG:g} deg/s, period {desc.Ts:g} s; {desc.n} filter states, {desc.nvar} QP "
+          f"{desc.du_max / desc.Ts / DEG:g} deg/s, period {desc.Ts:g} s, command delay {desc.command_delay} "
+          f"periods; {desc.n} filter states, {desc.nvar} QP "
           f"variables, {desc.A_con.shape[0]} constraint rows")
     print(f"FMU {os.path.abspath(args.fmu)}" + (f"; C sources in {os.path.abspath(args.c_dir)}" if args.c_dir
                                                 else ""))
@@ -94,6 +96,7 @@ def add_parser(sub, own: dict) -> None:
     ex.add_argument("--identification", type=_window(IDENTIFICATION_MIN), default=None,
                     help="open-loop identification in s (default as rrs run)")
     ex.add_argument("--no-check", action="store_true", help="skip the hull's loading checks (as rrs run)")
+    add_command_delay(ex, "with 1 the exported RHC predicts across the period (for a libcosim loop)")
     add_sea(ex)
     add_disturbance(ex, False)
     ex.set_defaults(duration=300.0, rudder_limits=None, load_order="auto", wave_input=None, out=None, json=None)

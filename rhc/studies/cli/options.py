@@ -316,6 +316,8 @@ def _base_config(args) -> ExperimentConfig:
         cfg = replace(cfg, wave_input=args.wave_input)
     if getattr(args, "no_yaw_load", False):
         cfg = replace(cfg, yaw_load=False)
+    if getattr(args, "command_delay", 0):
+        cfg = replace(cfg, command_delay=args.command_delay)
     if getattr(args, "heading_limit", None) is not None:
         cfg = replace(cfg, heading_limit=args.heading_limit * DEG, heading_constraint=args.heading_constraint,
                       heading_margin=args.heading_margin)
@@ -388,6 +390,7 @@ def _config_block(args, base: ExperimentConfig, argv: list[str], **extra) -> dic
             "yaw_load": base.yaw_load if base.disturbance == "load" else False,
             "change_to": None if base.change_to is None else base.change_to.name,
             "change_at_s": base.change_at, "reidentify": base.reidentify, "no_check": args.no_check,
+            "command_delay": base.command_delay,
             "derived": base.derived_settings(), **_preview_block(base), **extra}
 
 
@@ -554,6 +557,12 @@ def add_preview(q):
                    help="radar elevation noise SD as a fraction of the sea's elevation SD (default 0.15)")
     q.add_argument("--preview-window", type=_positive, default=ASSIMILATION_WINDOW,
                    help="assimilation window of the radar reconstruction and the surrogate, in s (default 60)")
+
+
+def add_command_delay(q, what: str):
+    q.add_argument("--command-delay", type=int, choices=(0, 1), default=0,
+                   help=f"periods between a measurement and its command taking effect: 0 (at once) or 1 (one "
+                        f"period later, as in libcosim's fixed-step loop); {what}")
 
 
 def add_disturbance(q, many: bool):

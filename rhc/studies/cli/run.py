@@ -36,6 +36,7 @@ from rhc.studies.cli.options import (
     _sailing,
     _sea_block,
     _window,
+    add_command_delay,
     add_common,
     add_disturbance,
     add_preview,
@@ -110,6 +111,8 @@ def cmd_run(args, argv) -> int:
     summary = {name[0]: entry for name, entry in flat.items()}
     names = [n for n in controllers if n in summary]
     limit = f", {base.heading_constraint} heading limit {base.heading_limit / DEG:g} deg" if base.heading_limit else ""
+    if base.command_delay:
+        limit += "; every stabiliser one period late (--command-delay 1)"
     print(f"Scenario {_describe(sc)}: {args.realisations} realisation(s) of {args.duration:g} s after "
           f"{base.identification:g} s of open-loop identification; RHC horizon N = {args.horizon}, "
           f"{base.disturbance} disturbance model{limit}; rudder {args.rudder_area or base.rudder.area:g} m^2; "
@@ -226,6 +229,8 @@ def add_parser(sub, own: dict) -> None:
     run.add_argument("--no-reidentify", action="store_true",
                      help="with a sea change: keep the disturbance model identified at the start (default: the RHC "
                           "re-identifies it with the loop closed and switches when it no longer fits)")
+    add_command_delay(run, "with 1 every stabiliser runs one period late and the RHC predicts across the "
+                           "period (the open loop does not)")
     run.add_argument("--timeseries", default=None, help="folder for per-run CSV time series (created if missing)")
     add_sea(run)
     run.add_argument("--wide", action="store_true", help="every column of the results table (about 240 characters)")
