@@ -56,8 +56,10 @@ def _variables(desc: StepDescription, states: tuple[str, ...], x0: list[float],
          ("psi", "Real", 3, "input", f'{angle} start="0"', "measured heading (unwrapped)"),
          ("psi_ref", "Real", 4, "input", f'{angle} start="0"', "heading reference"),
          ("u_prev", "Real", 5, "input", f'{angle} start="0"',
-          "rudder command actually applied last period (used when override is true)"),
-         ("rudder_command", "Real", 6, "output", angle, "rudder command of this period"),
+          "rudder command actually applied last period (used when override is true)" if not desc.command_delay
+          else "rudder command acting over this period (used when override is true)"),
+         ("rudder_command", "Real", 6, "output", angle,
+          "rudder command of this period" if not desc.command_delay else "rudder command for the next period"),
          ("u_hand_over", "Real", 7, "parameter", f'{angle} start="{u0!r}"', "previous command at the hand-over")]
     v += [(f"x_hand_over[{i + 1}]", "Real", 8 + i, "parameter", f'start="{x!r}"', f"hand-over filter state {name}")
           for i, (name, x) in enumerate(zip(states, x0, strict=True))]
@@ -112,7 +114,8 @@ def model_description(desc: StepDescription, states: tuple[str, ...], x0: list[f
     variables = "\n".join(rows)
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="{MODEL_IDENTIFIER}" guid="{guid}"
-  description="Receding-horizon rudder-roll controller ({desc.solver}, N = {desc.N}) exported by rhc.export"
+  description="Receding-horizon rudder-roll controller ({desc.solver}, N = {desc.N}, command delay \
+{desc.command_delay} periods) exported by rhc.export"
   generationTool="rudder-rhc" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="false"
     canBeInstantiatedOnlyOncePerProcess="true" canGetAndSetFMUstate="false" canSerializeFMUstate="false"
