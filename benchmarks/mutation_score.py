@@ -70,7 +70,7 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
 EQUIVALENTS = os.path.join(ROOT, "benchmarks", "mutation_equivalents.txt")
-COPIED = ("plant", "estimation", "rhc", "tests", "benchmarks", "pyproject.toml")
+COPIED = ("plant", "estimation", "rhc", "tests", "benchmarks", "docs/cosim", "pyproject.toml")
 
 # The one place that lists the modules to mutate (paths from the repository root; update them here when modules
 # move) and, for each, the test files (tests/<name>.py) that cover it. The maps were found with grep on the test
