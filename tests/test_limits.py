@@ -1,5 +1,6 @@
 """The clairvoyant bound (limits issue): the QP against an independent dense solution, and bound >= controllers."""
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -147,3 +148,97 @@ def test_a_plan_plays_its_commands_then_holds_the_last():
     assert [plan.step(None) for _ in range(6)] == [0.1, -0.2, 0.3, 0.3, 0.3, 0.3]
     plan.reset()
     assert plan.step(None) == 0.1
+
+
+def test_without_a_servo_the_model_is_the_hull_discretised_with_the_rudder_following_the_command():
+    """``servo_model(..., 0, dt)``: the 5-state hull of ``lateral_model`` discretised by scipy's zero-order hold,
+    a sixth state that is the held command, and loads that act on the hull only."""
+    from scipy.signal import cont2discrete
+
+    from plant import NavalVessel, Rudder
+    from plant.hulls.linearize import lateral_model
+
+    vessel, rudder, speed, dt = NavalVessel(), Rudder(), 7.717, 0.125
+    A5, B5, E5 = lateral_model(vessel, rudder, speed)
+    Ad, BEd, *_ = cont2discrete((A5, np.hstack([B5, E5]), np.eye(5), np.zeros((5, 4))), dt, method="zoh")
+    A, B, E = servo_model(vessel, rudder, speed, 0.0, dt)
+    assert A.shape == (6, 6) and B.shape == (6, 1) and E.shape == (6, 3)
+    np.testing.assert_allclose(A[:5, :5], Ad, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(B[:5], BEd[:, :1], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(E[:5], BEd[:, 1:], rtol=1e-12, atol=1e-300)
+    assert np.all(A[5] == 0) and np.all(A[:, 5] == 0) and B[5, 0] == 1.0 and np.all(E[5] == 0)
+
+
+def test_the_cost_is_the_mean_square_roll_plus_rho_times_the_mean_square_command(short_realisation):
+    bound = ClairvoyantBound(short_realisation, rho=0.5)
+    assert bound.cost([0.1, -0.3], [0.2, -0.4, 0.1]) == pytest.approx(0.05 + 0.5 * 0.07, rel=1e-14)
+
+
+@pytest.mark.parametrize("variant, angle, rate", [("rate", np.pi / 2, None), ("magnitude", None, 1000.0),
+                                                   ("none", np.pi / 2, 1000.0)])
+def test_a_relaxed_bound_is_90_deg_and_1000_rad_s_in_the_plan_and_the_machinery(short_realisation, variant,
+                                                                               angle, rate):
+    """The documented relaxed bounds (``RELAXED_ANGLE``, ``RELAXED_RATE``: an angle and a rate that never bind),
+    in the QP's bounds and in the steering machinery that plays the plan."""
+    cfg = short_realisation.config
+    bound = ClairvoyantBound(short_realisation, variant)
+    assert bound.u_max == (angle if angle is not None else cfg.u_max)
+    assert bound.rate == (rate if rate is not None else cfg.rate)
+    assert bound.sim.machinery["max_angle"] == bound.u_max and bound.sim.machinery["max_rate"] == bound.rate
+
+
+def test_the_trust_region_is_the_plan_plus_minus_the_radius_within_the_rudder_bounds(short_realisation):
+    bound = ClairvoyantBound(short_realisation)
+    center = np.linspace(-bound.u_max, bound.u_max, bound.n)
+    lo, hi = bound._bounds(center, 0.05)
+    n = bound.n
+    np.testing.assert_array_equal(lo[:n], np.maximum(center - 0.05, -bound.u_max))
+    np.testing.assert_array_equal(hi[:n], np.minimum(center + 0.05, bound.u_max))
+    assert hi[0] == -bound.u_max + 0.05 and lo[n - 1] == bound.u_max - 0.05
+
+
+@pytest.mark.parametrize("kwargs, match", [({"radius": 0.0}, "radius must be positive"),
+                                           ({"radius": -0.5}, "radius must be positive"),
+                                           ({"radius": math.inf}, "radius must be positive"),
+                                           ({"iterations": -1}, "iterations must be")])
+def test_a_trust_radius_or_iteration_count_that_means_nothing_is_refused(short_realisation, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ClairvoyantBound(short_realisation).solve(**kwargs)
+
+
+@pytest.mark.parametrize("rho", [0.0, -1e-3, math.nan])
+def test_a_command_weight_that_is_not_positive_is_refused(short_realisation, rho):
+    with pytest.raises(ValueError, match="rho must be positive"):
+        ClairvoyantBound(short_realisation, rho=rho)
+
+
+def test_a_refinement_that_rolls_more_is_refused_and_the_radius_halved(short_realisation):
+    """A trial whose simulated roll is worse (here: the first trial's record spoiled) is not kept; the next
+    trial is solved within half the radius (0.05 rad by default, so 0.025) of the kept plan."""
+    seen = []
+
+    class Spoiled(ClairvoyantBound):
+        calls = 0
+
+        def play(self, c):
+            res = super().play(c)
+            self.calls += 1
+            if self.calls == 2:  # the first refinement's trial
+                res.state = res.state.copy()
+                res.state[:, 4] *= 3.0
+            return res
+
+        def _solve(self, q, lo, hi, warm=None):
+            seen.append((None if warm is None else warm.copy(), hi[:self.n] - (warm if warm is not None else 0)))
+            return super()._solve(q, lo, hi, warm)
+
+    linear = ClairvoyantBound(short_realisation).solve(iterations=0)
+    bound = Spoiled(short_realisation)
+    result = bound.solve(iterations=2)
+    assert len(result.cost_history) == 2 and result.cost_history[1] < result.cost_history[0]
+    assert result.cost_history[0] == pytest.approx(linear.cost_history[0], rel=1e-12)
+    first, second = seen[1], seen[2]  # after the linear solve: the spoiled trial, then the halved one
+    np.testing.assert_array_equal(first[0], second[0])  # the same kept plan as centre
+    inside = np.abs(first[0]) < bound.u_max - 0.1
+    np.testing.assert_allclose(first[1][inside], 0.05, rtol=1e-12)
+    np.testing.assert_allclose(second[1][inside], 0.025, rtol=1e-12)

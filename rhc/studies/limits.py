@@ -259,7 +259,12 @@ class ClairvoyantBound:
         return res
 
     def solve(self, iterations: int = 6, radius: float = 0.05) -> BoundResult:
-        """The linear QP, then up to ``iterations`` refinement steps with trust radius ``radius`` (rad)."""
+        """The linear QP, then up to ``iterations`` refinement steps with trust radius ``radius`` (rad).
+
+        A refinement step re-linearises about the last plan's simulated roll and solves the QP within
+        ``+-radius`` of that plan (and the rudder bounds); the trial is kept if its simulated ``J`` is lower,
+        else the radius is halved. Defaults: 6 steps, 0.05 rad.
+        """
         if isinstance(iterations, bool) or not float(iterations).is_integer() or iterations < 0:
             raise ValueError(f"iterations must be an integer >= 0, got {iterations}")
         if not (math.isfinite(radius) and radius > 0):
