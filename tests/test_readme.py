@@ -16,8 +16,11 @@ def test_loop_snippet_runs_and_commands_stay_within_bounds(page):
     code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     scope: dict = {}
     exec(compile(code, f"{page}-snippet", "exec"), scope)
-    ctrl = scope["ctrl"]
+    ctrl, config = scope["ctrl"], scope["config"]
     assert ctrl.model.disturbance == "load" and ctrl.steps == 8
+    # The controller rrs builds for the hull: its horizon, its weights and its rudder limits.
+    assert ctrl.N == config.rhc_horizon and ctrl.weights == config.rhc_weights
+    assert (ctrl.u_max, ctrl.du_max) == (config.u_max, config.rate * config.Ts)
     assert abs(scope["delta"]) <= ctrl.u_max and np.isfinite(scope["delta"])
 
 
