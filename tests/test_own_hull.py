@@ -157,3 +157,43 @@ def test_another_hull_s_rudder_is_refused_by_name_and_none_is_the_hull_s_own():
     own = ship_load_model(hull, hull.default_rudder(), 6.0, yaw=True)
     for a, b in zip(ship_load_model(hull, None, 6.0, yaw=True), own, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_subclass_that_is_not_a_dataclass_or_keeps_the_template_name_is_refused():
+    """The two silent slips of a hull file: values on a plain subclass (the dataclass __init__ would write the
+    template's over them, GM 1.1 for the 2.5 written) and the template's name carried into tables."""
+    from dataclasses import dataclass
+
+    class Plain(LinearHull):
+        name = "ferry"
+        GM = 2.5
+
+    with pytest.raises(ValueError, match="Plain sets GM, name but is not a dataclass"):
+        Plain()
+
+    @dataclass(frozen=True)
+    class Unnamed(LinearHull):
+        GM: float = 2.5
+
+    with pytest.raises(ValueError, match="Unnamed.name is still 'template'"):
+        Unnamed()
+
+    @dataclass(frozen=True)
+    class Ferry(LinearHull):
+        name: str = "ferry"
+        GM: float = 2.5
+
+    assert Ferry().GM == 2.5 and Ferry(GM=2.0).GM == 2.0 and LinearHull().name == "template"
+
+
+def test_a_speed_range_that_looks_like_knots_is_warned_of_by_its_froude_number():
+    """Top speed 20 "m/s" on 120 m is Froude number 20 / sqrt(9.81 * 120) = 0.583 (> 0.45); the template's own
+    11 m/s on 90 m is 0.370 and passes quietly."""
+    import warnings
+
+    with pytest.warns(UserWarning, match=r"Froude number 0\.58 on 120 m"):
+        LinearHull(length=120.0, speed_range=(8.0, 20.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        LinearHull()
+        LinearHull(length=120.0, speed_range=(4.0, 15.4))  # Froude number 0.449

@@ -3,6 +3,7 @@ say where and what to fix, the loading checks' refusals, the protocol's signatur
 the hull's own rudder limits in the controller."""
 
 import ast
+import dataclasses
 import inspect
 import math
 import pathlib
@@ -220,14 +221,14 @@ def test_wave_gains_of_the_wrong_shape_or_values_are_named_as_such():
                 return bad
 
         with pytest.raises(ValueError) as exc:
-            wave_gain(Bad(), None, 6.0, 1.5, w)
+            wave_gain(Bad(name="bad"), None, 6.0, 1.5, w)
         assert str(exc.value).endswith(got), str(exc.value)
 
     class Real(LinearHull):
         def wave_gain(self, rudder, speed, heading, omega):
             return np.ones((3, np.size(omega)))
 
-    g = wave_gain(Real(), None, 6.0, 1.5, w)
+    g = wave_gain(Real(name="real"), None, 6.0, 1.5, w)
     assert g.dtype == complex and np.all(g == 1.0)
 
 
@@ -271,7 +272,9 @@ def test_a_hull_class_whose_signature_cannot_be_read_is_built_by_calling_it():
     from plant.hulls import LinearHull
     from plant.hulls.interface import _build
 
+    @dataclasses.dataclass(frozen=True)
     class Odd(LinearHull):
+        name: str = "odd"
         __signature__ = "not a signature"
 
     with pytest.raises(TypeError):

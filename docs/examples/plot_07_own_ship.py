@@ -26,8 +26,8 @@ sail it, and save it as a file that ``rrs`` sails.
 # the *effective* one, span^2 / area doubled when the rudder's root sits close under the hull (which acts as a
 # mirror plane; a spade rudder with a gap takes about the geometric one); ``slipstream`` is the flow speed at
 # the rudder over the ship's speed: 1 for a rudder outside the propeller race, 1.1-1.4 for one behind a
-# propeller (this OPV's twin rudders sit in their propellers' races). Both are printed by
-# ``rrs vessels --check`` and recorded in ``rrs``'s JSON (``vessel.rudder``). ``deck_point`` is where the
+# propeller (this OPV's twin rudders sit in their propellers' races). Both are recorded in ``rrs``'s JSON
+# (``config.vessel_parameters.rudder``). ``deck_point`` is where the
 # motion induced interruptions are counted, ``(x, z)`` from G in m, z down (so 7 m up is -7).
 import os
 import tempfile
@@ -89,7 +89,10 @@ print(f"horizon N = {settings.horizon} ({settings.horizon * settings.Ts:g} s), l
 # ----------
 # Case A's sea (beam, Hs 2.5 m, T1 7.5 s) at 15 kn: the open loop (course autopilot only), the RHC, the best
 # comparator of the thesis [Macovez2008], and the :term:`clairvoyant bound` of what any rudder sequence within
-# the bounds could do knowing the waves. The controller takes the hull's own rudder limits.
+# the bounds could do knowing the waves. The controller takes the hull's own rudder limits. A hull rolls most
+# in seas whose encounter period is near its roll period: for a slower-rolling ship than this one, a longer
+# period (``rrs run --period``) is the sea to study. The template's waves act on the roll only (no wave sway
+# force or yaw moment), so its yaw figures are those of a ship the waves do not turn.
 cfg = ExperimentConfig(scenario=scenario("A"), vessel=opv, duration=100.0 if QUICK else 300.0)
 real = Realisation(cfg, seed=0)
 for name in ("open", "rhc", "double-notch"):
@@ -119,7 +122,9 @@ fig.tight_layout()
 # A hull file for ``rrs``
 # -----------------------
 # For the command line the hull is one file: a subclass of the template whose defaults are the ship's numbers
-# (a hull is built with no arguments). It needs nothing of the package but the template, and ``rrs`` loads it
+# (a hull is built with no arguments), decorated with ``@dataclass`` and with a ``name`` of its own (the template
+# refuses a subclass without either: its values would silently be the template's). A ``speed_range`` whose top
+# is beyond Froude number 0.45 is warned of: it is in m/s, not knots. It needs nothing of the package but the template, and ``rrs`` loads it
 # by its path. ``rrs vessels --check`` runs the checks; ``rrs run --vessel opv70.py:OPV70`` sails it, checking
 # it first.
 source = textwrap.dedent('''

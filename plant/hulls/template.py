@@ -55,11 +55,15 @@ Sources: [Clarke1983], [Fossen2021], [WhickerFehlner1958], [IMO2008].
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import warnings
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 _DEG = math.pi / 180.0
+# A Froude number U / sqrt(g L) beyond which the top of a speed range is warned of: displacement hulls sail below
+# about 0.4; a range typed in knots lands around 0.5-0.6 (a 120 m hull at 20 "m/s": 0.58).
+FROUDE_WARNING = 0.45
 
 
 @dataclass(frozen=True)
@@ -87,6 +91,24 @@ class TemplateRudder:
         """``C_L_delta = 1.8 pi Lambda / (sqrt(Lambda^2 + 4) + 1.8)`` per rad (module docstring)."""
         lam = self.aspect_ratio
         return 1.8 * math.pi * lam / (math.sqrt(lam * lam + 4.0) + 1.8)
+
+
+def _check_subclass(hull) -> None:
+    """Refuse the two silent slips of a hull written as a subclass: values set on a class that is not itself a
+    dataclass (the dataclass ``__init__`` then writes the template's defaults over them), and a subclass that
+    keeps the template's name."""
+    cls = type(hull)
+    if cls is LinearHull:
+        return
+    names = {f.name for f in fields(LinearHull)}
+    if "__dataclass_fields__" not in cls.__dict__:
+        shadowed = sorted(names & set(cls.__dict__))
+        if shadowed:
+            raise ValueError(f"{cls.__name__} sets {', '.join(shadowed)} but is not a dataclass, so the template's "
+                             f"values are used: decorate it with @dataclass")
+    if hull.name == LinearHull.name:
+        raise ValueError(f"{cls.__name__}.name is still {LinearHull.name!r}: give the hull its own name (tables, "
+                         "rrs and the JSON records show it)")
 
 
 @dataclass(frozen=True)
@@ -170,6 +192,7 @@ class LinearHull:
     source: str = "plant.hulls.template: a 90 m corvette-like hull from regression formulas, no published model"
 
     def __post_init__(self) -> None:
+        _check_subclass(self)
         for name in ("length", "beam", "draught", "block_coefficient", "rho", "g", "roll_damping",
                      "max_angle", "max_rate", "effective_slope"):
             value = getattr(self, name)
@@ -188,6 +211,11 @@ class LinearHull:
         if not (0 < lo < hi):
             raise ValueError(f"{cls}.speed_range must be (lowest, highest) in m/s with 0 < lowest < highest, got "
                              f"{self.speed_range!r}")
+        froude = hi / math.sqrt(self.g * self.length)
+        if froude > FROUDE_WARNING:
+            warnings.warn(f"{cls}.speed_range tops out at {hi:g} m/s, Froude number {froude:.2f} on {self.length:g} m: "
+                          f"beyond {FROUDE_WARNING:g} a displacement hull's regressions (Clarke et al. 1983) are "
+                          "stretched; speed_range is in m/s (1 kn = 0.5144 m/s)", UserWarning, stacklevel=3)
         if not self.block_coefficient <= 1.0:
             raise ValueError(f"{type(self).__name__}.block_coefficient must be in (0, 1], got "
                              f"{self.block_coefficient}")
