@@ -4,6 +4,7 @@ sea options, and a table a person reads."""
 
 import json
 import sys
+from pathlib import Path
 
 import pytest
 from user_hull_source import line_of, variant
@@ -198,3 +199,29 @@ def test_speed_is_knots_at_the_cli_and_m_s_inside():
     want = r"--speed 18 kn lies outside the naval model's speed range 2.92-17 kn \(1.5-8.74556 m/s\)"
     with pytest.raises(ValueError, match=want):
         _base_config(args)
+
+
+FERRY = Path(__file__).resolve().parent / "data" / "ferry120.py"
+
+
+def test_comparators_a_directionally_unstable_hull_cannot_have_are_refused_by_name_or_left_out(capsys):
+    """The newcomer's ferry (tests/data/ferry120.py) has a real pole at +0.0023 1/s in its rudder-to-roll plant at
+    15 kn, where the thesis designs invert the plant's poles: asked for by --controllers, the three comparators
+    are refused before anything runs, naming each and the pole; in the default list they are left out with a
+    note (the open loop and the RHC sail on)."""
+    from plant.hulls.interface import load_vessel
+    from rhc.studies.cli.run import _designable
+    from rhc.studies.experiment import CONTROLLERS, ExperimentConfig, comparator_design_error
+
+    vessel, rudder = load_vessel(f"{FERRY}:Ferry120")
+    config = ExperimentConfig(vessel=vessel, rudder=rudder)
+    for name in ("cheap", "notch", "double-notch"):
+        assert "directionally unstable" in comparator_design_error(name, config)
+    assert comparator_design_error("cheap", ExperimentConfig()) is None
+    code = main(["run", "--vessel", f"{FERRY}:Ferry120", "--controllers", "open,rhc,cheap,notch", "--realisations",
+                 "1", "--duration", "10"])
+    err = capsys.readouterr().err
+    assert code == 2 and "cheap, notch cannot be designed on the ferry120 at 15 kn" in err
+    assert "0.0023" in err and "--controllers open,rhc" in err
+    assert _designable(list(CONTROLLERS), config, ["run"]) == ["open", "rhc"]
+    assert "rrs: note: cheap, notch, double-notch left out" in capsys.readouterr().err

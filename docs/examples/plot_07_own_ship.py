@@ -124,9 +124,11 @@ fig.tight_layout()
 # For the command line the hull is one file: a subclass of the template whose defaults are the ship's numbers
 # (a hull is built with no arguments), decorated with ``@dataclass`` and with a ``name`` of its own (the template
 # refuses a subclass without either: its values would silently be the template's). A ``speed_range`` whose top
-# is beyond Froude number 0.45 is warned of: it is in m/s, not knots. It needs nothing of the package but the template, and ``rrs`` loads it
-# by its path. ``rrs vessels --check`` runs the checks; ``rrs run --vessel opv70.py:OPV70`` sails it, checking
-# it first.
+# is beyond Froude number 0.45 is warned of: it is in m/s, not knots. It needs nothing of the package but the
+# template, and ``rrs`` loads it by its path. ``rrs vessels --check`` runs the checks; ``rrs run --vessel
+# opv70.py:OPV70`` sails it, checking it first. A hull that is directionally unstable at the speed (a real pole
+# in the right half plane of its rudder-to-roll plant) has no thesis comparators: ``rrs run`` leaves them out
+# with a note.
 source = textwrap.dedent('''
     from dataclasses import dataclass, field
     from math import radians

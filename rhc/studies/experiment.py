@@ -436,6 +436,21 @@ def comparator_plant(config: ExperimentConfig):
     return rudder_to_roll(config.vessel, config.rudder, config.scenario.speed)
 
 
+def comparator_design_error(name: str, config: ExperimentConfig) -> str | None:
+    """Why comparator ``name`` cannot be designed on ``config``'s hull at its speed (``make_comparator``), or None.
+
+    The thesis designs (equations 5.29, 6.10, 6.19) need a rudder-to-roll plant without poles in the closed right
+    half plane; a hull that is directionally unstable at the speed has one.
+    """
+    scale = 1.0 if config.comparator_plant == "thesis" else hull_frequency_scale(config.vessel, config.rudder,
+                                                                                 config.scenario.speed)
+    try:
+        thesis_design(name, comparator_plant(config), scale)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
 def make_comparator(name: str, config: ExperimentConfig, autopilot: CourseAutopilot) -> DiscreteController:
     """Discrete comparator ``name`` with the thesis design parameters (equations 5.29, 6.10, 6.19), their frequencies
     carried over to the hull's roll (``hull_frequency_scale``)."""

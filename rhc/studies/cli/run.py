@@ -10,12 +10,13 @@ Sources: [Macovez2008], [DeDona2004].
 from __future__ import annotations
 
 import os
+import sys
 import textwrap
 import time
 from dataclasses import replace
 
 from plant.scenarios import SCENARIOS, scenario
-from plant.units import DEG
+from plant.units import DEG, KNOT
 from rhc.controller import HEADING_MARGIN
 from rhc.qp import MAX_HORIZON
 from rhc.studies.cli.options import (
@@ -54,9 +55,28 @@ from rhc.studies.cli.output import (
     format_table,
     nest_summary,
 )
-from rhc.studies.experiment import AFTER_CHANGE_WINDOW, CONTROLLERS
+from rhc.studies.experiment import AFTER_CHANGE_WINDOW, CONTROLLERS, comparator_design_error
 from rhc.studies.preview_feed import CORRELATION_LEADS, radar_coverage
 from rhc.studies.runner import SLIDES_CASE_A, rhc_label, run_study, scenario_bound, summarise
+
+
+def _designable(controllers: list[str], config, argv: list[str]) -> list[str]:
+    """``controllers`` without the comparators that cannot be designed on the hull at its speed: left out with a
+    note when the list is the default, refused (naming each and why) when ``--controllers`` asked for them."""
+    blocked = {n: why for n in controllers if n not in ("open", "rhc") and (why := comparator_design_error(n, config))}
+    if not blocked:
+        return controllers
+    left = [n for n in controllers if n not in blocked]
+    where = f"the {config.vessel.name} at {config.scenario.speed / KNOT:.3g} kn"
+    by_reason: dict[str, list[str]] = {}
+    for n, why in blocked.items():
+        by_reason.setdefault(why, []).append(n)
+    reasons = "; ".join(why if len(by_reason) == 1 else f"{', '.join(ns)}: {why}" for why, ns in by_reason.items())
+    if any(a == "--controllers" or a.startswith("--controllers=") for a in argv):
+        raise ValueError(f"{', '.join(blocked)} cannot be designed on {where} ({reasons}); sail without them: "
+                         f"--controllers {','.join(left)}")
+    sys.stderr.write(f"rrs: note: {', '.join(blocked)} left out: they cannot be designed on {where} ({reasons})\n")
+    return left
 
 
 def cmd_run(args, argv) -> int:
@@ -74,6 +94,7 @@ def cmd_run(args, argv) -> int:
                        change_to=replace(base.change_to, speed=speed))
     _check_hull(args, base.vessel, base.rudder, [speed])
     sailed = _sailed(args, base, sc)
+    controllers = _designable(controllers, sailed, argv)
     label = rhc_label(base.disturbance, args.horizon)
     cheap_limit: dict = {}
 
