@@ -290,3 +290,69 @@ def test_the_models_roll_spectrum_integrates_to_the_lyapunov_variance():
     sl = m.disturbance_slice
     i = m.index("phi_w") - sl.start
     assert area == pytest.approx(P[i, i], rel=5e-3)
+
+
+def _load_model(order: int = 2) -> AugmentedModel:
+    Ac, Bc, Ec = ship_load_model(NavalVessel(), Rudder(), 7.717)
+    Ad = np.zeros((order, order))
+    Ad[0, :2] = [1.6, -0.8]  # a resonant AR(2) load, poles at radius 0.894
+    Ad[1:, :-1] += np.eye(order - 1)
+    return AugmentedModel.build_load(Ac, Bc, Ec, Ad, 0.25)
+
+
+def test_the_roll_spectrum_integrates_to_the_stationary_roll_variance():
+    """Parseval: the one-sided PSD of ``roll_spectrum`` over (0, pi / Ts) integrates to ``c P c'``, ``P`` the
+    stationary covariance of the model driven by the disturbance noise (scipy's discrete Lyapunov solution,
+    taken without the heading, which nothing else depends on and which only integrates)."""
+    from scipy.linalg import solve_discrete_lyapunov
+
+    from rhc.model import roll_spectrum
+
+    m = _load_model()
+    Qd = np.array([[1e-6, 0.0], [0.0, 0.0]])
+    keep = [i for i in range(m.n) if i != m.index("psi")]
+    Ed = np.zeros((m.n, 2))
+    Ed[m.disturbance_slice] = np.eye(2)
+    A, E = m.A[np.ix_(keep, keep)], Ed[keep]
+    P = solve_discrete_lyapunov(A, E @ Qd @ E.T)
+    c = m.C[2, keep]
+    w = np.linspace(1e-6, np.pi / m.Ts, 40001)
+    S = roll_spectrum(m, Qd, w)
+    assert np.trapezoid(S, w) == pytest.approx(float(c @ P @ c), rel=1e-4)
+    # Point by point (the integral alone cannot tell S(w) from its mirror S(pi / Ts - w)): scipy's frequency
+    # response of the single-input system from the first disturbance state to the roll.
+    import warnings
+
+    from scipy.signal import BadCoefficients, dfreqresp, dlti
+
+    few = np.array([0.3, 1.1, 2.0, 5.0])
+    with warnings.catch_warnings():  # its transfer-function form has numerator terms of order 1e-17
+        warnings.simplefilter("ignore", BadCoefficients)
+        _, h = dfreqresp(dlti(A, E[:, :1], c[None, :], np.zeros((1, 1)), dt=m.Ts), few * m.Ts)
+    np.testing.assert_allclose(roll_spectrum(m, Qd, few), m.Ts / np.pi * 1e-6 * np.abs(h) ** 2, rtol=1e-9)
+
+
+def test_the_roll_spectrum_refuses_a_noise_covariance_of_the_wrong_size_by_its_size():
+    from rhc.model import roll_spectrum
+
+    with pytest.raises(ValueError, match="Qd must be the 3x3 disturbance noise covariance"):
+        roll_spectrum(_load_model(3), np.eye(2), [0.5])
+
+
+def test_a_flat_load_input_is_taken_column_by_column_and_one_explicit_order_is_the_roll_load_alone():
+    """``Ec`` given flat: 5 numbers are the roll column, 10 the two columns row by row (``reshape(5, -1)``);
+    ``for_ship_load`` with one explicit order is the roll-load model it builds without ``orders``."""
+    Ac, Bc, E = ship_load_model(NavalVessel(), Rudder(), 7.717, yaw=True)
+    Ad1, Ad2 = np.array([[0.9]]), np.diag([0.9, 0.8])
+    one = AugmentedModel.build_load(Ac, Bc, E[:, :1], Ad1, 0.25)
+    np.testing.assert_array_equal(AugmentedModel.build_load(Ac, Bc, E[:, 0], Ad1, 0.25).A, one.A)
+    two = AugmentedModel.build_load(Ac, Bc, E, Ad2, 0.25, (1, 1))
+    np.testing.assert_array_equal(AugmentedModel.build_load(Ac, Bc, E.ravel(), Ad2, 0.25, (1, 1)).A, two.A)
+    v, r = NavalVessel(), Rudder()
+    implicit = AugmentedModel.for_ship_load(v, r, 7.717, Ad1)
+    explicit = AugmentedModel.for_ship_load(v, r, 7.717, Ad1, orders=(1,))
+    np.testing.assert_array_equal(explicit.A, implicit.A)
+    assert explicit.states == implicit.states
+    for orders in ((2,), (1, 1, 0), (2, 0)):
+        with pytest.raises(ValueError, match="orders must give one AR order per load column of Ec"):
+            AugmentedModel.build_load(Ac, Bc, E, Ad2, 0.25, orders)
