@@ -137,3 +137,50 @@ def test_the_loads_a_realisation_shares_cannot_be_changed_under_it():
     change = SeaChange(loads, loads, 100.0)
     with pytest.raises(dataclasses.FrozenInstanceError):
         change.t_change = 50.0
+
+
+def test_every_grid_point_records_the_hull_derivative_under_the_wave_loads_of_its_instant():
+    """``accel[k]`` is the hull's right-hand side at ``(state_k, delta_k)`` under the loads at ``t_k``, read from
+    ``WaveLoads.forces`` itself, at every grid point, the last one included."""
+    sc = scenario("A")
+    loads = WaveLoads.from_realisation(WaveRealisation.sample(sc.sea, sc.speed, 4))
+    sim = ShipSimulator(speed=sc.speed, loads=loads)
+    res, _, _ = sim.run(CourseAutopilot.design(NavalVessel(), Rudder(), sc.speed), 5.0, t0=10.0)
+    Y, K, N = loads.forces(res.t)
+    ref = np.array([sim._f(list(res.state[k]), res.delta[k], Y[k], K[k], N[k])[1:4] for k in range(res.t.size)])
+    np.testing.assert_allclose(res.accel, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+
+
+def test_motion_superposition_keeps_the_roll_acceleration_the_derivative_of_the_roll_rate():
+    """With ``wave_input="motion"`` the superposed roll rate's central difference is the recorded roll
+    acceleration (the wave response's ``p_w'`` added to the roll row, not to the yaw's), to the difference's
+    error ``(w dt)^2 / 6`` (below 1 % here); the yaw acceleration stays the hull's, zero in calm water."""
+    sc = scenario("A")
+    sim = ShipSimulator(speed=sc.speed, loads=WaveLoads.from_realisation(WaveRealisation.sample(sc.sea, sc.speed, 9)),
+                        wave_input="motion")
+    res, _, _ = sim.run(None, 30.0, t0=30.0)
+    dp = (res.roll_rate[2:] - res.roll_rate[:-2]) / (2 * sim.dt)
+    scale = np.abs(res.accel[:, 1]).max()
+    assert scale > 0.01
+    np.testing.assert_allclose(res.accel[1:-1, 1], dp, atol=0.01 * scale)
+    np.testing.assert_allclose(res.accel[:, 2], 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("dt, Ts, duration, steps, samples", [(0.25, 0.25, 0.75, 3, 3), (0.05, 0.1, 0.3, 6, 3)])
+def test_a_run_of_any_whole_number_of_steps_has_one_grid_point_more(dt, Ts, duration, steps, samples):
+    """Odd step counts (dt = Ts) and periods that are not binary fractions (0.1 s) included."""
+    res, _, _ = ShipSimulator(speed=7.717, dt=dt).run(None, duration, Ts=Ts)
+    assert res.t.size == res.state.shape[0] == res.accel.shape[0] == res.delta.size == steps + 1
+    np.testing.assert_allclose(res.t, dt * np.arange(steps + 1), atol=1e-12)
+    assert res.t_ctrl.size == res.command.size == samples
+
+
+def test_a_run_refuses_a_duration_that_is_not_positive_and_a_result_starts_without_fallbacks():
+    for duration in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="duration must be positive"):
+            ShipSimulator().run(None, duration)
+    from plant.simulation import SimulationResult
+
+    empty = np.zeros(1)
+    res = SimulationResult(empty, np.zeros((1, 6)), np.zeros((1, 3)), empty, empty, empty, np.zeros((1, 4)), empty, [])
+    assert res.fallbacks == 0 and res.faults == {} and res.meta == {}
