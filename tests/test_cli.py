@@ -62,7 +62,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["horizon-study", "--horizons", "0,1"], "--horizons"),
     (["horizon-study", "--horizons", "1,x"], "--horizons"),
     (["run", "--disturbance", "slides,load"], "--disturbance"),
-    (["run", "--out", "README.md"], "--out"),
+    (["run", "--out", __file__], "--out"),  # a file that exists wherever the tests run
     (["run", "--json", "tests"], "--json"),
     (["run", "--out", "/proc/rrs-cannot-write"], "--out"),
     (["frobnicate"], "invalid choice"),
