@@ -173,6 +173,36 @@ def test_progress_counts_the_tasks_done_from_one_to_all(scheduler):
 def test_a_scheduler_port_is_one_of_the_65535():
     """Ports 1..65535: 65535 passes, 0 and 65536 are refused."""
     assert check_scheduler("tcp://10.0.0.1:65535") == "tcp://10.0.0.1:65535"
-    for bad in ("tcp://10.0.0.1:65536", "tls://host:0"):
+    for bad in ("tcp://10.0.0.1:65536", "tcp://10.0.0.1:70000", "tls://host:0", "tcp://:8786", "tcp://host:"):
         with pytest.raises(ValueError, match="scheduler"):
             check_scheduler(bad)
+
+
+def test_an_engine_states_its_kind_and_workers_and_refuses_a_worker_count_that_is_not_one_or_more():
+    """The documented defaults: a serial engine is "serial" on 1 worker; a local one "dask.distributed" on one
+    worker per core unless told; 0, -1, 1.5 and True workers are refused."""
+    import os
+
+    assert (Engine("none").name, Engine("none").n_workers) == ("serial", 1)
+    assert Engine("local").name == Engine("tcp://10.0.0.1:8786").name == "dask.distributed"
+    assert Engine("local").workers == Engine("local").n_workers == (os.cpu_count() or 1)
+    assert Engine("local", workers=3).workers == Engine("local", workers=3).n_workers == 3
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="workers must be a whole number >= 1"):
+            Engine("local", workers=bad)
+
+
+def test_a_cluster_engine_maps_only_once_started_and_counts_at_least_one_worker():
+    """``map`` on a local or remote engine outside ``with`` is refused (it never falls back to running here); a
+    started engine whose scheduler lists no workers yet counts one."""
+
+    class NoWorkersYet:
+        def scheduler_info(self):
+            return {"workers": {}}
+
+    for scheduler in ("local", "tcp://10.0.0.1:8786", "tls://10.0.0.1:8786"):
+        with pytest.raises(RuntimeError, match="needs the engine started"):
+            Engine(scheduler).map(abs, [-1])
+    engine = Engine("local", workers=2)
+    engine._client = NoWorkersYet()
+    assert engine.n_workers == 1

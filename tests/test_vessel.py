@@ -245,3 +245,19 @@ def test_the_machinery_resets_amidships_by_default():
     m.advance(-0.3, 1.0)
     m.reset()
     assert m.delta == 0.0
+
+
+@pytest.mark.parametrize("speed", [5.0, 7.717])
+def test_the_state_space_measures_p_r_phi_psi_and_the_authority_is_the_roll_tf_at_resonance(speed):
+    """``linearize``'s outputs select ``[p, r, phi, psi]`` from ``[v, p, r, phi, psi]``; ``rudder_authority`` is
+    ``|phi / delta|`` of ``rudder_to_roll`` (python-control's transfer function, a second path) at the roll
+    mode's natural frequency ``j omega_n``."""
+    from plant.hulls.linearize import linearize, roll_mode, rudder_authority, rudder_to_roll
+
+    vessel, rudder = NavalVessel(), Rudder()
+    ss = linearize(vessel, rudder, speed)
+    np.testing.assert_array_equal(ss.C, np.eye(5)[1:])
+    np.testing.assert_array_equal(ss.D, np.zeros((4, 1)))
+    wn, _ = roll_mode(vessel, rudder, speed)
+    tf = rudder_to_roll(vessel, rudder, speed)
+    assert rudder_authority(vessel, rudder, speed) == pytest.approx(abs(complex(tf(1j * wn))), rel=1e-9)
