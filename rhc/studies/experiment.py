@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from scipy import linalg
@@ -223,7 +223,9 @@ class ExperimentConfig:
 
     def derived_settings(self) -> dict:
         """What follows the hull, as run: ``{setting: {"value", "given", "rule"}}`` for the horizon, the load
-        order, the identification time and the warm-up (``given`` True where the config set it)."""
+        order, the identification time, the warm-up, the RHC's weights and whether the servo is in its model
+        (``given`` True where the config set it). Whether the yaw load enters is chosen on each realisation's
+        record (``yaw_load="auto"``, ``choose_load_model``)."""
         s, rules = self.settings, self.settings.explain()
         limited = self.heading_limit is not None
         horizon_rule = rules["heading_horizon" if limited else "horizon"]
@@ -237,6 +239,12 @@ class ExperimentConfig:
             "identification_s": {"value": self.identification, "given": self.identification_time is not None,
                                  "rule": rules["identification_time"]},
             "warm_up_s": {"value": self.warm_up, "given": False, "rule": rules["warm_up"]},
+            "weights": {"value": asdict(self.rhc_weights), "given": self.weights is not None,
+                        "rule": "the naval vessel's defaults scaled by the hull's roll frequency and rudder "
+                                "authority (hull_weights)"},
+            "servo_in_model": {"value": self.model_servo_time_constant > 0, "given": self.model_servo != "auto",
+                               "rule": f"there when the servo's time constant ({self.servo_time_constant:g} s) is "
+                                       f"at least {SERVO_MODEL_MIN * self.Ts:g} s, half a period"},
         }
 
     @property

@@ -407,7 +407,10 @@ def derived_line(cfg: ExperimentConfig) -> str:
             f"{cfg.scenario.speed / KNOT:.3g} kn): horizon N = {N} ({N * cfg.Ts:g} s; {why('horizon')}); load "
             f"model AR({d['load_order']['value']}) per load ({why('load_order')}); identification "
             f"{d['identification_s']['value']:g} s ({why('identification_s')}); filter warm-up "
-            f"{d['warm_up_s']['value']:g} s ({why('warm_up_s')})")
+            f"{d['warm_up_s']['value']:g} s ({why('warm_up_s')}); weights "
+            + ", ".join(f"{k} {v:.3g}" for k, v in d["weights"]["value"].items())
+            + f" ({why('weights')}); servo state in the model: {'yes' if d['servo_in_model']['value'] else 'no'} "
+              f"({why('servo_in_model')})")
     return "\n".join(textwrap.wrap(text, 100))
 
 
