@@ -66,6 +66,20 @@ def test_config_reports_what_it_derived_and_what_was_given():
     assert (given["horizon"]["value"], given["load_order"]["value"]) == (12, 6)
     limited = replace(cfg, heading_limit=5 * DEG)
     assert limited.rhc_horizon == 30 and "30 samples" in limited.derived_settings()["horizon"]["rule"]
+    # The weights in force (scaled to the hull unless given) and the servo state (OPV70: a 0.3 s servo, in the
+    # model from half a period, 0.125 s, on).
+    from dataclasses import asdict
+
+    from rhc import RHCWeights
+    from rhc.studies.experiment import hull_weights
+
+    assert d["weights"] == {"value": asdict(hull_weights(cfg.vessel, cfg.rudder, cfg.scenario.speed)),
+                            "given": False, "rule": d["weights"]["rule"]}
+    assert d["weights"]["value"] != asdict(RHCWeights())
+    own = replace(cfg, weights=RHCWeights(R=0.05), model_servo=False).derived_settings()
+    assert own["weights"]["value"]["R"] == 0.05 and own["weights"]["given"]
+    assert d["servo_in_model"]["value"] == (cfg.servo_time_constant >= 0.125) and not d["servo_in_model"]["given"]
+    assert own["servo_in_model"] == {"value": False, "given": True, "rule": own["servo_in_model"]["rule"]}
 
 
 def test_template_roll_mode_and_long_wave_roll_are_the_analytic_ones():
