@@ -300,6 +300,9 @@ class ExperimentConfig:
         return T if on else 0.0
 
     def __post_init__(self) -> None:
+        if not isinstance(self.scenario, Scenario):
+            raise TypeError(f"scenario must be a plant.scenarios.Scenario (e.g. scenario('A')), got "
+                            f"{type(self.scenario).__name__} {self.scenario!r}")
         check_protocol(self.vessel)
         if self.rudder is None:
             object.__setattr__(self, "rudder", self.vessel.default_rudder())
