@@ -286,5 +286,5 @@ def test_the_rules_at_their_edges_by_hand():
 
 
 def test_a_scenario_given_by_its_name_is_refused_with_the_way_to_build_it():
-    with pytest.raises(TypeError, match=r"scenario must be a plant.scenarios.Scenario \(e.g. scenario\('A'\)\), got str"):
+    with pytest.raises(TypeError, match=r"must be a plant.scenarios.Scenario \(e.g. scenario\('A'\)\), got str"):
         ExperimentConfig(scenario="A")
