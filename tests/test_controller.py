@@ -411,3 +411,22 @@ def test_a_step_with_one_period_of_latency_plans_from_the_state_one_period_ahead
 def test_a_command_delay_other_than_0_or_1_periods_is_refused(beam_model, noise, delay):
     with pytest.raises(ValueError, match="command_delay must be 0 or 1"):
         RHCController(beam_model, *noise, command_delay=delay)
+
+
+def test_a_fresh_controller_reports_that_nothing_ran_and_the_rate_bound_stops_at_2_rad_s(beam_model, noise):
+    """After construction (a reset) the telemetry is "not run", 0 iterations, 0 s, no fallback; a rate up to
+    ``MAX_RATE`` = 2 rad/s (115 deg/s) is a rate, beyond it degrees are suspected; an OSQP tolerance of 0 is a
+    tolerance (``>= 0``), a negative one is not."""
+    from rhc.controller import MAX_RATE
+
+    ctrl = RHCController(beam_model, *noise)
+    tel = ctrl.telemetry
+    assert (tel.status, tel.iterations, tel.solve_time, tel.used_fallback, tel.fallback_count) == (
+        "not run", 0, 0.0, False, 0)
+    assert MAX_RATE == 2.0
+    assert RHCController(beam_model, *noise, rate=1.5).du_max == pytest.approx(1.5 * beam_model.Ts)
+    with pytest.raises(ValueError, match="rate"):
+        RHCController(beam_model, *noise, rate=2.5)
+    assert RHCController(beam_model, *noise, osqp_settings={"eps_abs": 0.0}).osqp_settings["eps_abs"] == 0.0
+    with pytest.raises(ValueError, match=r"osqp_settings\['eps_abs'\] must be a finite number >= 0"):
+        RHCController(beam_model, *noise, osqp_settings={"eps_abs": -1e-6})

@@ -29,6 +29,23 @@ class _Counter:
         return Telemetry("solved", self.k, 0.0, False, 0, {})
 
 
+class _NoHandOver(_Counter):
+    """A controller without a hand-over command (``u_prev``), like the comparators."""
+
+    def __init__(self) -> None:
+        self.k = 0
+
+    def reset(self, x0=None) -> None:
+        self.k = 0
+
+
+def test_without_a_hand_over_command_the_one_in_flight_is_zero():
+    late = OnePeriodLate(_NoHandOver())
+    assert [late.step(None) for _ in range(2)] == [0.0, 0.01]
+    late.reset()
+    assert late.step(None) == 0.0
+
+
 def test_the_late_controller_returns_each_command_one_step_later_starting_from_the_one_in_flight():
     late = OnePeriodLate(_Counter())
     assert [late.step(None) for _ in range(4)] == [-0.05, 0.01, 0.02, 0.03]

@@ -356,3 +356,16 @@ def test_a_flat_load_input_is_taken_column_by_column_and_one_explicit_order_is_t
     for orders in ((2,), (1, 1, 0), (2, 0)):
         with pytest.raises(ValueError, match="orders must give one AR order per load column of Ec"):
             AugmentedModel.build_load(Ac, Bc, E, Ad2, 0.25, orders)
+
+
+def test_a_record_too_short_for_the_order_is_refused_with_the_number_needed_and_periods_default_to_0_25_s():
+    """``fit`` needs ``10 q + 10`` samples for AR(q): 29 are refused for AR(2), naming 30;
+    ``continuous_frequencies()`` reads the poles at the documented period 0.25 s."""
+    Ac, Bc, Ec = ship_load_model(NavalVessel(), Rudder(), 7.717)
+    est = LoadFilterEstimator(Ac, Bc, Ec, np.eye(4) * 1e-8, order=2)
+    with pytest.raises(ValueError, match="need at least 30 samples, got 29"):
+        est.fit(np.zeros((29, 4)), np.zeros(29))
+    model, y, u, _ = synthetic_record(0, 400)
+    est = LoadFilterEstimator(*model, R, (1e-10,) * 5, order=2).fit(y, u)
+    lam = np.linalg.eigvals(ar_companion(est.theta)).astype(complex)
+    np.testing.assert_allclose(est.continuous_frequencies(), np.abs(np.log(lam)) / 0.25, rtol=1e-12)

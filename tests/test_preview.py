@@ -303,6 +303,9 @@ def test_calibration_refuses_a_short_or_ragged_record(load_model, noise):
         ctrl.calibrate_preview(np.zeros((100, 4)), np.zeros(99), np.zeros(100))
     with pytest.raises(ValueError, match="load"):
         ctrl.calibrate_preview(np.zeros((100, 4)), np.zeros(100), np.zeros(90))
+    for y in (np.zeros(400), np.zeros((100, 3)), np.zeros((100, 4, 1))):  # not one (n, 4) record
+        with pytest.raises(ValueError, match=r"y must be \(n_samples, 4\)"):
+            ctrl.calibrate_preview(y, np.zeros(100), np.zeros(100))
 
 
 def _fusion(load_model, noise, N=12):
