@@ -56,6 +56,12 @@ def test_switches_after_a_sea_change_within_both_bounds_and_without_fallback():
     res = real.run_controller(ctrl, "rhc", {"controller": "rhc"})
     m = real.measures("rhc")
     assert ctrl.controller is not first and m.reidentifications >= 1
+    # The controller switched to keeps every setting but the model: bounds, horizon, weights, solver, budgets.
+    new = ctrl.controller
+    for name in ("u_max", "du_max", "N", "weights", "solver", "heading_limit", "heading_constraint",
+                 "heading_margin", "iteration_budget", "time_budget", "command_delay", "osqp_settings"):
+        assert getattr(new, name) == getattr(first, name), name
+    np.testing.assert_array_equal(new.measurement_noise, first.measurement_noise)
     assert 0 < m.reidentification_time <= 90.0
     assert m.bound_violations == 0 and res.fallbacks == res.faults["budget_exceeded"]
     # The switching step: the first command of the new controller, bumpless.

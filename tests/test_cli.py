@@ -267,3 +267,14 @@ def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():
         "--realisations or a longer --duration)")
     assert _few_interruptions({"open": {"mii_per_min": 4.0, "n": 2}}, 150.0) is None
     assert _few_interruptions({"open": {"mii_per_min": None, "n": 2}}, 150.0) is None
+
+
+def test_a_sea_change_may_come_a_quarter_second_into_the_window_not_sooner():
+    """``--change-at``: the documented window minimum is one control period (0.25 s)."""
+    from rhc.studies.cli import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(["run", "--change-to", "B", "--change-at", "0.25"]).change_at == 0.25
+    assert parser.parse_args(["run", "--change-to", "B", "--change-at", "0.5"]).change_at == 0.5
+    with pytest.raises(SystemExit):
+        parser.parse_args(["run", "--change-to", "B", "--change-at", "0.1"])

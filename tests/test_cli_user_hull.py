@@ -221,7 +221,7 @@ def test_comparators_a_directionally_unstable_hull_cannot_have_are_refused_by_na
     code = main(["run", "--vessel", f"{FERRY}:Ferry120", "--controllers", "open,rhc,cheap,notch", "--realisations",
                  "1", "--duration", "10"])
     err = capsys.readouterr().err
-    assert code == 2 and "cheap, notch cannot be designed on the ferry120 at 15 kn" in err
+    assert code == 2 and "cheap, notch cannot be designed on the ferry120 at 15 kn (plant must be stable" in err
     assert "0.0023" in err and "--controllers open,rhc" in err
     assert _designable(list(CONTROLLERS), config, ["run"]) == ["open", "rhc"]
     assert "rrs: note: cheap, notch, double-notch left out" in capsys.readouterr().err

@@ -285,3 +285,26 @@ def test_the_prewarp_frequency_lies_below_nyquist():
         with pytest.raises(ValueError, match=r"prewarp must lie in \(0, pi/Ts\)"):
             DiscreteController(C, Ts=0.25, prewarp=bad)
     DiscreteController(C, Ts=0.25, prewarp=0.99 * math.pi / 0.25)
+
+
+@pytest.mark.parametrize("k", [0.5, 2.0])
+def test_the_cheap_design_carried_to_a_hull_k_times_faster_is_the_naval_design_k_times_faster(k):
+    """``thesis_design("cheap", G_k, k)`` on ``G_k(s) = G(s / k)`` (the naval vessel's plant, every time scale
+    divided by ``k``) is ``C(s / k)``: frequencies multiplied and time constants (the high-pass ``T``, ``T1``)
+    divided by ``k``, as documented; and its design frequency is ``k pi / 4``."""
+    import control
+
+    from plant.hulls.linearize import rudder_to_roll
+    from rhc.comparators import thesis_design
+
+    G = rudder_to_roll(NavalVessel(), Rudder(), 7.717)
+    num, den = (np.asarray(c, dtype=float) for c in (G.num[0][0], G.den[0][0]))
+
+    def slower(p):  # coefficients of p(s / k), highest power first
+        return p * float(k) ** -np.arange(len(p) - 1, -1, -1.0)
+
+    C1, w1 = thesis_design("cheap", G, 1.0)
+    Ck, wk = thesis_design("cheap", control.tf(slower(num), slower(den)), k)
+    assert (w1, wk) == (pytest.approx(np.pi / 4), pytest.approx(k * np.pi / 4))
+    for w in (0.02, 0.1, 0.4, 1.0, 3.0):
+        assert complex(Ck(1j * w * k)) == pytest.approx(complex(C1(1j * w)), rel=1e-9)

@@ -63,6 +63,14 @@ def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
     _write(path, np.degrees(real.ident.y), np.degrees(real.ident.command))
     with pytest.raises(ValueError, match="look like degrees: give radians"):
         read_record(str(path), 0.25, 30.0)
+    # Each angle channel alone in degrees is refused too: the roll, the heading, the rudder.
+    for column, scale in ((2, 20.0), (3, 10.0), (None, 60.0)):
+        y = real.ident.y.copy()
+        if column is not None:
+            y[:, column] = scale + np.degrees(y[:, column])
+        _write(path, y, real.ident.command if column is not None else real.ident.command * scale)
+        with pytest.raises(ValueError, match="look like degrees: give radians"):
+            read_record(str(path), 0.25, 30.0)
     u = real.ident.command.copy()
     u[5] = np.nan
     _write(path, real.ident.y, u)
