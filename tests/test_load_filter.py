@@ -369,3 +369,12 @@ def test_a_record_too_short_for_the_order_is_refused_with_the_number_needed_and_
     est = LoadFilterEstimator(*model, R, (1e-10,) * 5, order=2).fit(y, u)
     lam = np.linalg.eigvals(ar_companion(est.theta)).astype(complex)
     np.testing.assert_allclose(est.continuous_frequencies(), np.abs(np.log(lam)) / 0.25, rtol=1e-12)
+
+
+def test_the_estimator_takes_a_flat_load_input_column_by_column():
+    """5 numbers are the roll column, 10 the roll and yaw columns row by row, as ``build_load`` takes them."""
+    Ac, Bc, E = ship_load_model(NavalVessel(), Rudder(), 7.717, yaw=True)
+    np.testing.assert_array_equal(LoadFilterEstimator(Ac, Bc, E[:, 0], R).Ec, E[:, :1])
+    np.testing.assert_array_equal(LoadFilterEstimator(Ac, Bc, E.ravel(), R).Ec, E)
+    with pytest.raises(ValueError, match="Ac, Bc, Ec must be"):
+        LoadFilterEstimator(Ac, Bc, np.ones(7), R)
