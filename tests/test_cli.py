@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -161,6 +162,14 @@ def test_heading_limit_and_sea_change_on_the_command_line(tmp_path, capsys):
                  "--workers", "1", "--json", str(js), "--out", str(tmp_path), "--timeseries", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "soft heading limit 5 deg" in out and "max |psi|" in out
+    # The after-change line: over the 100 s from the change to the end (shorter than the 200 s window), the
+    # re-identification told for the RHC alone; no preview line without a preview; a wall time of this run.
+    after_line = next(line for line in out.splitlines() if line.startswith("After the change to C at 100 s"))
+    assert "roll RMS reduction over the last 100 s: open 0.0 %; rhc " in after_line
+    assert after_line.count("re-identified") == 1 and after_line.index("re-identified") > after_line.index("rhc ")
+    assert "RHC wave preview" not in out
+    wall = float(re.search(r"; ([0-9.]+) s wall", out).group(1))
+    assert 0 < wall < 600
     data = json.loads(js.read_text())
     cfg = data["config"]
     assert cfg["heading_limit_deg"] == 5 and cfg["change_to"] == "C" and cfg["change_at_s"] == 100
