@@ -92,7 +92,7 @@ def add_parser(sub, own: dict) -> None:
     ex.add_argument("--heading-constraint", choices=("soft", "hard"), default="soft",
                     help="soft: slack with an exact penalty; hard: infeasible steps fall back")
     ex.add_argument("--vessel", type=_vessel, default="naval",
-                    help="the hull: naval, container or module:Class (as rrs run)")
+                    help="the hull: naval, container, module:Class or path/to/file.py:Class (as rrs run)")
     ex.add_argument("--identification", type=_window(IDENTIFICATION_MIN), default=None,
                     help="open-loop identification in s (default as rrs run)")
     ex.add_argument("--no-check", action="store_true", help="skip the hull's loading checks (as rrs run)")

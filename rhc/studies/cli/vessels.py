@@ -77,6 +77,6 @@ def add_parser(sub, own: dict) -> None:
                         formatter_class=_Formatter, **own)
     vs.add_argument("--check", type=_vessel, default=None, metavar="NAME",
                     help="run the loading checks of plant.check_vessel on this hull (naval, container or "
-                         "module:Class) and print what they measure")
+                         "path/to/file.py:Class or module:Class) and print what they measure")
     vs.add_argument("--speed", type=_positive, default=None,
                     help="speed of the checks in kn (default the middle of the hull's speed range)")
