@@ -197,3 +197,22 @@ def test_a_speed_range_that_looks_like_knots_is_warned_of_by_its_froude_number()
         warnings.simplefilter("error")
         LinearHull()
         LinearHull(length=120.0, speed_range=(4.0, 15.4))  # Froude number 0.449
+
+
+def test_the_gyradius_for_a_booklet_roll_period_gives_that_period_to_the_coupling():
+    """The newcomer's ferry: 12.9 s, GM 1.8 m, A_44 / I_x 0.2 give k_xx = 12.9 sqrt(9.81 1.8) / (2 pi sqrt 1.2)
+    = 7.876 m; the hull built with it rolls in 12.9 s at 15 kn to 1 % (sway-yaw coupling and damping)."""
+    from dataclasses import replace
+
+    from plant.hulls import roll_gyradius_for_period
+    from plant.hulls.linearize import roll_mode
+
+    k = roll_gyradius_for_period(12.9, 1.8, 0.2)
+    assert k == pytest.approx(12.9 * math.sqrt(9.81 * 1.8) / (2 * math.pi * math.sqrt(1.2)), rel=1e-14)
+    assert k == pytest.approx(7.876, abs=0.001)
+    hull = replace(LinearHull(), length=120.0, beam=21.0, draught=5.4, block_coefficient=0.58, GM=1.8, KG=9.6,
+                   roll_gyradius=k, roll_damping=0.06, speed_range=(4.0, 10.5))
+    wn, _ = roll_mode(hull, None, 7.717)
+    assert 2 * math.pi / wn == pytest.approx(12.9, rel=0.01)
+    with pytest.raises(ValueError, match="GM must be a positive number"):
+        roll_gyradius_for_period(12.9, -1.0)

@@ -20,7 +20,8 @@ sail it, and save it as a file that ``rrs`` sails.
 # condition, the roll damping ratio from a roll-decay test, the steering gear's data sheet for the rudder.
 # Everything is SI with angles in radians and speeds in m/s (``rrs --speed`` is in knots); ``DEG`` converts at
 # the edge. What is not given (the roll radius of gyration, the manoeuvring derivatives, the rudder's position)
-# is estimated from the main particulars.
+# is estimated from the main particulars. A booklet's displacement gives the block coefficient,
+# ``Delta / (rho L B T)``, and its roll period the radius of gyration, ``plant.roll_gyradius_for_period(T, GM)``.
 #
 # The rudder's two numbers decide how much roll it can take out, so take them with care: ``aspect_ratio`` is
 # the *effective* one, span^2 / area doubled when the rudder's root sits close under the hull (which acts as a

@@ -10,6 +10,6 @@
 Only the template is imported here; the built-in hulls load on first use.
 """
 
-from plant.hulls.template import LinearHull, TemplateRudder, clarke_derivatives
+from plant.hulls.template import LinearHull, TemplateRudder, clarke_derivatives, roll_gyradius_for_period
 
-__all__ = ["LinearHull", "TemplateRudder", "clarke_derivatives"]
+__all__ = ["LinearHull", "TemplateRudder", "clarke_derivatives", "roll_gyradius_for_period"]

@@ -93,6 +93,21 @@ class TemplateRudder:
         return 1.8 * math.pi * lam / (math.sqrt(lam * lam + 4.0) + 1.8)
 
 
+def roll_gyradius_for_period(period: float, GM: float, roll_added_inertia: float = 0.2, g: float = 9.81) -> float:
+    """``k_xx`` (m) that gives the uncoupled natural roll period ``period`` (s) of ``LinearHull``'s roll.
+
+    ``T = 2 pi sqrt((1 + a) m k_xx^2 / (m g GM))`` with ``a = A_44 / I_x``, so
+    ``k_xx = T sqrt(g GM) / (2 pi sqrt(1 + a))``. The hull's roll mode at speed (``rrs vessels --check``)
+    differs from it by its coupling with sway and yaw and by its damping.
+    """
+    for name, value in (("period", period), ("GM", GM), ("g", g)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a positive number, got {value!r}")
+    if not (math.isfinite(roll_added_inertia) and roll_added_inertia >= 0):
+        raise ValueError(f"roll_added_inertia must be >= 0 (A_44 / I_x), got {roll_added_inertia!r}")
+    return period * math.sqrt(g * GM) / (2 * math.pi * math.sqrt(1.0 + roll_added_inertia))
+
+
 def _check_subclass(hull) -> None:
     """Refuse the two silent slips of a hull written as a subclass: values set on a class that is not itself a
     dataclass (the dataclass ``__init__`` then writes the template's defaults over them), and a subclass that
@@ -126,7 +141,7 @@ class LinearHull:
     length, beam, draught : float
         Length between perpendiculars ``L``, beam ``B`` and draught ``T`` (m).
     block_coefficient : float
-        ``C_B = nabla / (L B T)`` (-).
+        ``C_B = nabla / (L B T)`` (-); from a booklet's displacement ``Delta`` (kg), ``Delta / (rho L B T)``.
     GM : float
         Transverse metacentric height (m), from the stability booklet for the loading condition.
     KG : float or None
@@ -135,7 +150,8 @@ class LinearHull:
     speed_range : tuple of float
         Speeds (m/s) over which the coefficients hold.
     roll_gyradius : float or None
-        Roll radius of gyration in air ``k_xx`` (m); None: ``0.40 B`` (0.35-0.45 B is usual).
+        Roll radius of gyration in air ``k_xx`` (m); None: ``0.40 B`` (0.35-0.45 B is usual). A stability
+        booklet's roll period gives it: ``roll_gyradius_for_period``.
     roll_added_inertia : float
         ``A_44 / I_x`` (-), from a seakeeping code (typically 0.1-0.3).
     roll_damping : float
