@@ -24,12 +24,14 @@ def _fails_on_odd(x):
 
 
 @pytest.mark.parametrize("scheduler", ["none", "local"])
-def test_a_failing_task_is_reported_not_fatal(scheduler):
+def test_a_failing_task_is_reported_not_fatal(scheduler, capfd):
+    """Reported once, as its TaskFailure: the local workers do not print Dask's "Compute Failed" besides."""
     with Engine(scheduler, 2) as engine:
         out = engine.map(_fails_on_odd, range(5))
     assert [o for o in out if not isinstance(o, TaskFailure)] == [0, 4, 16]
     failures = [o for o in out if isinstance(o, TaskFailure)]
     assert [f.index for f in failures] == [1, 3] and "RuntimeError: odd 3" in failures[1].error
+    assert "Compute Failed" not in capfd.readouterr().err
 
 
 def test_scheduler_forms():

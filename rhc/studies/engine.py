@@ -27,6 +27,7 @@ scipy, filterpy and python-control again). A task that raises does not stop the 
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import os
 import traceback
@@ -125,8 +126,10 @@ class Engine:
         if self.scheduler == "local":
             method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
             with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+                # A task's exception comes back as its TaskFailure, which the caller reports: the workers'
+                # own "Compute Failed" log would tell it twice, with Dask's internals first.
                 self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                             dashboard_address=None)
+                                             dashboard_address=None, silence_logs=logging.CRITICAL)
             self._client = Client(self._cluster)
         else:
             self._client = Client(self.scheduler, timeout="10s")
