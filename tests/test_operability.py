@@ -24,14 +24,25 @@ def _fails_on_odd(x):
 
 
 @pytest.mark.parametrize("scheduler", ["none", "local"])
-def test_a_failing_task_is_reported_not_fatal(scheduler, capfd):
-    """Reported once, as its TaskFailure: the local workers do not print Dask's "Compute Failed" besides."""
+def test_a_failing_task_is_reported_not_fatal(scheduler):
     with Engine(scheduler, 2) as engine:
         out = engine.map(_fails_on_odd, range(5))
     assert [o for o in out if not isinstance(o, TaskFailure)] == [0, 4, 16]
     failures = [o for o in out if isinstance(o, TaskFailure)]
     assert [f.index for f in failures] == [1, 3] and "RuntimeError: odd 3" in failures[1].error
-    assert "Compute Failed" not in capfd.readouterr().err
+
+
+def test_a_failing_task_on_local_workers_is_reported_once_without_dask_s_log():
+    """In a process of its own (the workers write to its stderr): the TaskFailure, and no "Compute Failed"."""
+    import subprocess
+    import sys
+
+    code = ("from rhc.studies.engine import Engine\n"
+            "def f(x):\n    raise ValueError('boom')\n"
+            "with Engine('local', workers=1) as e:\n    print(e.map(f, [1])[0].error)\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and run.stdout.strip() == "ValueError: boom", run.stderr
+    assert "Compute Failed" not in run.stderr, run.stderr
 
 
 def test_scheduler_forms():
