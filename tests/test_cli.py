@@ -287,3 +287,8 @@ def test_a_sea_change_may_come_a_quarter_second_into_the_window_not_sooner():
     assert parser.parse_args(["run", "--change-to", "B", "--change-at", "0.5"]).change_at == 0.5
     with pytest.raises(SystemExit):
         parser.parse_args(["run", "--change-to", "B", "--change-at", "0.1"])
+    # Scenario names in any case, as --scenario takes them; one disturbance model per run.
+    assert parser.parse_args(["run", "--change-to", "c", "--change-at", "10"]).change_to == "C"
+    assert parser.parse_args(["run", "--disturbance", "slides"]).disturbance == ["slides"]
+    with pytest.raises(SystemExit):
+        parser.parse_args(["run", "--disturbance", "load,slides"])

@@ -568,8 +568,18 @@ def add_command_delay(q, what: str):
                         f"period later, as in libcosim's fixed-step loop); {what}")
 
 
+def _one_of(parse):
+    def one(text: str) -> list[str]:
+        values = parse(text)
+        if len(values) != 1:
+            raise argparse.ArgumentTypeError(f"{text!r}: one model per run (rrs horizon-study compares several)")
+        return values
+    return one
+
+
 def add_disturbance(q, many: bool):
-    q.add_argument("--disturbance", type=_choices_list(DISTURBANCE_MODELS), default=["load"],
+    parse = _choices_list(DISTURBANCE_MODELS)
+    q.add_argument("--disturbance", type=parse if many else _one_of(parse), default=["load"],
                    help="RHC disturbance model: load (wave loads through the hull) or slides (the slides' "
                         "output shaping filter)" + ("; a comma list runs each" if many else ""))
 
