@@ -402,7 +402,10 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
 
     shipped = Path(__file__).resolve().parents[1] / "docs" / "cosim" / "OspSystemStructure.xml"
     assert shipped.read_text() == system_structure("rhc.fmu", "RrsShip.fmu", "A", 0)
-    real = Realisation(ExperimentConfig(scenario=scenario("A"), duration=40.0, command_delay=1), 0)
+    # A budget no solve of these 160 steps reaches: with the default one a step at the hand-over's transient
+    # can stop at the budget on one side only (rounding of 1e-14 decides), which parts the two runs.
+    real = Realisation(ExperimentConfig(scenario=scenario("A"), duration=40.0, command_delay=1,
+                                        iteration_budget=20000), 0)
     export_fmu(real.controller("rhc"), tmp_path / "rhc.fmu")
     build_ship_fmu(tmp_path)
     shutil.copy(shipped, tmp_path)
@@ -413,12 +416,10 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     # After libcosim's step k the controller has stepped on the measurement of sample k (the Python step at k)
     # and its command is the one the late Python loop applies at sample k + 1.
     fell_back = np.array([s == "fallback" for s in py.status[:rec.command.size]])
-    parted = next((k for k in range(fell_back.size) if fell_back[k] != rec.used_fallback[k]), fell_back.size)
-    # Both sides fall back on steps 16-18 of this realisation; rounding (1e-6 rad here) decides a later one.
-    assert parted > 60 and np.any(fell_back[:parted]), parted
-    assert np.max(np.abs(rec.command[:parted - 1] - py.command[1:parted])) <= TOLERANCE
+    assert not fell_back.any() and not rec.used_fallback.any() and rec.fallback_count == 0
+    assert np.max(np.abs(rec.command[:-1] - py.command[1:rec.command.size])) <= TOLERANCE
     assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-3)
-    assert rec.fallback_count == pytest.approx(late.telemetry.fallback_count, abs=5)
+    assert late.telemetry.fallback_count == 0
 
 
 def test_the_exported_bound_templates_are_the_controllers_after_reset(noise):

@@ -113,4 +113,4 @@ def test_one_module_per_hull_and_the_template_needs_only_numpy():
     tree = ast.parse((PACKAGE / "hulls" / "template.py").read_text())
     imported = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     imported |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
-    assert imported <= {"__future__", "math", "dataclasses", "numpy"}
+    assert imported <= {"__future__", "math", "dataclasses", "warnings", "numpy"}
