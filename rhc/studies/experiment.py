@@ -447,14 +447,20 @@ def comparator_plant(config: ExperimentConfig):
     return rudder_to_roll(config.vessel, config.rudder, config.scenario.speed)
 
 
+def _comparator_scale(config: ExperimentConfig) -> float:
+    """The comparators' frequency scale: 1 on the thesis plant, the hull's roll frequency ratio on its own."""
+    if config.comparator_plant == "thesis":
+        return 1.0
+    return hull_frequency_scale(config.vessel, config.rudder, config.scenario.speed)
+
+
 def comparator_design_error(name: str, config: ExperimentConfig) -> str | None:
     """Why comparator ``name`` cannot be designed on ``config``'s hull at its speed (``make_comparator``), or None.
 
     The thesis designs (equations 5.29, 6.10, 6.19) need a rudder-to-roll plant without poles in the closed right
     half plane; a hull that is directionally unstable at the speed has one.
     """
-    scale = 1.0 if config.comparator_plant == "thesis" else hull_frequency_scale(config.vessel, config.rudder,
-                                                                                 config.scenario.speed)
+    scale = _comparator_scale(config)
     try:
         thesis_design(name, comparator_plant(config), scale)
     except ValueError as exc:
@@ -465,8 +471,7 @@ def comparator_design_error(name: str, config: ExperimentConfig) -> str | None:
 def make_comparator(name: str, config: ExperimentConfig, autopilot: CourseAutopilot) -> DiscreteController:
     """Discrete comparator ``name`` with the thesis design parameters (equations 5.29, 6.10, 6.19), their frequencies
     carried over to the hull's roll (``hull_frequency_scale``)."""
-    scale = 1.0 if config.comparator_plant == "thesis" else hull_frequency_scale(config.vessel, config.rudder,
-                                                                                 config.scenario.speed)
+    scale = _comparator_scale(config)
     try:
         C, w = thesis_design(name, comparator_plant(config), scale)
     except ValueError as exc:
@@ -672,7 +677,7 @@ class Realisation:
             if config.disturbance == "slides":
                 # As on the slides: the roll at hand-over is attributed to the waves, the heading to the ship.
                 ctrl.reset(ctrl.model.initial_state(self.ident.y[-1]))
-                ctrl.u_prev = float(np.clip(self.ident.command[-1], -config.u_max, config.u_max))
+                ctrl.u_prev = self.hand_over_command
             else:
                 self._hand_over(ctrl)
             sensor = make_preview_sensor(config, self.sim.loads, np.random.default_rng(self._preview_seed))
@@ -707,13 +712,19 @@ class Realisation:
         self._hand_over(ctrl)
         return ctrl
 
+    @property
+    def hand_over_command(self) -> float:
+        """The last open-loop command as the machinery took it (clipped to the rudder's range, rad): where the
+        rate bound of every controller handed over starts."""
+        return float(np.clip(self.ident.command[-1], -self.config.u_max, self.config.u_max))
+
     def _hand_over(self, ctrl: RHCController) -> None:
         """Start a load-model RHC where the open loop ends: its filter run over the last ``warm_up`` s of the
         identification record, the previous command the autopilot's last (clipped to the rudder's range)."""
         cfg = self.config
         n = int(round(cfg.warm_up / cfg.Ts))
         ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
-        ctrl.u_prev = float(np.clip(self.ident.command[-1], -cfg.u_max, cfg.u_max))
+        ctrl.u_prev = self.hand_over_command
 
     def evaluate(self, name: str, horizon: int | None = None, label: str | None = None,
                  disturbance: str | None = None) -> SimulationResult:
@@ -742,7 +753,7 @@ class Realisation:
                    else FaultySensors(sensor_faults, config.sensor_noise, noise))
         loop = ctrl
         if config.command_delay and ctrl is not self.autopilot:
-            loop = OnePeriodLate(ctrl, float(np.clip(self.ident.command[-1], -config.u_max, config.u_max)))
+            loop = OnePeriodLate(ctrl, self.hand_over_command)
         t0 = time.perf_counter()
         res, _, _ = self.sim.run(loop, config.duration, config.identification, self.x_id, self.d_id,
                                  sensors, config.Ts, observer)
@@ -768,7 +779,7 @@ class Realisation:
         name = self.results[label].meta["controller"]
         # The rate bound counts from the last open-loop command as the machinery took it (within +-u_max),
         # which is what the controllers are handed (``controller``).
-        u_prev = float(np.clip(self.ident.command[-1], -self.config.u_max, self.config.u_max))
+        u_prev = self.hand_over_command
         return measure(self.results[label], self.results["open"], name, self.config, u_prev)
 
 
