@@ -76,6 +76,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["operability", "--headings", "0:180:0"], "--headings"),
     (["operability", "--speeds", "10,x"], "--speeds"),
     (["operability", "--speeds", "0,10"], "speed"),
+    (["operability", "--speeds", "25,10"], "--speeds 25 kn lies outside the naval model's speed range"),
     (["operability", "--headings", "0,90", "--heading-weights", "1"], "--heading-weights"),
     (["run", "--heading-limit", "0"], "--heading-limit"),
     (["run", "--heading-limit", "5", "--heading-margin", "-1"], "--heading-margin"),
@@ -97,6 +98,17 @@ def test_bad_arguments_give_one_line_naming_the_option_and_exit_2(argv, option, 
     assert code == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("rrs: error:") and "\n" not in err and option in err
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["run", "--horizon", "0"], "must be in 1..200, got 0"),
+    (["run", "--realisations", "0"], "must be in 1..1000, got 0"),
+    (["run", "--seed", "-1"], "must be >= 0, got -1"),
+])
+def test_a_whole_number_out_of_range_is_told_its_range(argv, says, capsys):
+    with pytest.raises(SystemExit):
+        main(argv)
+    assert says in capsys.readouterr().err
 
 
 def test_version_and_help(capsys):
@@ -285,10 +297,59 @@ def test_a_sea_change_may_come_a_quarter_second_into_the_window_not_sooner():
     parser = build_parser()
     assert parser.parse_args(["run", "--change-to", "B", "--change-at", "0.25"]).change_at == 0.25
     assert parser.parse_args(["run", "--change-to", "B", "--change-at", "0.5"]).change_at == 0.5
-    with pytest.raises(SystemExit):
-        parser.parse_args(["run", "--change-to", "B", "--change-at", "0.1"])
+    for early in ("0.1", "0", "-0.25"):
+        with pytest.raises(SystemExit):
+            parser.parse_args(["run", "--change-to", "B", "--change-at", early])
     # Scenario names in any case, as --scenario takes them; one disturbance model per run.
     assert parser.parse_args(["run", "--change-to", "c", "--change-at", "10"]).change_to == "C"
     assert parser.parse_args(["run", "--disturbance", "slides"]).disturbance == ["slides"]
     with pytest.raises(SystemExit):
         parser.parse_args(["run", "--disturbance", "load,slides"])
+
+
+def test_a_failed_first_realisation_leaves_the_table_bound_and_cheap_limit_of_the_others(tmp_path, capsys,
+                                                                                         monkeypatch):
+    """Realisation 0 raises: exit status 2 naming it; the table, the clairvoyant-bound line (narrow table) and
+    the cheap-control limit (thesis eq. 5.8, computed after the runs as realisation 0 did not come back) are
+    still printed from realisation 1, and the reductions figure gets the stabilisers only, not the open loop."""
+    from rhc.studies import figures, runner
+
+    real_task = runner._realisation_task
+
+    def task(args):
+        if args[2] == 0:
+            raise RuntimeError("sensor log corrupt")
+        return real_task(args)
+
+    bars = {}
+    monkeypatch.setattr(runner, "_realisation_task", task)
+    monkeypatch.setattr(figures, "reductions_bar", lambda summary, path, title: bars.update(summary))
+    argv = ["run", "--scenario", "A", "--controllers", "open,rhc,notch", "--realisations", "2", "--duration", "10",
+            "--identification", "60", "--workers", "1", "--bound", "--out", str(tmp_path)]
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert "1 of 2 realisations failed" in err and "sensor log corrupt" in err
+    assert re.search(r"^Clairvoyant bound \(exact loads, both rudder bounds\): \d+\.\d % roll RMS", out, re.M)
+    limit = runner.scenario_bound("A")
+    assert f"Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= {limit:.1f} %" in out
+    assert "Slides, case A on their vessel: 55-60 % roll RMS and 80-90 % MII reduction" in out
+    assert sorted(bars) == ["notch", "rhc"]
+
+
+def test_the_wide_table_carries_the_bound_and_an_undefined_cheap_limit_says_why(tmp_path, capsys, monkeypatch):
+    """With ``--wide`` the bound is a column, not a line under the table; a sea where eq. 5.8 is not defined
+    (its refusal a ValueError) is said so with the reason; the slides' case A figures are not printed for B."""
+    from rhc.studies.cli import run as run_cli
+
+    def undefined(*args):
+        raise ValueError("the rudder-to-roll response has no right-half-plane zero")
+
+    monkeypatch.setattr(run_cli, "scenario_bound", undefined)
+    argv = ["run", "--scenario", "B", "--controllers", "open,rhc", "--realisations", "1", "--duration", "10",
+            "--identification", "60", "--workers", "1", "--bound", "--wide", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "bound" in out.splitlines()[1] and "Clairvoyant bound" not in out
+    assert ("Cheap-control limit (thesis eq. 5.8): not defined here (the rudder-to-roll response has no "
+            "right-half-plane zero)") in out
+    assert "Slides" not in out

@@ -295,16 +295,16 @@ def _base_config(args) -> ExperimentConfig:
         raise ValueError(f"--rudder-limits {args.rudder_limits[0]:g},{args.rudder_limits[1]:g}: beyond the "
                          f"{vessel.name} steering machinery's own {own} (deg, deg/s); give at most {own}")
     sc = scenario(_scenario_names(args)[0])
-    given = getattr(args, "speed", None)
+    given, option = getattr(args, "speed", None), "--speed"
     if given is None and getattr(args, "speeds", None):  # operability: its first speed
-        given = args.speeds[0]
+        given, option = args.speeds[0], "--speeds"
     if given is not None:  # the config is built at the speed sailed, inside the hull's range
         sc = replace(sc, speed=knots_to_ms(given))
     lo, hi = vessel.speed_range
     if not lo <= sc.speed <= hi:
         where = f"the {vessel.name} model's speed range {lo / KNOT:.3g}-{hi / KNOT:.3g} kn ({lo:g}-{hi:g} m/s)"
         if given is not None:
-            raise ValueError(f"--speed {given:g} kn lies outside {where}")
+            raise ValueError(f"{option} {given:g} kn lies outside {where}")
         raise ValueError(f"scenario {sc.name} sails at {sc.speed / KNOT:.3g} kn, outside {where}: give --speed "
                          "within it")
     # The checks come first: the config derives its settings from the hull's linearisation.

@@ -105,7 +105,7 @@ def cmd_run(args, argv) -> int:
             return
         try:
             cheap_limit["bound"] = scenario_bound(sc, base, args.rudder_area)
-        except (ValueError, ArithmeticError) as exc:  # e.g. a sea with no roll excitation (head or following)
+        except ValueError as exc:  # e.g. a hull whose rudder-to-roll response has no right-half-plane zero
             cheap_limit["error"] = exc
         if "open" not in results:
             return
@@ -149,7 +149,7 @@ def cmd_run(args, argv) -> int:
     if not cheap_limit:  # realisation 0 failed: the limit was not computed beside it
         try:
             cheap_limit["bound"] = scenario_bound(sc, base, args.rudder_area)
-        except (ValueError, ArithmeticError) as exc:
+        except ValueError as exc:
             cheap_limit["error"] = exc
     if "bound" in cheap_limit:
         print("Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= "
