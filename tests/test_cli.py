@@ -3,6 +3,7 @@
 import json
 import math
 import re
+import shlex
 
 import numpy as np
 import pytest
@@ -14,12 +15,14 @@ from rhc.studies.runner import RECORD_FIELDS
 
 def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     out, js, ts = tmp_path / "figs", tmp_path / "deep" / "runs.json", tmp_path / "ts"
-    argv = ["run", "--scenario", "a", "--controllers", "rhc,notch", "--realisations", "2", "--duration", "30",
-            "--identification", "100", "--workers", "1", "--json", str(js), "--out", str(out), "--timeseries",
-            str(ts)]
+    # Split as a shell splits it: strings made at run time, as sys.argv holds them (not the interned literals).
+    argv = shlex.split(f"run --scenario a --controllers rhc,notch --realisations 2 --duration 30 --identification 100 "
+                       f"--workers 1 --json {shlex.quote(str(js))} --out {shlex.quote(str(out))} --timeseries "
+                       f"{shlex.quote(str(ts))} --disturbance load")
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "roll RMS" in text and "[deg]" in text and "rhc" in text and "notch" in text
+    assert "Settings from the hull's roll period" in text  # the load model's settings, given on the command line
     raw = js.read_text()
     assert "NaN" not in raw and "Infinity" not in raw  # strict JSON
     data = json.loads(raw)
@@ -40,6 +43,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     # What holds is stored: the rate never exceeds the machinery's 20 deg/s, not even by rounding.
     assert max(r["max_abs_rudder_rate_deg_s"] for r in data["runs"]) <= 20.0
     assert (out / "timeseries_rhc.png").stat().st_size > 10_000
+    assert (out / "timeseries_notch.png").exists() and not (out / "timeseries_open.png").exists()
     assert (out / "reductions.png").exists() and (out / "roll_spectra.png").exists()
     csvs = sorted(p.name for p in ts.iterdir())
     assert len(csvs) == 6 and "A_r1_rhc-load-N10.csv" in csvs
