@@ -22,7 +22,8 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "roll RMS" in text and "[deg]" in text and "rhc" in text and "notch" in text
-    assert "Settings from the hull's roll period" in text  # the load model's settings, given on the command line
+    # The load model's settings, given on the command line, at the speed sailed.
+    assert re.search(r"Settings from the hull's roll period \(\d+\.\d\d s at 15 kn\)", text)
     raw = js.read_text()
     assert "NaN" not in raw and "Infinity" not in raw  # strict JSON
     data = json.loads(raw)
@@ -338,22 +339,107 @@ def test_a_failed_first_realisation_leaves_the_table_bound_and_cheap_limit_of_th
     assert f"Cheap-control limit (thesis eq. 5.8, unlimited rudder): roll RMS reduction <= {limit:.1f} %" in out
     assert "Slides, case A on their vessel: 55-60 % roll RMS and 80-90 % MII reduction" in out
     assert sorted(bars) == ["notch", "rhc"]
+    assert not list(tmp_path.glob("timeseries_*.png"))  # the time series drawn are realisation 0's, and it failed
 
 
-def test_the_wide_table_carries_the_bound_and_an_undefined_cheap_limit_says_why(tmp_path, capsys, monkeypatch):
+@pytest.mark.parametrize("failed", [None, 0])
+def test_the_wide_table_carries_the_bound_and_an_undefined_cheap_limit_says_why(failed, tmp_path, capsys,
+                                                                               monkeypatch):
     """With ``--wide`` the bound is a column, not a line under the table; a sea where eq. 5.8 is not defined
-    (its refusal a ValueError) is said so with the reason; the slides' case A figures are not printed for B."""
+    (its refusal a ValueError) is said so with the reason, whether realisation 0 came back (the limit is found
+    beside it) or not (after the runs); the slides' case A figures are not printed for B."""
+    from rhc.studies import runner
     from rhc.studies.cli import run as run_cli
 
     def undefined(*args):
         raise ValueError("the rudder-to-roll response has no right-half-plane zero")
 
+    real_task = runner._realisation_task
+
+    def task(args):
+        if args[2] == failed:
+            raise RuntimeError("sensor log corrupt")
+        return real_task(args)
+
     monkeypatch.setattr(run_cli, "scenario_bound", undefined)
-    argv = ["run", "--scenario", "B", "--controllers", "open,rhc", "--realisations", "1", "--duration", "10",
+    monkeypatch.setattr(runner, "_realisation_task", task)
+    argv = ["run", "--scenario", "B", "--controllers", "open,rhc", "--realisations", "2", "--duration", "10",
             "--identification", "60", "--workers", "1", "--bound", "--wide", "--out", str(tmp_path)]
-    assert main(argv) == 0
+    assert main(argv) == (0 if failed is None else 2)
+    # Realisation 0's time series are drawn when it came back (they are its, not the last one's).
+    assert (tmp_path / "timeseries_rhc.png").exists() == (failed is None)
     out = capsys.readouterr().out
     assert "bound" in out.splitlines()[1] and "Clairvoyant bound" not in out
     assert ("Cheap-control limit (thesis eq. 5.8): not defined here (the rudder-to-roll response has no "
             "right-half-plane zero)") in out
     assert "Slides" not in out
+
+
+def test_the_listed_hull_facts_are_the_hulls_in_si_with_degrees_at_the_edge():
+    """``vessel_parameters`` (``rrs vessels``, every JSON's config): the naval vessel's machinery as the thesis
+    gives it (25 deg, 20 deg/s), its GM, and a roll period from the roll mode's eigenvalue of its linearisation."""
+    from plant.hulls.interface import load_vessel
+    from plant.hulls.linearize import linear_matrices
+    from rhc.studies.cli.options import vessel_parameters
+
+    vessel, rudder = load_vessel("naval")
+    p = vessel_parameters(vessel, rudder, 7.7)
+    assert p["max_rudder_deg"] == pytest.approx(25.0, abs=1e-12)
+    assert p["max_rudder_rate_deg_s"] == pytest.approx(20.0, abs=1e-12)
+    assert p["GM_m"] == vessel.GM == 1.1 and p["displacement_m3"] == vessel.displacement
+    A, _ = linear_matrices(vessel, rudder, 7.7)
+    ev = np.linalg.eigvals(A[:4, :4])
+    roll = ev[np.abs(ev.imag) > 1e-6][0]
+    assert p["roll_period_s"] == pytest.approx(2 * math.pi / abs(roll), rel=1e-9)
+
+
+def test_the_config_block_records_only_the_preview_settings_its_kind_uses():
+    from dataclasses import replace
+
+    from rhc.studies.cli.options import _preview_block
+    from rhc.studies.experiment import ExperimentConfig
+
+    base = ExperimentConfig()
+    surrogate = _preview_block(replace(base, preview="surrogate", preview_correlation=0.8))
+    assert surrogate["preview_correlation"] == 0.8 and surrogate["preview_noise"] is None
+    assert surrogate["preview_range_m"] is None and surrogate["preview_window_s"] == base.preview_window
+    radar = _preview_block(replace(base, preview="radar", preview_noise=0.2))
+    assert radar["preview_correlation"] is None and radar["preview_noise"] == 0.2
+    assert radar["preview_range_m"] == list(base.preview_range)
+    assert set(_preview_block(base).values()) == {"none", None}
+
+
+def test_a_hulls_own_scenarios_are_its_studies_default():
+    """``horizon-study`` and ``compare`` without ``--scenarios`` take every scenario chosen for the hull but the
+    moderate M: the container ship's are S1 and S2 (``plant.scenarios``), the naval vessel's A, B and C."""
+    from rhc.studies.cli import build_parser
+    from rhc.studies.cli.options import _scenario_names
+
+    parser = build_parser()
+    assert _scenario_names(parser.parse_args(["horizon-study", "--vessel", "container"])) == ["S1", "S2"]
+    assert _scenario_names(parser.parse_args(["compare", "--vessel", "naval"])) == ["A", "B", "C"]
+
+
+def test_rudder_limits_up_to_the_machinerys_own_in_degrees():
+    """The naval vessel's own 25 deg, 20 deg/s are accepted as given; a hair beyond, or a rate in rad/s, is not."""
+    from rhc.studies.cli import build_parser
+    from rhc.studies.cli.options import _base_config
+
+    parser = build_parser()
+    cfg = _base_config(parser.parse_args(["run", "--rudder-limits", "25,20"]))
+    assert cfg.u_max == pytest.approx(25 * math.pi / 180, rel=1e-12) and cfg.rate == pytest.approx(
+        20 * math.pi / 180, rel=1e-12)
+    for beyond in ("25,20.001", "25.001,20"):
+        with pytest.raises(ValueError, match=f"--rudder-limits {beyond}: beyond the naval steering machinery's "
+                                             r"own 25,20 \(deg, deg/s\)"):
+            _base_config(parser.parse_args(["run", "--rudder-limits", beyond]))
+
+@pytest.mark.parametrize("argv, says", [
+    (["run", "--rudder-limits", "25,0.35"], "a rate below 1 deg/s looks like radians"),
+    (["run", "--vessel", "plant.hulls.naval:"], "or give module:Class"),
+    (["run", "--vessel", ":NavalVessel"], "or give module:Class"),
+])
+def test_a_rate_in_radians_or_a_half_named_vessel_is_refused_by_the_parser(argv, says, capsys):
+    with pytest.raises(SystemExit):
+        main(argv)
+    assert says in capsys.readouterr().err

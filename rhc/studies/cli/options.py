@@ -288,10 +288,10 @@ def _base_config(args) -> ExperimentConfig:
     vessel, rudder = load_vessel(args.vessel)
     limits = None if args.rudder_limits is None else (args.rudder_limits[0] * DEG, args.rudder_limits[1] * DEG)
     mach = vessel.machinery()
-    beyond = limits is not None and (limits[0] > mach["max_angle"] * (1 + 1e-12)
-                                     or limits[1] > mach["max_rate"] * (1 + 1e-12))
-    if beyond:
-        own = f"{mach['max_angle'] / DEG:.4g},{mach['max_rate'] / DEG:.4g}"
+    # In degrees, as given: the machinery's own limits are met exactly by the numbers it prints.
+    own_deg = (mach["max_angle"] / DEG, mach["max_rate"] / DEG)
+    if args.rudder_limits is not None and any(g > o * (1 + 1e-12) for g, o in zip(args.rudder_limits, own_deg, strict=True)):
+        own = f"{own_deg[0]:.4g},{own_deg[1]:.4g}"
         raise ValueError(f"--rudder-limits {args.rudder_limits[0]:g},{args.rudder_limits[1]:g}: beyond the "
                          f"{vessel.name} steering machinery's own {own} (deg, deg/s); give at most {own}")
     sc = scenario(_scenario_names(args)[0])
