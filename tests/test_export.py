@@ -13,6 +13,7 @@ import os
 import shutil
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -395,6 +396,7 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     except ImportError:
         _unavailable("the closed loop needs pythonfmu and libcosimpy (pip install '.[fmu]')")
     from plant import seakeeping as sk
+    from plant.hulls.interface import load_vessel
     from plant.scenarios import scenario
     from rhc.export.fmu import export_fmu
     from rhc.studies.cosim import build_ship_fmu, system_structure
@@ -402,13 +404,16 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
 
     shipped = Path(__file__).resolve().parents[1] / "docs" / "cosim" / "OspSystemStructure.xml"
     assert shipped.read_text() == system_structure("rhc.fmu", "RrsShip.fmu", "A", 0)
+    # The hull named as rrs run --vessel names it, at a speed not the scenario's (the ship FMU's parameters).
+    vessel, rudder = load_vessel("naval")
     # A budget no solve of these 160 steps reaches: with the default one a step at the hand-over's transient
     # can stop at the budget on one side only (rounding of 1e-14 decides), which parts the two runs.
-    real = Realisation(ExperimentConfig(scenario=scenario("A"), duration=40.0, command_delay=1,
-                                        iteration_budget=20000), 0)
+    real = Realisation(ExperimentConfig(scenario=replace(scenario("A"), speed=6.5), vessel=vessel, rudder=rudder,
+                                        duration=40.0, command_delay=1, iteration_budget=20000), 0)
     export_fmu(real.controller("rhc"), tmp_path / "rhc.fmu")
     build_ship_fmu(tmp_path)
-    shutil.copy(shipped, tmp_path)
+    (tmp_path / "OspSystemStructure.xml").write_text(system_structure("rhc.fmu", "RrsShip.fmu", "A", 0,
+                                                                      vessel="naval", speed=6.5))
     rec = SimpleNamespace(**{k: np.asarray(v) if isinstance(v, list) else v
                              for k, v in _libcosim("loop", str(tmp_path / "OspSystemStructure.xml"), "40.0").items()})
     late = real.controller("rhc")
@@ -431,3 +436,17 @@ def test_the_exported_bound_templates_are_the_controllers_after_reset(noise):
     np.testing.assert_array_equal(desc.upper, ctrl._u)
     assert desc.lower[ctrl._rate_row] == -ctrl.du_max and desc.upper[ctrl._rate_row] == ctrl.du_max
     np.testing.assert_array_equal(desc.upper[:ctrl.N], np.full(ctrl.N, ctrl.u_max))
+
+
+@pytest.mark.parametrize("given, says", [
+    ({"scenario": "Z"}, "scenario must be one of"),
+    ({"speed": 20.0}, "speed 20.0 m/s lies outside the naval model's validity range"),
+    ({"speed": -1.0}, "speed must be a speed in m/s"),
+    ({"vessel": "no_such_module:Hull"}, "cannot import no_such_module"),
+])
+def test_the_ship_fmus_parameters_are_checked_before_libcosim_sees_them(given, says):
+    """libcosim aborts the process on a slave that fails to initialise: ``system_structure`` refuses first."""
+    from rhc.studies.cosim import system_structure
+
+    with pytest.raises(ValueError, match=says):
+        system_structure("rhc.fmu", "RrsShip.fmu", **{"scenario": "A", "seed": 0, **given})

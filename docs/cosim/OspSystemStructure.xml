@@ -10,6 +10,7 @@
         <InitialValue variable="scenario"><String value="A"/></InitialValue>
         <InitialValue variable="seed"><Integer value="0"/></InitialValue>
         <InitialValue variable="vessel"><String value=""/></InitialValue>
+        <InitialValue variable="speed"><Real value="0.0"/></InitialValue>
       </InitialValues>
     </Simulator>
   </Simulators>

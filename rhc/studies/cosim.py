@@ -63,21 +63,62 @@ def build_ship_fmu(directory: str | Path) -> Path:
     return Path(FmuBuilder.build_FMU(ship_fmu.__file__, dest=directory / "RrsShip.fmu"))
 
 
+def ship_config(scenario: str, vessel: str = "", speed: float = 0.0):
+    """The experiment the ship FMU sails: ``rrs run --scenario scenario [--vessel vessel] [--speed]``'s defaults.
+
+    Parameters
+    ----------
+    scenario : str
+        A named scenario of ``plant.scenarios``.
+    vessel : str
+        A hull reference as ``rrs run --vessel`` takes it; empty for the naval vessel.
+    speed : float
+        The ship's speed (m/s), within the hull's range; 0 for the scenario's own.
+
+    Returns
+    -------
+    rhc.studies.experiment.ExperimentConfig
+
+    Raises
+    ------
+    ValueError
+        For an unknown scenario or hull, or a speed outside the hull's range (``ExperimentConfig``'s checks).
+    """
+    from dataclasses import replace
+
+    from plant.scenarios import scenario as named
+    from rhc.studies.experiment import ExperimentConfig
+
+    if not (np.isfinite(speed) and speed >= 0):
+        raise ValueError(f"speed must be a speed in m/s (0: the scenario's own), got {speed}")
+    sc = named(scenario)
+    if speed > 0:
+        sc = replace(sc, speed=float(speed))
+    if not vessel:
+        return ExperimentConfig(scenario=sc)
+    from plant.hulls.interface import load_vessel
+
+    hull, rudder = load_vessel(vessel)
+    return ExperimentConfig(scenario=sc, vessel=hull, rudder=rudder)
+
+
 def system_structure(controller_fmu: str, ship_fmu: str, scenario: str, seed: int, Ts: float = 0.25,
-                     vessel: str = "") -> str:
+                     vessel: str = "", speed: float = 0.0) -> str:
     """The OSP system structure (OspSystemStructure.xml, version 0.1) of the closed loop.
 
     Parameters
     ----------
     controller_fmu, ship_fmu : str
         The FMUs' paths as the file gives them (relative to the file's folder, or absolute).
-    scenario, seed, vessel
-        The ship FMU's parameters: the realisation of ``rrs run`` it sails (the controller's own).
+    scenario, seed, vessel, speed
+        The ship FMU's parameters: the realisation of ``rrs run`` it sails (the controller's own); checked here
+        by ``ship_config``, as libcosim would only abort on them.
     Ts : float
         The controller's period (s): the master's base step and both FMUs' step.
     """
     if not (np.isfinite(Ts) and Ts > 0):
         raise ValueError(f"Ts must be a positive period (s), got {Ts}")
+    ship_config(scenario, vessel, speed)
     links = [("ship", name, "rhc", name, "Real") for name in SHIP_INPUTS]
     links += [("ship", "measurement_valid", "rhc", "measurement_valid", "Boolean"),
               ("rhc", "rudder_command", "ship", "rudder_command", "Real")]
@@ -99,6 +140,7 @@ def system_structure(controller_fmu: str, ship_fmu: str, scenario: str, seed: in
         f"        <InitialValue variable=\"scenario\"><String value={quoteattr(scenario)}/></InitialValue>\n"
         f"        <InitialValue variable=\"seed\"><Integer value=\"{int(seed)}\"/></InitialValue>\n"
         f"        <InitialValue variable=\"vessel\"><String value={quoteattr(vessel)}/></InitialValue>\n"
+        f"        <InitialValue variable=\"speed\"><Real value=\"{float(speed)!r}\"/></InitialValue>\n"
         "      </InitialValues>\n"
         "    </Simulator>\n"
         "  </Simulators>\n"

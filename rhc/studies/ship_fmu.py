@@ -10,9 +10,11 @@ sensors, drawn in the order ``rrs run`` draws them), ``measurement_valid``, the 
 the roll RMS so far ``roll_rms`` (the record statistic of thesis eq. 4.7 [Macovez2008], over every RK4 grid point as
 ``plant.seakeeping.rms`` takes it). Before the first step the outputs are the measurement at time 0.
 
-Its parameters are ``scenario`` ("A", "B" or "C" of the slides [DeDona2004]), ``seed`` and ``vessel`` (empty: the naval
-vessel; else a hull reference as ``rrs run --vessel`` takes it). The slave needs the Python environment that
-built it (``rudder-rhc`` and pythonfmu installed): it is a test ship, not a model to hand over.
+Its parameters are ``scenario`` (a named scenario of ``plant.scenarios``, e.g. "A", "B" or "C" of the slides
+[DeDona2004]), ``seed``, ``vessel`` (empty: the naval vessel; else a hull reference as ``rrs run --vessel`` takes it)
+and ``speed`` (m/s; 0: the scenario's own), the experiment of ``rhc.studies.cosim.ship_config``. The slave needs the
+Python environment that built it (``rudder-rhc`` and pythonfmu installed): it is a test ship, not a model to hand
+over.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ class RrsShip(Fmi2Slave):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
-        self.scenario, self.seed, self.vessel = "A", 0, ""
+        self.scenario, self.seed, self.vessel, self.speed = "A", 0, "", 0.0
         self.rudder_command = 0.0
         self.p = self.r = self.phi = self.psi = 0.0
         self.measurement_valid = True
@@ -42,6 +44,7 @@ class RrsShip(Fmi2Slave):
                                           variability=Fmi2Variability.fixed))
         self.register_variable(Integer("seed", causality=Fmi2Causality.parameter,
                                        variability=Fmi2Variability.fixed))
+        self.register_variable(Real("speed", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed))
         self.register_variable(Real("rudder_command", causality=Fmi2Causality.input))
         # SI units throughout (rad, rad/s, s); pythonfmu declares no units.
         for name in ("p", "r", "phi", "psi", "roll", "roll_rms"):
@@ -52,16 +55,11 @@ class RrsShip(Fmi2Slave):
         self._ship = None
 
     def exit_initialization_mode(self) -> None:
-        from plant.scenarios import scenario
         from plant.sensors.motion import Sensors
-        from rhc.studies.experiment import ExperimentConfig, Realisation
+        from rhc.studies.cosim import ship_config
+        from rhc.studies.experiment import Realisation
 
-        kwargs = {"scenario": scenario(self.scenario)}
-        if self.vessel:
-            from plant.hulls.interface import load_vessel
-
-            kwargs["vessel"] = load_vessel(self.vessel)
-        config = ExperimentConfig(**kwargs)
+        config = ship_config(self.scenario, self.vessel, float(self.speed))
         real = Realisation(config, int(self.seed))
         noise = np.random.default_rng()
         noise.bit_generator.state = real._eval_state

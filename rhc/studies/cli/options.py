@@ -290,7 +290,8 @@ def _base_config(args) -> ExperimentConfig:
     mach = vessel.machinery()
     # In degrees, as given: the machinery's own limits are met exactly by the numbers it prints.
     own_deg = (mach["max_angle"] / DEG, mach["max_rate"] / DEG)
-    if args.rudder_limits is not None and any(g > o * (1 + 1e-12) for g, o in zip(args.rudder_limits, own_deg, strict=True)):
+    given_deg = args.rudder_limits
+    if given_deg is not None and any(g > o * (1 + 1e-12) for g, o in zip(given_deg, own_deg, strict=True)):
         own = f"{own_deg[0]:.4g},{own_deg[1]:.4g}"
         raise ValueError(f"--rudder-limits {args.rudder_limits[0]:g},{args.rudder_limits[1]:g}: beyond the "
                          f"{vessel.name} steering machinery's own {own} (deg, deg/s); give at most {own}")
