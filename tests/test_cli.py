@@ -295,6 +295,19 @@ def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():
     assert _few_interruptions({"open": {"mii_per_min": None, "n": 2}}, 150.0) is None
 
 
+def test_a_heading_far_off_the_set_course_is_warned_of_naming_the_rows():
+    """Beyond 20 deg off the set course the fixed-heading wave loads no longer stand for the sea met."""
+    from rhc.studies.cli.run import HEADING_WANDER_DEG, _heading_wander
+
+    assert HEADING_WANDER_DEG == 20.0
+    summary = {"open": {"max_abs_heading_deviation_deg": 3.7}, "rhc": {"max_abs_heading_deviation_deg": 55.2},
+               "notch": {"max_abs_heading_deviation_deg": 20.0}, "cheap": {"max_abs_heading_deviation_deg": None}}
+    text = " ".join(_heading_wander(summary, ["open", "rhc", "notch", "cheap"]).split())
+    assert text.startswith("Warning: the heading left the set course by more than 20 deg (max |psi|: rhc 55 deg).")
+    assert text.endswith("--heading-limit (e.g. 5) keeps the course")
+    assert _heading_wander(summary, ["open", "notch", "cheap"]) is None
+
+
 def test_a_sea_change_may_come_a_quarter_second_into_the_window_not_sooner():
     """``--change-at``: the documented window minimum is one control period (0.25 s)."""
     from rhc.studies.cli import build_parser

@@ -143,9 +143,9 @@ def cmd_run(args, argv) -> int:
         print(_bound_line(summary, names))
     if "rhc" in names and base.disturbance == "load":
         print(derived_line(sailed))
-    few = _few_interruptions(summary, args.duration)
-    if few:
-        print(few)
+    for note in (_few_interruptions(summary, args.duration), _heading_wander(summary, names)):
+        if note:
+            print(note)
     if not cheap_limit:  # realisation 0 failed: the limit was not computed beside it
         try:
             cheap_limit["bound"] = scenario_bound(sc, base, args.rudder_area)
@@ -213,6 +213,24 @@ def _few_interruptions(summary: dict, duration: float) -> str | None:
     return "\n".join(textwrap.wrap(f"MII red rests on {count:.0f} open-loop interruption(s) in {n} x {duration:g} "
                                    "s: too few to compare controllers by (more --realisations or a longer "
                                    "--duration)", 100))
+
+
+# The wave loads are those of the scenario's heading to the set course (``plant.simulation``: linear seakeeping
+# about a mean heading), which stand for the sea the ship meets while its heading stays near that course.
+HEADING_WANDER_DEG = 20.0
+
+
+def _heading_wander(summary: dict, names) -> str | None:
+    """A warning when a controller's largest heading deviation exceeds ``HEADING_WANDER_DEG``."""
+    far = [(n, summary[n].get("max_abs_heading_deviation_deg")) for n in names]
+    far = [(n, v) for n, v in far if v is not None and v > HEADING_WANDER_DEG]
+    if not far:
+        return None
+    rows = ", ".join(f"{n} {v:.0f} deg" for n, v in far)
+    return "\n".join(textwrap.wrap(
+        f"Warning: the heading left the set course by more than {HEADING_WANDER_DEG:g} deg (max |psi|: {rows}). "
+        "The simulated waves keep the scenario's heading to the set course, so these rows' figures are not the "
+        "sea the ship would meet; --heading-limit (e.g. 5) keeps the course", 100))
 
 
 def add_parser(sub, own: dict) -> None:
