@@ -79,3 +79,29 @@ def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
     with pytest.raises(ValueError, match="a record identifies the load model"):
         controller_from_record(replace(real.config, disturbance="slides"),
                                OpenLoopRecord(real.ident.y, real.ident.command))
+
+
+def test_a_log_shorter_than_the_hulls_identification_is_warned_of_with_the_orders(real, tmp_path, capsys):
+    """A 100 s log for settings that ask 200 s: the controller is built (the log is long enough to fit), with a
+    warning that states both lengths and the AR orders fitted and asked; rrs export says it as one line."""
+    from rhc.studies.cli import main
+    from rhc.studies.experiment import IDENTIFICATION_MIN
+
+    record = OpenLoopRecord(real.ident.y, real.ident.command)
+    longer = replace(real.config, identification_time=200.0)
+    asked = longer.derived_settings()["load_order"]["value"]
+    with pytest.warns(UserWarning, match=r"the record is 100 s, shorter than the 200 s of identification this "
+                                         r"hull's settings ask \(ExperimentConfig.identification\): its load model "
+                                         rf"is AR\(\d+\) where the settings ask AR\({asked}\)"):
+        controller_from_record(longer, record)
+    path = tmp_path / "log.csv"
+    _write(path, real.ident.y, real.ident.command)
+    assert read_record(str(path)).command.size == 400  # defaults: 0.25 s rows, at least IDENTIFICATION_MIN s
+    short = tmp_path / "short.csv"
+    _write(short, real.ident.y[:119], real.ident.command[:119])
+    with pytest.raises(ValueError, match=f"119 rows are 29.75 s .* needs at least {IDENTIFICATION_MIN:g} s"):
+        read_record(str(short))
+    assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(path), "--identification",
+                 "200"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("rrs: warning: the record is 100 s, shorter than the 200 s") and err.count("\n") == 1

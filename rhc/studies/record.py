@@ -16,13 +16,20 @@ from __future__ import annotations
 import csv
 import math
 import os
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from plant.sensors.motion import Sensors
 from rhc.controller import RHCController
-from rhc.studies.experiment import ExperimentConfig, choose_load_model, fit_load_estimator, make_rhc
+from rhc.studies.experiment import (
+    IDENTIFICATION_MIN,
+    ExperimentConfig,
+    choose_load_model,
+    fit_load_estimator,
+    make_rhc,
+)
 
 COLUMNS = ("p", "r", "phi", "psi", "u")
 
@@ -36,10 +43,11 @@ class OpenLoopRecord:
     command: np.ndarray
 
 
-def read_record(path: str, Ts: float, least: float) -> OpenLoopRecord:
+def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) -> OpenLoopRecord:
     """The log at ``path``: a CSV whose header names the columns ``p, r, phi, psi, u`` (rad/s, rad/s, rad, rad,
-    rad; others are ignored), one row per control period ``Ts`` (s), at least ``least`` s of them; a
-    ``ValueError`` naming the file, the row or the column that is wrong."""
+    rad; others are ignored), one row per control period ``Ts`` (s, default ``ExperimentConfig``'s), at least
+    ``least`` s of them (default the shortest identification ``ExperimentConfig`` takes); a ``ValueError``
+    naming the file, the row or the column that is wrong."""
     if not os.path.isfile(path):
         raise ValueError(f"no file {path} (a relative path starts from the current folder {os.getcwd()})")
     with open(path, newline="") as fh:
@@ -82,6 +90,13 @@ def controller_from_record(config: ExperimentConfig, record: OpenLoopRecord) -> 
                                    fit_load_estimator(config, record, config.load_order, False), record)
     else:
         est = fit_load_estimator(config, record, config.load_order, bool(config.yaw_load))
+    logged = len(record.command) * config.Ts
+    if logged < config.identification - 1e-9:
+        asked = config.derived_settings()["load_order"]["value"]
+        warnings.warn(f"the record is {logged:g} s, shorter than the {config.identification:g} s of identification "
+                      f"this hull's settings ask (ExperimentConfig.identification): its load model is AR({est.order})"
+                      f" where the settings ask AR({asked}); log at least {config.identification:g} s",
+                      stacklevel=2)
     ctrl = make_rhc(config, est, Sensors(config.sensor_noise).covariance)
     n = min(len(record.command), int(round(config.warm_up / config.Ts)))
     ctrl.reset(ctrl.kalman.run(record.y[-n:], record.command[-n:]))

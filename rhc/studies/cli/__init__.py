@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 from plant.hulls.interface import describe_error, user_frame
 from rhc.studies.cli import compare, export, horizon_study, operability, run, vessels
@@ -73,6 +74,17 @@ def main(argv=None, prog: str = "rrs") -> int:
     if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version"):
         argv = ["run", *argv]
     args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        return _dispatch(args, argv)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A library warning (a short log, a hull's Froude number) as one line, as the errors are."""
+    sys.stderr.write(f"rrs: warning: {message}\n")
+
+
+def _dispatch(args, argv) -> int:
     try:
         if args.command == "vessels":
             return vessels.cmd_vessels(args, argv)

@@ -138,9 +138,14 @@ def _non_negative(text: str) -> float:
 
 
 def _heading_limit(text: str) -> float:
+    """``--heading-limit`` in deg, in [1, 90]: below a degree (heading sensors' noise is a tenth of one) it is
+    radians given by mistake."""
     value = _positive(text)
     if value > 90:
         raise argparse.ArgumentTypeError(f"must be at most 90 deg, got {text}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text}: a heading limit below 1 deg looks like radians; give degrees "
+                                         f"({text} rad would be {value / DEG:.3g} deg)")
     return value
 
 
