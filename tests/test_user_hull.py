@@ -50,6 +50,16 @@ def test_a_hull_file_loads_by_path_and_from_the_current_folder(tmp_path, monkeyp
     assert load_vessel("hull_path.py:Patrol")[0].machinery()["max_rate"] == pytest.approx(7 * DEG)
 
 
+def test_a_hull_file_imports_its_siblings_by_path_as_a_script_would(tmp_path, clean_modules):
+    """``path/to/hull_b.py:Deep`` whose file imports ``hull_base`` beside it: found there, as Python finds a
+    script's siblings, and the folder is off the path again afterwards."""
+    write_hull(tmp_path, "hull_base")
+    (tmp_path / "hull_b.py").write_text("from dataclasses import dataclass\n\nfrom hull_base import Patrol\n\n\n"
+                                        "@dataclass(frozen=True)\nclass Deep(Patrol):\n    draught: float = 2.9\n")
+    vessel, _ = load_vessel(f"{tmp_path / 'hull_b.py'}:Deep")
+    assert vessel.name == "patrol" and vessel.draught == 2.9 and str(tmp_path) not in sys.path
+
+
 @pytest.mark.parametrize("name, message", [
     ("hull_nowhere:Patrol", "cannot import hull_nowhere: it is neither on the Python path nor in the current folder "
                             "({here}); give the file instead, 'path/to/hull_nowhere.py:Patrol'"),

@@ -272,11 +272,19 @@ def _module_from_file(name: str, path: str):
     mod = importlib.util.module_from_spec(spec)
     mod._rrs_hull_file = True
     sys.modules[stem] = mod  # a dataclass looks its module up while it is being defined
+    # The file's folder on the path while it runs, as Python puts a script's: a hull may import its siblings.
+    folder = os.path.dirname(path)
+    added = folder not in sys.path
+    if added:
+        sys.path.append(folder)
     try:
         spec.loader.exec_module(mod)
     except Exception as exc:  # noqa: BLE001 - a user's file: reported in one line with its place
         del sys.modules[stem]
         raise ValueError(f"vessel {name!r}: importing {path} failed: {describe_error(exc)}") from None
+    finally:
+        if added:
+            sys.path.remove(folder)
     return mod
 
 
