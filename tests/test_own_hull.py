@@ -216,3 +216,53 @@ def test_the_gyradius_for_a_booklet_roll_period_gives_that_period_to_the_couplin
     assert 2 * math.pi / wn == pytest.approx(12.9, rel=0.01)
     with pytest.raises(ValueError, match="GM must be a positive number"):
         roll_gyradius_for_period(12.9, -1.0)
+
+
+# Clarke, Gedling and Hine (1983) as MSS's clarke83.m (Fossen 2021, App. D) writes them: nondimensional on L only.
+def _clarke83(L, B, T, Cb):
+    S = math.pi * (T / L) ** 2
+    return {"Yvdot": -S * (1 + 0.16 * Cb * B / T - 5.1 * (B / L) ** 2),
+            "Yrdot": -S * (0.67 * B / L - 0.0033 * (B / T) ** 2),
+            "Nvdot": -S * (1.1 * B / L - 0.041 * (B / T)),
+            "Nrdot": -S * (1 / 12 + 0.017 * Cb * (B / T) - 0.33 * (B / L)),
+            "Yv": -S * (1 + 0.4 * Cb * (B / T)), "Yr": -S * (-1 / 2 + 2.2 * (B / L) - 0.08 * (B / T)),
+            "Nv": -S * (1 / 2 + 2.4 * (T / L)), "Nr": -S * (1 / 4 + 0.039 * (B / T) - 0.56 * (B / L))}
+
+
+def test_the_templates_model_is_clarke_83_dimensioned_as_mss_does_with_the_documented_levers():
+    """A 89 m, C_B 0.658 hull at 6 m/s: the derivatives are MSS clarke83.m's; the sway-yaw rows are
+    ``-M^-1 (N + C)`` with MSS's dimensional ``M = M_RB + M_A`` and ``N`` plus the rigid-body Coriolis ``m U r``
+    in sway; the roll row is the lateral force at ``z_H = KG - T/2`` below G (``K = -z_H Y``) over
+    ``I_x = 1.2 m (0.4 B)^2`` with the roll mode of ``GM`` and the damping ratio; the rudder's lift is
+    ``0.5 rho (s U)^2 A C_L_alpha`` at ``x_R = -L/2``, ``z_R = KG - T/2`` (the documented defaults)."""
+    from plant.hulls.template import clarke_derivatives
+
+    L, B, T, Cb, KG, GM, U, rho, g = 89.0, 20.0, 6.5, 0.658, 7.8, 3.0, 6.0, 1025.0, 9.81
+    for dims in ((L, B, T, Cb), (90.0, 13.0, 4.2, 0.5), (175.0, 25.4, 8.5, 0.559)):
+        ours, mss = clarke_derivatives(*dims), _clarke83(*dims)
+        assert ours.keys() == mss.keys() and all(ours[k] == pytest.approx(mss[k], rel=1e-13) for k in mss)
+    hull = LinearHull(name="psv", length=L, beam=B, draught=T, block_coefficient=Cb, GM=GM, KG=KG,
+                      speed_range=(2.0, 7.5))
+    A, Bm, _ = hull.matrices(hull.rudder, U)
+    c = _clarke83(L, B, T, Cb)
+    m = rho * Cb * L * B * T
+    Iz = m * (0.25 * L) ** 2
+    Tm, Ti = np.diag([1.0, 1.0 / L]), np.diag([1.0, L])
+    MA = 0.5 * rho * L**3 * Ti @ Ti @ (Tm @ -np.array([[c["Yvdot"], c["Yrdot"]], [c["Nvdot"], c["Nrdot"]]]) @ Ti)
+    N = 0.5 * rho * L**2 * U * Ti @ Ti @ (Tm @ -np.array([[c["Yv"], c["Yr"]], [c["Nv"], c["Nr"]]]) @ Ti)
+    M = np.diag([m, Iz]) + MA
+    C = np.array([[0.0, m * U], [0.0, 0.0]])
+    np.testing.assert_allclose(A[np.ix_([0, 2], [0, 2])], -np.linalg.solve(M, N + C), rtol=1e-12)
+    Ix, zH = 1.2 * m * (0.4 * B) ** 2, KG - T / 2
+    Yv, Yr = 0.5 * rho * L**2 * U * c["Yv"], 0.5 * rho * L**3 * U * c["Yr"]
+    wn = math.sqrt(rho * g * Cb * L * B * T * GM / Ix)
+    np.testing.assert_allclose(A[1, :4], [-zH * Yv / Ix, -2 * 0.08 * wn, -zH * Yr / Ix, -wn**2], rtol=1e-12)
+    r = hull.rudder
+    Yd = 0.5 * rho * (r.slipstream * U) ** 2 * r.area * r.lift_slope
+    np.testing.assert_allclose(Bm[[0, 2], 0], np.linalg.solve(M, [Yd, -L / 2 * Yd]), rtol=1e-12)
+    assert Bm[1, 0] == pytest.approx(-zH * Yd / Ix, rel=1e-12)
+    # The machinery and water of the class's docstring.
+    assert hull.machinery() == {"max_angle": pytest.approx(30 * DEG, rel=1e-15),
+                                "max_rate": pytest.approx(10 * DEG, rel=1e-15), "time_constant": 0.4}
+    assert (hull.rho, hull.g) == (1025.0, 9.81)
+    assert "default 30 deg,\n        10 deg/s and 0.4 s" in LinearHull.__doc__ and "default 1025" in LinearHull.__doc__

@@ -167,7 +167,8 @@ class LinearHull:
         Rudder force position (m): ``x_R`` (negative aft of G; None: ``-L / 2``) and depth below G ``z_R``
         (None: ``KG - T / 2``).
     max_angle, max_rate, servo_time_constant : float
-        Steering machinery: rudder angle limit (rad), rate limit (rad/s), servo time constant (s).
+        Steering machinery: rudder angle limit (rad), rate limit (rad/s), servo time constant (s); default 30 deg,
+        10 deg/s and 0.4 s.
     effective_slope : float
         ``r_e`` of the wave roll moment (-).
     rudder : TemplateRudder
@@ -176,7 +177,7 @@ class LinearHull:
         ``(x, z)`` (m, from G, z down) where the motion induced interruptions and the lateral force are measured:
         where the crew works (a bridge wing, a flight deck); default on the centreline 5 m above G.
     rho, g : float
-        Water density (kg/m^3) and gravity (m/s^2).
+        Water density (kg/m^3, default 1025: sea water) and gravity (m/s^2, default 9.81).
     source : str
         Where the numbers come from.
     """
