@@ -47,6 +47,12 @@ y_open, u_open = real.ident.y, real.ident.command
 # the hull and that filter (the hull's own rudder limits, 25 deg and 20 deg/s, which the model carries;
 # Ts = 0.25 s, :term:`horizon` N = 10). The :term:`hand-over` runs its Kalman filter over the record's last
 # 60 s and takes the last open-loop command as the previous one.
+#
+# These pieces are built by hand to show them, with the naval vessel's settings (N = 10, the default weights,
+# a 60 s warm-up, no servo state). On another hull those are the wrong settings: there
+# ``rhc.studies.record.controller_from_record(ExperimentConfig(vessel=..., scenario=...), record)`` builds
+# the same controller with the horizon, load model, windows, weights and servo state that follow the hull
+# (``rhc.settings``), as ``rrs`` and the README do.
 Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, yaw=True)
 est = LoadFilterEstimator(Ac, Bc, Ec, R).fit(y_open, u_open)
 model = AugmentedModel.for_ship_load(vessel, rudder, speed, est.stable_A_d(), orders=est.orders)
