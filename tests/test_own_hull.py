@@ -266,3 +266,23 @@ def test_the_templates_model_is_clarke_83_dimensioned_as_mss_does_with_the_docum
                                 "max_rate": pytest.approx(10 * DEG, rel=1e-15), "time_constant": 0.4}
     assert (hull.rho, hull.g) == (1025.0, 9.81)
     assert "default 30 deg,\n        10 deg/s and 0.4 s" in LinearHull.__doc__ and "default 1025" in LinearHull.__doc__
+
+
+@pytest.mark.parametrize("dims, stable", [
+    ({}, True),  # the template's 90 m corvette-like hull
+    ({"length": 89.0, "beam": 20.0, "draught": 6.5, "block_coefficient": 0.658, "GM": 3.0, "KG": 7.8,
+      "speed_range": (2.0, 7.5)}, False),  # a full 89 m supply-vessel form
+])
+def test_rrs_vessels_check_says_whether_the_hull_is_directionally_stable(dims, stable):
+    """Against the linear-theory criterion ``C = Y_v N_r - N_v (Y_r - m U) > 0`` (Clarke et al. 1983) of the
+    sway-yaw derivatives: well clear of its zero for both hulls (C / (Y_v N_r) = 0.28 and -0.58 at 6 m/s)."""
+    from rhc.studies.cli.vessels import _steering
+
+    hull, U = LinearHull(name="t", **dims), 6.0
+    c, L, half, m = hull.coefficients(), hull.length, 0.5 * hull.rho, hull.mass
+    Yv, Yr = half * L**2 * U * c["Yv"], half * L**3 * U * c["Yr"]
+    Nv, Nr = half * L**3 * U * c["Nv"], half * L**4 * U * c["Nr"]
+    assert (Yv * Nr - Nv * (Yr - m * U) > 0) is stable
+    line = _steering(hull, hull.rudder, U)
+    assert line.startswith("directionally stable at 11.7 kn" if stable else "directionally unstable at 11.7 kn")
+    assert stable or "rrs run leaves out the thesis comparators" in line

@@ -54,6 +54,7 @@ def cmd_vessels(args, argv) -> int:
         for k, v in out.items():
             print(f"  {k:<26} {v:<10.6g} {CHECK_UNITS.get(k, '')}")
         print(_particulars(vessel, rudder, speed))
+        print(_steering(vessel, rudder, speed))
         return 0
     print(f"{'name':<10} {'L [m]':>6} {'GM [m]':>6} {'roll T [s]':>10} {'rudder [deg, deg/s, s]':>24} "
           f"{'speeds [kn]':>13}  source")
@@ -69,6 +70,20 @@ def cmd_vessels(args, argv) -> int:
           "--vessel module:Class or path/to/file.py:Class")
     return 0
 
+
+
+def _steering(vessel, rudder, speed: float) -> str:
+    """Whether the hull is directionally stable at ``speed``: the rudder-to-roll plant's poles (the thesis
+    comparators are designed on it, and need none in the closed right half plane)."""
+    from plant.hulls.linearize import rudder_to_roll
+
+    poles = rudder_to_roll(vessel, rudder, speed).poles()
+    worst = max(poles, key=lambda z: z.real)
+    if worst.real < 0:
+        return f"directionally stable at {speed / KNOT:.3g} kn (every rudder-to-roll pole in the left half plane)"
+    return (f"directionally unstable at {speed / KNOT:.3g} kn (a rudder-to-roll pole at {worst.real:+.4g} 1/s): "
+            "rrs run leaves out the thesis comparators, which cannot be designed on it, and an RHC without "
+            "--heading-limit may let the heading wander (rrs run warns beyond 20 deg)")
 
 
 def add_parser(sub, own: dict) -> None:
