@@ -50,6 +50,12 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     assert len(csvs) == 6 and "A_r1_rhc-load-N10.csv" in csvs
     header = (ts / "A_r0_notch.csv").read_text().splitlines()[0]
     assert header == "t_s,roll_deg,roll_rate_deg_s,yaw_deg,rudder_command_deg,rudder_angle_deg"
+    # Each column is what its header says: the command held over each 0.25 s period (two rows of the 0.125 s
+    # grid), the rudder angle moving within it at no more than the machinery's 20 deg/s.
+    t, command, angle = np.loadtxt(ts / "A_r0_rhc-load-N10.csv", delimiter=",", skiprows=1)[:, [0, 4, 5]].T
+    assert np.allclose(np.diff(t), 0.125)
+    assert np.array_equal(command[0:-1:2], command[1::2]) and np.ptp(command) > 1.0
+    assert np.max(np.abs(np.diff(angle))) <= 20.0 * 0.125 + 1e-3 and np.any(angle[0:-1:2] != angle[1::2])
 
 
 @pytest.mark.parametrize("argv, option", [
@@ -458,3 +464,46 @@ def test_a_rate_in_radians_or_a_half_named_vessel_is_refused_by_the_parser(argv,
     with pytest.raises(SystemExit):
         main(argv)
     assert says in capsys.readouterr().err
+
+
+def test_a_runs_record_gives_every_angle_in_degrees_and_the_reductions_by_hand():
+    """``runner.record`` (the JSON's runs): the SI measures of ``RunMeasures`` in degrees at the edge, one
+    conversion each; the reductions ``100 (1 - x / x_open)``."""
+    from rhc.studies.experiment import RunMeasures
+    from rhc.studies.runner import record
+
+    m = RunMeasures(controller="rhc", roll_rms=0.03, roll_rms_open=0.05, roll_var_reduction_pct=64.0,
+                    mii_per_min=1.0, mii_open_per_min=4.0, mii_rice_per_min=0.9, roll_acc_rms=0.07, yaw_rms=0.011,
+                    max_abs_heading_deviation=0.13, rudder_rms=0.17, max_abs_rudder=0.19, max_abs_rudder_rate=0.23,
+                    fraction_at_angle_limit=0.1, fraction_at_rate_limit=0.2, bound_violations=0, fallbacks=3,
+                    faults=0, rro_5deg_pct=12.0)
+    r = record(m, 10, 0, "A", "load", 0)
+    deg = 180.0 / math.pi
+    for key, rad in (("roll_rms_deg", 0.03), ("roll_rms_open_deg", 0.05), ("yaw_rms_deg", 0.011),
+                     ("max_abs_heading_deviation_deg", 0.13), ("rudder_rms_deg", 0.17), ("max_abs_rudder_deg", 0.19),
+                     ("max_abs_rudder_rate_deg_s", 0.23), ("roll_acc_rms_deg_s2", 0.07)):
+        assert r[key] == pytest.approx(rad * deg, rel=1e-9), key
+    assert r["roll_rms_reduction_pct"] == pytest.approx(40.0) and r["mii_reduction_pct"] == pytest.approx(75.0)
+    assert (r["controller"], r["horizon"], r["disturbance"], r["fallbacks"]) == ("rhc", 10, "load", 3)
+
+
+def test_the_time_series_figure_draws_the_bounds_in_degrees(tmp_path, monkeypatch):
+    """The dashed lines of the rudder and rate panels are the bounds given (rad, rad/s) in deg and deg/s."""
+    import matplotlib.pyplot as plt
+
+    from plant.simulation import SimulationResult
+    from rhc.studies import figures
+
+    made = []
+    real_subplots = plt.subplots
+    monkeypatch.setattr(figures.plt, "subplots", lambda *a, **k: made.append(real_subplots(*a, **k)) or made[-1])
+    t = np.arange(9) * 0.125
+    res = SimulationResult(t=t, state=np.zeros((9, 6)), accel=np.zeros((9, 3)), delta=0.01 * t,
+                           delta_rate=np.full(9, 0.01), t_ctrl=t[::2], y=np.zeros((5, 4)), command=0.02 * t[::2],
+                           status=["solved"] * 5)
+    figures.time_series(res, res, tmp_path / "ts.png", u_max=0.3, rate=0.2)
+    _, axes = made[0]
+    dashed = [sorted(ln.get_ydata()[0] for ln in ax.get_lines() if ln.get_linestyle() == "--") for ax in axes[3:]]
+    assert dashed[0] == pytest.approx([-0.3 * 180 / math.pi, 0.3 * 180 / math.pi])
+    assert dashed[1] == pytest.approx([-0.2 * 180 / math.pi, 0.2 * 180 / math.pi])
+    assert (tmp_path / "ts.png").stat().st_size > 0

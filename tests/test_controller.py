@@ -394,7 +394,9 @@ def test_a_step_with_one_period_of_latency_plans_from_the_state_one_period_ahead
     # Fixed measurements that do not answer the rudder: a short record, before the loop inside the filter grows.
     t = np.arange(16) * m.Ts
     Y = 2e-4 * np.column_stack([np.cos(0.9 * t), 0.1 * np.sin(0.3 * t), np.sin(0.9 * t), 0.2 * np.sin(0.2 * t)])
-    u_prev, apart = 0.0, 0.0
+    # Handed over with the open loop's last command acting: the first period is predicted with it.
+    u_prev, apart = 0.02 * DU, 0.0
+    ctrl.u_prev = now.u_prev = u_prev
     for y in Y:
         u = ctrl.step(y)
         kf.update(y[:, None])

@@ -228,6 +228,10 @@ def test_a_handed_over_controller_steps_as_the_python_one(exported):
     assert violations == 0 and parted > 360, parted
     with pytest.raises(ValueError, match="stepped"):
         c.hand_over(ctrl)
+    once = build()
+    once.step(y[-1])
+    with pytest.raises(ValueError, match="hand over a controller that has not stepped since its reset"):
+        c.hand_over(once)  # one step is enough to adapt the solver
 
 
 def test_a_reset_controller_repeats_its_run(exported):

@@ -242,3 +242,20 @@ def test_a_refinement_that_rolls_more_is_refused_and_the_radius_halved(short_rea
     inside = np.abs(first[0]) < bound.u_max - 0.1
     np.testing.assert_allclose(first[1][inside], 0.05, rtol=1e-12)
     np.testing.assert_allclose(second[1][inside], 0.025, rtol=1e-12)
+
+
+def test_the_preview_oracle_holds_each_samples_mean_load():
+    """``PreviewRHC.held[k]``: the wave loads over sample ``k`` (from the identification's end), as their mean
+    over the period: against a 64-point midpoint quadrature of ``loads.forces`` over ``[t_k, t_k + Ts]``,
+    within 5e-3 of the loads' RMS (the two-point midpoint rule's error, (w dt)^2 / 24, is up to 2e-3 of it for
+    this sea's encounter frequencies; sampling at the integration steps' starts is several times further off)."""
+    from rhc.studies.oracles import PreviewRHC
+
+    real = Realisation(replace(ExperimentConfig(), duration=20.0), 0)
+    oracle = PreviewRHC(real, 10)
+    cfg, loads = real.config, real.sim.loads
+    k = np.arange(oracle.held.shape[0])
+    fine = cfg.identification + cfg.Ts * (k[:, None] + (np.arange(64) + 0.5) / 64)
+    mean = np.stack([np.mean(np.column_stack(loads.forces(row)), axis=0) for row in fine]) / cfg.vessel.restoring
+    scale = np.sqrt(np.mean(mean**2, axis=0))
+    assert np.all(np.abs(oracle.held - mean) <= 5e-3 * scale)

@@ -3,7 +3,7 @@ argument and the reason (the docstrings' and the check's own words), and a value
 must be accepted is accepted."""
 
 import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import control
 import numpy as np
@@ -11,6 +11,7 @@ import pytest
 
 from estimation import AugmentedKalmanFilter
 from estimation.shaping_filter import ShapingFilterEstimator
+from plant.hulls import LinearHull
 from plant.hulls.container import ContainerRudder
 from plant.rudder import Rudder, RudderMachinery
 from plant.scenarios import scenario
@@ -117,12 +118,6 @@ REFUSED = [
 ]
 
 
-@pytest.mark.parametrize("call, error, message", REFUSED)
-def test_a_bad_argument_is_refused_with_its_name_and_reason(call, error, message):
-    with pytest.raises(error, match=message):
-        call()
-
-
 ACCEPTED = [
     lambda: _config(servo=0.0),                                           # >= 0
     lambda: _config(heading_limit=math.pi / 2),                           # (0, pi/2]
@@ -138,6 +133,43 @@ ACCEPTED = [
     lambda: WaveRealisation.sample(A.sea, 0.0, 0, n_components=1),        # speed >= 0, one component
     lambda: ShapingFilterEstimator(random_walk=0.0),
 ]
+
+
+@dataclass(frozen=True)
+class _Machinery(LinearHull):
+    """The template's hull with the steering machinery given as a user's own class may report it."""
+
+    name: str = "machinery"
+    given: tuple = ()
+
+    def machinery(self) -> dict:
+        return {**super().machinery(), **dict(self.given)}
+
+
+def _checked(**machinery):
+    from plant.hulls.checks import check_vessel
+
+    hull = _Machinery(given=tuple(machinery.items()))
+    return check_vessel(hull, hull.rudder, 6.0)
+
+
+REFUSED += [
+    (lambda: _checked(time_constant=10.0 + 1e-9), ValueError, r"in \[0, 10\] s: steering servos answer"),
+    (lambda: _checked(time_constant=-1e-9), ValueError, r"in \[0, 10\] s"),
+    (lambda: _checked(max_rate=1.0 + 1e-9), ValueError, r"in \(0, 1\] rad/s: a larger value looks like degrees"),
+    (lambda: _checked(max_angle=math.pi / 2 + 1e-9), ValueError, r"in \(0, 1.5708\] rad"),
+]
+ACCEPTED += [
+    lambda: _checked(time_constant=0.0),                                  # the ideal servo
+    lambda: _checked(time_constant=10.0),
+    lambda: _checked(max_rate=1.0),
+]
+
+
+@pytest.mark.parametrize("call, error, message", REFUSED)
+def test_a_bad_argument_is_refused_with_its_name_and_reason(call, error, message):
+    with pytest.raises(error, match=message):
+        call()
 
 
 @pytest.mark.parametrize("call", ACCEPTED)
