@@ -16,9 +16,9 @@ from rhc.studies.runner import RECORD_FIELDS
 def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     out, js, ts = tmp_path / "figs", tmp_path / "deep" / "runs.json", tmp_path / "ts"
     # Split as a shell splits it: strings made at run time, as sys.argv holds them (not the interned literals).
-    argv = shlex.split(f"run --scenario a --controllers rhc,notch --realisations 2 --duration 30 --identification 100 "
-                       f"--workers 1 --json {shlex.quote(str(js))} --out {shlex.quote(str(out))} --timeseries "
-                       f"{shlex.quote(str(ts))} --disturbance load")
+    argv = shlex.split(f"run --scenario a --controllers open,rhc,notch --realisations 2 --duration 30 "
+                       f"--identification 100 --workers 1 --json {shlex.quote(str(js))} --out "
+                       f"{shlex.quote(str(out))} --timeseries {shlex.quote(str(ts))} --disturbance load")
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "roll RMS" in text and "[deg]" in text and "rhc" in text and "notch" in text
@@ -507,3 +507,21 @@ def test_the_time_series_figure_draws_the_bounds_in_degrees(tmp_path, monkeypatc
     assert dashed[0] == pytest.approx([-0.3 * 180 / math.pi, 0.3 * 180 / math.pi])
     assert dashed[1] == pytest.approx([-0.2 * 180 / math.pi, 0.2 * 180 / math.pi])
     assert (tmp_path / "ts.png").stat().st_size > 0
+
+
+def test_the_parsers_boundaries_and_engine_choice():
+    """A heading limit or rudder angle of 1 deg and more is degrees (below, radians are refused); headings
+    START:STOP:STEP include STOP; one local worker runs in this process, the default on a local cluster."""
+    from rhc.studies.cli import build_parser
+    from rhc.studies.cli.options import _engine, _headings
+
+    parser = build_parser()
+    for limit in ("1", "1.5"):
+        assert parser.parse_args(["run", "--heading-limit", limit]).heading_limit == float(limit)
+    assert parser.parse_args(["run", "--rudder-limits", "1.5,1"]).rudder_limits == (1.5, 1.0)
+    assert _headings("0:180:60") == [0.0, 60.0, 120.0, 180.0] and _headings("0:180:90") == [0.0, 90.0, 180.0]
+    assert _headings("90,0,90") == [0.0, 90.0]
+    assert _engine(parser.parse_args(["run"])).name == "dask.distributed"
+    assert _engine(parser.parse_args(["run", "--workers", "1"])).name == "serial"
+    assert _engine(parser.parse_args(["run", "--workers", "1", "--scheduler", "tcp://host:8786"])).scheduler == (
+        "tcp://host:8786")
