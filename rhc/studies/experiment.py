@@ -231,14 +231,20 @@ class ExperimentConfig:
         horizon_rule = rules["heading_horizon" if limited else "horizon"]
         samples = int(round(self.identification / self.Ts))
         order = order_for_record(s.load_order, samples) if self.load_order == "auto" else self.load_order
+        order_rule, warm_rule = rules["load_order"], rules["warm_up"]
+        if order != s.load_order and self.load_order == "auto":
+            order_rule += (f"; lowered from AR({s.load_order}) to what the {self.identification:g} s record fits "
+                           f"(10 q + 10 samples)")
+        if self.warm_up < s.warm_up:
+            warm_rule += f"; cut from {s.warm_up:g} s to the {self.identification:g} s identification"
         return {
             "roll_period_s": {"value": s.roll_period, "given": False,
                               "rule": "natural roll period of the hull's linearisation at the speed"},
             "horizon": {"value": self.rhc_horizon, "given": self.horizon is not None, "rule": horizon_rule},
-            "load_order": {"value": order, "given": self.load_order != "auto", "rule": rules["load_order"]},
+            "load_order": {"value": order, "given": self.load_order != "auto", "rule": order_rule},
             "identification_s": {"value": self.identification, "given": self.identification_time is not None,
                                  "rule": rules["identification_time"]},
-            "warm_up_s": {"value": self.warm_up, "given": False, "rule": rules["warm_up"]},
+            "warm_up_s": {"value": self.warm_up, "given": False, "rule": warm_rule},
             "weights": {"value": asdict(self.rhc_weights), "given": self.weights is not None,
                         "rule": "the naval vessel's defaults scaled by the hull's roll frequency and rudder "
                                 "authority (hull_weights)"},
