@@ -291,13 +291,13 @@ def test_a_scenario_given_by_its_name_is_refused_with_the_way_to_build_it():
 
 
 def test_a_short_identification_says_what_it_lowered_and_from_what():
-    """30 s of identification for the naval vessel, whose rules ask AR(34) and a 60 s warm-up: AR(11), the
+    """30 s of identification for the naval vessel, whose rules ask AR(33) and a 60 s warm-up: AR(11), the
     most that 120 samples fit (10 q + 10), and a 30 s warm-up, each rule saying it was lowered and from what."""
     from rhc.studies.experiment import ExperimentConfig
 
     d = ExperimentConfig(identification_time=30.0).derived_settings()
     assert d["load_order"]["value"] == 11 and d["load_order"]["rule"].endswith(
-        "; lowered from AR(34) to what the 30 s record fits (10 q + 10 samples)")
+        "; lowered from AR(33) to what the 30 s record fits (10 q + 10 samples)")
     assert d["warm_up_s"]["value"] == 30.0 and d["warm_up_s"]["rule"].endswith(
         "; cut from 60 s to the 30 s identification")
     full = ExperimentConfig().derived_settings()
