@@ -92,6 +92,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["run", "--heading-limit", "0"], "--heading-limit"),
     (["run", "--heading-limit", "5", "--heading-margin", "-1"], "--heading-margin"),
     (["run", "--heading-limit", "120"], "--heading-limit"),
+    (["run", "--rudder-area", "20000"], "rudder area / (L T) is 168.848, expected at most 0.1"),
     (["run", "--heading-limit", "0.087"], "a heading limit below 1 deg looks like radians; give degrees (0.087 rad "
                                           "would be 4.98 deg)"),
     (["run", "--change-to", "C"], "--change-to"),
@@ -525,3 +526,12 @@ def test_the_parsers_boundaries_and_engine_choice():
     assert _engine(parser.parse_args(["run", "--workers", "1"])).name == "serial"
     assert _engine(parser.parse_args(["run", "--workers", "1", "--scheduler", "tcp://host:8786"])).scheduler == (
         "tcp://host:8786")
+
+
+def test_a_sea_that_hardly_rolls_the_ship_is_said_so():
+    from rhc.studies.cli.run import LITTLE_ROLL_DEG, _little_roll
+
+    assert LITTLE_ROLL_DEG == 0.2
+    text = " ".join(_little_roll({"open": {"roll_rms_deg": 0.012}, "rhc": {"roll_rms_deg": 0.018}}).split())
+    assert text.startswith("The open loop rolls 0.012 deg RMS, below 0.2 deg: this sea hardly rolls the ship")
+    assert _little_roll({"open": {"roll_rms_deg": 0.2}}) is None and _little_roll({"rhc": {}}) is None

@@ -1,6 +1,7 @@
 """A ship's own open-loop log (rhc.studies.record): read from CSV as written, and the controller it gives the
 same as the one a simulated realisation gives from the same record."""
 
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -81,27 +82,35 @@ def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
                                OpenLoopRecord(real.ident.y, real.ident.command))
 
 
-def test_a_log_shorter_than_the_hulls_identification_is_warned_of_with_the_orders(real, tmp_path, capsys):
-    """A 100 s log for settings that ask 200 s: the controller is built (the log is long enough to fit), with a
-    warning that states both lengths and the AR orders fitted and asked; rrs export says it as one line."""
+def test_a_log_too_short_for_the_hulls_load_model_is_warned_of_with_the_orders(real, tmp_path, capsys):
+    """A 30 s log for settings that ask 100 s and AR(q): the controller is built on the AR order 120 samples
+    fit (10 q + 10), with a warning that states both lengths and both orders; a log a little short that fits
+    the order asked is not warned of; rrs export says it as one line."""
     from rhc.studies.cli import main
     from rhc.studies.experiment import IDENTIFICATION_MIN
 
-    record = OpenLoopRecord(real.ident.y, real.ident.command)
-    longer = replace(real.config, identification_time=200.0)
-    asked = longer.derived_settings()["load_order"]["value"]
-    with pytest.warns(UserWarning, match=r"the record is 100 s, shorter than the 200 s of identification this "
+    asked = real.config.derived_settings()["load_order"]["value"]
+    short = OpenLoopRecord(real.ident.y[-120:], real.ident.command[-120:])
+    with pytest.warns(UserWarning, match=r"the record is 30 s, shorter than the 100 s of identification this "
                                          r"hull's settings ask \(ExperimentConfig.identification\): its load model "
-                                         rf"is AR\(\d+\) where the settings ask AR\({asked}\)"):
-        controller_from_record(longer, record)
+                                         rf"is AR\(11\) where the settings ask AR\({asked}\)"):
+        controller_from_record(real.config, short)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        controller_from_record(real.config, OpenLoopRecord(real.ident.y[8:], real.ident.command[8:]))  # 98 s
     path = tmp_path / "log.csv"
-    _write(path, real.ident.y, real.ident.command)
-    assert read_record(str(path)).command.size == 400  # defaults: 0.25 s rows, at least IDENTIFICATION_MIN s
-    short = tmp_path / "short.csv"
-    _write(short, real.ident.y[:119], real.ident.command[:119])
+    _write(path, real.ident.y[-120:], real.ident.command[-120:])
+    assert read_record(str(path)).command.size == 120  # defaults: 0.25 s rows, at least IDENTIFICATION_MIN s
+    fast = tmp_path / "fast.csv"
+    fast.write_text("\n".join(["t,p,r,phi,psi,u", *[f"{0.125 * k},0,0,0,0,0" for k in range(400)]]) + "\n")
+    with pytest.raises(ValueError, match=r"fast.csv, line 3: the time column t steps by 0.125 s there; the rows "
+                                         r"must be 0.25 s apart"):
+        read_record(str(fast))
+    tiny = tmp_path / "tiny.csv"
+    _write(tiny, real.ident.y[:119], real.ident.command[:119])
     with pytest.raises(ValueError, match=f"119 rows are 29.75 s .* needs at least {IDENTIFICATION_MIN:g} s"):
-        read_record(str(short))
+        read_record(str(tiny))
     assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(path), "--identification",
-                 "200"]) == 0
+                 "100"]) == 0
     err = capsys.readouterr().err
-    assert err.startswith("rrs: warning: the record is 100 s, shorter than the 200 s") and err.count("\n") == 1
+    assert err.startswith("rrs: warning: the record is 30 s, shorter than the 100 s") and err.count("\n") == 1

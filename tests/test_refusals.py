@@ -159,7 +159,18 @@ REFUSED += [
     (lambda: _checked(max_rate=1.0 + 1e-9), ValueError, r"in \(0, 1\] rad/s: a larger value looks like degrees"),
     (lambda: _checked(max_angle=math.pi / 2 + 1e-9), ValueError, r"in \(0, 1.5708\] rad"),
 ]
+def _rudder_checked(area):
+    from plant.hulls import TemplateRudder
+    from plant.hulls.checks import check_vessel
+
+    hull = LinearHull(name="t", rudder=TemplateRudder(area))
+    return check_vessel(hull, hull.rudder, 6.0)
+
+
+REFUSED += [(lambda: _rudder_checked(0.1 * 90.0 * 4.2 * (1 + 1e-9)), ValueError,
+             r"rudder area / \(L T\) is 0.1, expected at most 0.1: .* looks like cm\^2")]
 ACCEPTED += [
+    lambda: _rudder_checked(0.1 * 90.0 * 4.2),                            # 10 % of L T
     lambda: _checked(time_constant=0.0),                                  # the ideal servo
     lambda: _checked(time_constant=10.0),
     lambda: _checked(max_rate=1.0),

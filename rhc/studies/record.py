@@ -45,9 +45,10 @@ class OpenLoopRecord:
 
 def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) -> OpenLoopRecord:
     """The log at ``path``: a CSV whose header names the columns ``p, r, phi, psi, u`` (rad/s, rad/s, rad, rad,
-    rad; others are ignored), one row per control period ``Ts`` (s, default ``ExperimentConfig``'s), at least
-    ``least`` s of them (default the shortest identification ``ExperimentConfig`` takes); a ``ValueError``
-    naming the file, the row or the column that is wrong."""
+    rad; others are ignored, but a time column ``t`` or ``t_s``, in s, must step by ``Ts``), one row per control
+    period ``Ts`` (s, default ``ExperimentConfig``'s), at least ``least`` s of them (default the shortest
+    identification ``ExperimentConfig`` takes); a ``ValueError`` naming the file, the row or the column that is
+    wrong."""
     if not os.path.isfile(path):
         raise ValueError(f"no file {path} (a relative path starts from the current folder {os.getcwd()})")
     with open(path, newline="") as fh:
@@ -66,6 +67,17 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
             data[i - 2] = [float(row[j]) if row[j].strip() else math.nan for j in idx]
         except (ValueError, IndexError):
             raise ValueError(f"{path}, line {i}: want numbers in {', '.join(COLUMNS)}, got {row}") from None
+    clock = next((c for c in ("t", "t_s") if c in head), None)
+    if clock is not None:
+        try:
+            t = np.array([float(row[head.index(clock)]) for row in rows[1:]])
+        except (ValueError, IndexError):
+            raise ValueError(f"{path}: the time column {clock} must hold a number (s) on every row") from None
+        steps = np.diff(t)
+        off = np.flatnonzero(np.abs(steps - Ts) > 1e-6 * max(1.0, float(np.max(np.abs(t)))))
+        if off.size:
+            raise ValueError(f"{path}, line {3 + off[0]}: the time column {clock} steps by {steps[off[0]]:g} s "
+                             f"there; the rows must be {Ts:g} s apart (one per control period)")
     if not np.all(np.isfinite(data[:, 4])):
         line = 2 + int(np.flatnonzero(~np.isfinite(data[:, 4]))[0])
         raise ValueError(f"{path}, line {line}: the rudder command u must be given on every row")
@@ -90,9 +102,8 @@ def controller_from_record(config: ExperimentConfig, record: OpenLoopRecord) -> 
                                    fit_load_estimator(config, record, config.load_order, False), record)
     else:
         est = fit_load_estimator(config, record, config.load_order, bool(config.yaw_load))
-    logged = len(record.command) * config.Ts
-    if logged < config.identification - 1e-9:
-        asked = config.derived_settings()["load_order"]["value"]
+    logged, asked = len(record.command) * config.Ts, config.derived_settings()["load_order"]["value"]
+    if logged < config.identification - 1e-9 and est.order < asked:
         warnings.warn(f"the record is {logged:g} s, shorter than the {config.identification:g} s of identification "
                       f"this hull's settings ask (ExperimentConfig.identification): its load model is AR({est.order})"
                       f" where the settings ask AR({asked}); log at least {config.identification:g} s",

@@ -367,6 +367,8 @@ def _check_hull(args, vessel, rudder, speeds) -> None:
         return
     from plant.hulls.checks import check_vessel
 
+    if getattr(args, "rudder_area", None) is not None:  # the rudder sailed (rhc.studies.runner)
+        rudder = replace(rudder, area=float(args.rudder_area))
     for speed in sorted(set(speeds)):
         try:
             check_vessel(vessel, rudder, speed)

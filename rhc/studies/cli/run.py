@@ -143,7 +143,7 @@ def cmd_run(args, argv) -> int:
         print(_bound_line(summary, names))
     if "rhc" in names and base.disturbance == "load":
         print(derived_line(sailed))
-    for note in (_few_interruptions(summary, args.duration), _heading_wander(summary, names)):
+    for note in (_few_interruptions(summary, args.duration), _heading_wander(summary, names), _little_roll(summary)):
         if note:
             print(note)
     if not cheap_limit:  # realisation 0 failed: the limit was not computed beside it
@@ -231,6 +231,21 @@ def _heading_wander(summary: dict, names) -> str | None:
         f"Warning: the heading left the set course by more than {HEADING_WANDER_DEG:g} deg (max |psi|: {rows}). "
         "The simulated waves keep the scenario's heading to the set course, so these rows' figures are not the "
         "sea the ship would meet; --heading-limit (e.g. 5) keeps the course", 100))
+
+
+# Open-loop roll RMS below which the reductions compare the sensors' noise and the rudder's own motion, not a
+# stabiliser's work: a few times the roll sensor's noise (plant.sensors.motion).
+LITTLE_ROLL_DEG = 0.2
+
+
+def _little_roll(summary: dict) -> str | None:
+    """A note when the open loop hardly rolls (below ``LITTLE_ROLL_DEG``): no reduction means much there."""
+    rms = (summary.get("open") or {}).get("roll_rms_deg")
+    if rms is None or rms >= LITTLE_ROLL_DEG:
+        return None
+    return "\n".join(textwrap.wrap(
+        f"The open loop rolls {rms:.2g} deg RMS, below {LITTLE_ROLL_DEG:g} deg: this sea hardly rolls the ship "
+        "(head or following waves?), so the reductions compare noise, not stabilisers", 100))
 
 
 def add_parser(sub, own: dict) -> None:
