@@ -23,7 +23,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "roll RMS" in text and "[deg]" in text and "rhc" in text and "notch" in text
     # The load model's settings, given on the command line, at the speed sailed.
-    assert re.search(r"Settings from the hull's roll period \(\d+\.\d\d s at 15 kn\)", text)
+    assert re.search(r"Settings from the hull's roll period \(\d+\.\d\d s at 15 kn\): horizon N = 10 \(2.5 s;", text)
     raw = js.read_text()
     assert "NaN" not in raw and "Infinity" not in raw  # strict JSON
     data = json.loads(raw)
@@ -438,8 +438,9 @@ def test_a_hulls_own_scenarios_are_its_studies_default():
     from rhc.studies.cli.options import _scenario_names
 
     parser = build_parser()
-    assert _scenario_names(parser.parse_args(["horizon-study", "--vessel", "container"])) == ["S1", "S2"]
-    assert _scenario_names(parser.parse_args(["compare", "--vessel", "naval"])) == ["A", "B", "C"]
+    # The names as a shell gives them (made at run time, not interned literals).
+    assert _scenario_names(parser.parse_args(shlex.split("horizon-study --vessel container"))) == ["S1", "S2"]
+    assert _scenario_names(parser.parse_args(shlex.split("compare --vessel naval"))) == ["A", "B", "C"]
 
 
 def test_rudder_limits_up_to_the_machinerys_own_in_degrees():
@@ -535,3 +536,20 @@ def test_a_sea_that_hardly_rolls_the_ship_is_said_so():
     text = " ".join(_little_roll({"open": {"roll_rms_deg": 0.012}, "rhc": {"roll_rms_deg": 0.018}}).split())
     assert text.startswith("The open loop rolls 0.012 deg RMS, below 0.2 deg: this sea hardly rolls the ship")
     assert _little_roll({"open": {"roll_rms_deg": 0.2}}) is None and _little_roll({"rhc": {}}) is None
+
+
+def test_the_windows_end_is_accepted_and_help_states_each_default_once(capsys):
+    """``--duration`` takes the documented longest window itself; an option whose help states its default is
+    not given a second ``(default: ...)``."""
+    from rhc.studies.cli import build_parser
+    from rhc.studies.experiment import WINDOW_MAX
+
+    parser = build_parser()
+    assert parser.parse_args(["run", "--duration", f"{WINDOW_MAX:g}"]).duration == WINDOW_MAX
+    with pytest.raises(SystemExit):
+        parser.parse_args(["run", "--duration", f"{WINDOW_MAX + 0.25:g}"])
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "standard deviations of the j-step heading forecast (default 0.5) --heading-constraint" in text
