@@ -92,7 +92,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["run", "--heading-limit", "0"], "--heading-limit"),
     (["run", "--heading-limit", "5", "--heading-margin", "-1"], "--heading-margin"),
     (["run", "--heading-limit", "120"], "--heading-limit"),
-    (["run", "--rudder-area", "20000"], "rudder area / (L T) is 168.848, expected at most 0.1"),
+    (["run", "--rudder-area", "20000"], "rudder area / (L T) is 168.848, expected at most 0.25"),
     (["run", "--heading-limit", "0.087"], "a heading limit below 1 deg looks like radians; give degrees (0.087 rad "
                                           "would be 4.98 deg)"),
     (["run", "--change-to", "C"], "--change-to"),

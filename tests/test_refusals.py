@@ -167,10 +167,10 @@ def _rudder_checked(area):
     return check_vessel(hull, hull.rudder, 6.0)
 
 
-REFUSED += [(lambda: _rudder_checked(0.1 * 90.0 * 4.2 * (1 + 1e-9)), ValueError,
-             r"rudder area / \(L T\) is 0.1, expected at most 0.1: .* looks like cm\^2")]
+REFUSED += [(lambda: _rudder_checked(0.25 * 90.0 * 4.2 * (1 + 1e-9)), ValueError,
+             r"rudder area / \(L T\) is 0.25, expected at most 0.25: .* looks like cm\^2")]
 ACCEPTED += [
-    lambda: _rudder_checked(0.1 * 90.0 * 4.2),                            # 10 % of L T
+    lambda: _rudder_checked(0.25 * 90.0 * 4.2),                           # a quarter of L T
     lambda: _checked(time_constant=0.0),                                  # the ideal servo
     lambda: _checked(time_constant=10.0),
     lambda: _checked(max_rate=1.0),

@@ -11,9 +11,10 @@ enough for both built-in hulls (whose values are in the ``Returns`` section):
    given as radians; a 35 deg rudder given as 35 would read 2005 deg) with a ``time_constant`` in [0,
    ``MAX_SERVO_TIME`` = 10 s] (servos answer in 0.1-2 s; 300 is milliseconds); the top of ``speed_range`` is at a
    Froude number ``U / sqrt(g L)`` of at most ``MAX_FROUDE`` = 1 (beyond it a hull planes; a range in knots reads
-   1.94 times too fast); a rudder's ``area`` (where it has one) is at most ``MAX_RUDDER_AREA_RATIO`` = 0.1 of
-   ``L T`` (ships' rudders are 1-6 % of it, the built-in hulls' 1.7 and 2.2 %: a larger one is cm^2 given as
-   m^2); ``wave_gain`` returns a complex ``(3, n)`` array for ``n`` frequencies;
+   1.94 times too fast); a rudder's ``area`` (where it has one) is at most ``MAX_RUDDER_AREA_RATIO`` = 0.25 of
+   ``L T`` (ships' rudders are 1-6 % of it, the built-in hulls' 1.7 and 2.2 %, small fast craft's up to about
+   15 %: a larger one is cm^2 given as m^2); ``wave_gain`` returns a complex ``(3, n)`` array for ``n``
+   frequencies;
 1. trim: in calm water with the rudder amidships the simulated ship holds the speed (surge acceleration at the
    trim state below 0.01 m/s^2 - the naval vessel's thrust balances the bare hull, so its rudder's drag
    decelerates it by 0.001 m/s^2 - and the speed after 100 s within 1 %);
@@ -47,7 +48,7 @@ MAX_RUDDER_ANGLE = math.pi / 2
 MAX_RUDDER_RATE = 1.0
 MAX_SERVO_TIME = 10.0
 MAX_FROUDE = 1.0
-MAX_RUDDER_AREA_RATIO = 0.1
+MAX_RUDDER_AREA_RATIO = 0.25
 
 
 def _fail(quantity: str, value: float, expected: str, vessel: Vessel, speed: float) -> None:
@@ -165,5 +166,6 @@ def _check_data(vessel: Vessel, rudder, speed: float) -> None:
         ratio = float(area) / (float(vessel.length) * float(vessel.draught))
         if not ratio <= MAX_RUDDER_AREA_RATIO:
             _fail("rudder area / (L T)", ratio, f"at most {MAX_RUDDER_AREA_RATIO:g}: ships' rudders are 1-6 % of "
-                  f"L T, so an area of {float(area):g} looks like cm^2 or mm^2 (give m^2)", vessel, speed)
+                  f"L T (small fast craft's up to 15 %), so an area of {float(area):g} looks like cm^2 (give m^2)",
+                  vessel, speed)
     wave_gain(vessel, rudder, speed, math.pi / 2, np.array([0.3, 0.6, 0.9]))
