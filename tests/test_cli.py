@@ -553,3 +553,32 @@ def test_the_windows_end_is_accepted_and_help_states_each_default_once(capsys):
         main(["run", "--help"])
     text = " ".join(capsys.readouterr().out.split())
     assert "standard deviations of the j-step heading forecast (default 0.5) --heading-constraint" in text
+
+
+def test_the_option_parsers_edges_and_the_config_block_of_a_command_without_bound(capsys):
+    """A 90 deg heading limit is the documented top; a rudder rate of 0 is not positive (refused as such, not
+    as radians); a preview range is two numbers; the radar's settings are recorded when the command line
+    (split as a shell splits it) asks for the radar; a subcommand without --bound records bound false."""
+    from rhc.studies.cli import build_parser
+    from rhc.studies.cli.options import _base_config, _config_block, _describe_preview, _preview_block
+
+    parser = build_parser()
+    assert parser.parse_args(["run", "--heading-limit", "90"]).heading_limit == 90.0
+    with pytest.raises(SystemExit):
+        main(["run", "--rudder-limits", "25,0"])
+    assert "'25,0': the angle must be in (0, 90) deg and the rate positive" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["run", "--preview", "radar", "--preview-range", "100"])
+    assert "must be NEAR,FAR in m, got '100'" in capsys.readouterr().err
+    args = parser.parse_args(shlex.split("run --scenario A --preview radar --preview-noise 0.2 --horizon 40"))
+    base = _sailed_config(args)
+    assert _preview_block(base)["preview_noise"] == 0.2 and _describe_preview(base).startswith("radar, cells ")
+    compare = parser.parse_args(["compare"])
+    assert _config_block(compare, _base_config(compare), ["compare"])["bound"] is False
+
+
+def _sailed_config(args):
+    from rhc.studies.cli.options import _base_config, _sailed, _sailing
+
+    base = _base_config(args)
+    return _sailed(args, base, _sailing(args, vessel=base.vessel))
