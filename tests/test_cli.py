@@ -4,6 +4,7 @@ import json
 import math
 import re
 import shlex
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -582,3 +583,23 @@ def _sailed_config(args):
 
     base = _base_config(args)
     return _sailed(args, base, _sailing(args, vessel=base.vessel))
+
+
+def test_comparators_a_hull_cannot_have_are_left_out_unless_asked_for(capsys):
+    """On a directionally unstable hull (a full 89 m supply-vessel form at 6 m/s) the thesis comparators cannot
+    be designed: the default list leaves them out with a note whatever else the command line says; naming
+    them with --controllers is refused, naming each and what to give instead."""
+    from plant.hulls import LinearHull
+    from rhc.studies.cli.run import _designable
+    from rhc.studies.experiment import CONTROLLERS, ExperimentConfig
+
+    hull = LinearHull(name="psv", length=89.0, beam=20.0, draught=6.5, block_coefficient=0.658, GM=3.0, KG=7.8,
+                      speed_range=(2.0, 7.5))
+    cfg = ExperimentConfig(vessel=hull, scenario=replace(SCENARIOS["A"], speed=6.0))
+    assert _designable(list(CONTROLLERS), cfg, shlex.split("run --bound --vessel psv.py:PSV")) == ["open", "rhc"]
+    assert capsys.readouterr().err.startswith("rrs: note: cheap, notch, double-notch left out: they cannot be "
+                                              "designed on the psv at 11.7 kn")
+    for asked in ("--controllers open,rhc,notch", "--controllers=open,rhc,notch"):
+        with pytest.raises(ValueError, match=r"notch cannot be designed on the psv at 11.7 kn .*; sail without "
+                                             r"them: --controllers open,rhc$"):
+            _designable(["open", "rhc", "notch"], cfg, shlex.split(f"run {asked}"))
