@@ -401,3 +401,19 @@ def test_the_roll_period_and_slope_ranges_are_closed_and_refuse_on_both_sides(mo
     monkeypatch.setattr(checks, "SLOPE_RATIO_RANGE", (out["slope_ratio"], out["slope_ratio"]))
     monkeypatch.setattr(checks, "ROLL_DAMPING_RANGE", (out["roll_damping"], out["roll_damping"]))
     assert check_vessel(LinearHull(), None, 6.0) == out
+
+
+def test_a_hull_class_that_raises_when_built_is_one_line_with_its_place(tmp_path, clean_modules):
+    """``Cls()`` raising inside the user's file: a ValueError naming the hull, the class and where it raised."""
+    (tmp_path / "hull_raises.py").write_text("class Broken:\n    def __init__(self):\n"
+                                             "        raise RuntimeError('GM not set yet')\n")
+    with pytest.raises(ValueError, match=r"vessel '.*hull_raises.py:Broken': Broken\(\) raised RuntimeError: GM not "
+                                         r"set yet \(.*hull_raises.py, line 3"):
+        load_vessel(f"{tmp_path / 'hull_raises.py'}:Broken")
+
+
+def test_the_vessel_protocol_can_be_checked_at_run_time():
+    """``Vessel`` is a runtime-checkable protocol: ``isinstance`` tells a hull from what is not one."""
+    from plant import NavalVessel
+
+    assert isinstance(NavalVessel(), Vessel) and not isinstance(object(), Vessel)
