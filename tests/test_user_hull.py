@@ -419,13 +419,16 @@ def test_the_vessel_protocol_can_be_checked_at_run_time():
     assert isinstance(NavalVessel(), Vessel) and not isinstance(object(), Vessel)
 
 
+ZERO_GAIN = np.zeros(3)
+
+
 def test_a_hull_class_with_an_array_default_is_built():
     """A class whose arguments all have defaults is built with none, whatever the defaults are (an array's
     ``==`` is elementwise: the check for a missing default asks ``is``)."""
     from plant.hulls.interface import _build
 
     class Gains:
-        def __init__(self, gain=np.zeros(3)):
+        def __init__(self, gain=ZERO_GAIN):
             self.gain = gain
 
     assert np.array_equal(_build("gains.py:Gains", "Gains", Gains).gain, np.zeros(3))
