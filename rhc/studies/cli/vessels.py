@@ -74,7 +74,7 @@ def cmd_vessels(args, argv) -> int:
 
 def _steering(vessel, rudder, speed: float) -> str:
     """Whether the hull is directionally stable at ``speed``: the rudder-to-roll plant's poles (the thesis
-    comparators are designed on it, and need none in the closed right half plane)."""
+    comparators [Macovez2008] are designed on it, and need none in the closed right half plane)."""
     from plant.hulls.linearize import rudder_to_roll
 
     poles = rudder_to_roll(vessel, rudder, speed).poles()
