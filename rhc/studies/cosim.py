@@ -86,6 +86,7 @@ def ship_config(scenario: str, vessel: str = "", speed: float = 0.0):
     """
     from dataclasses import replace
 
+    from plant.hulls.interface import load_vessel
     from plant.scenarios import scenario as named
     from rhc.studies.experiment import ExperimentConfig
 
@@ -94,11 +95,7 @@ def ship_config(scenario: str, vessel: str = "", speed: float = 0.0):
     sc = named(scenario)
     if speed > 0:
         sc = replace(sc, speed=float(speed))
-    if not vessel:
-        return ExperimentConfig(scenario=sc)
-    from plant.hulls.interface import load_vessel
-
-    hull, rudder = load_vessel(vessel)
+    hull, rudder = load_vessel(vessel or "naval")
     return ExperimentConfig(scenario=sc, vessel=hull, rudder=rudder)
 
 

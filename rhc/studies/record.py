@@ -69,8 +69,9 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
             raise ValueError(f"{path}, line {i}: want numbers in {', '.join(COLUMNS)}, got {row}") from None
     clock = next((c for c in ("t", "t_s") if c in head), None)
     if clock is not None:
+        j = head.index(clock)
         try:
-            t = np.array([float(row[head.index(clock)]) for row in rows[1:]])
+            t = np.array([float(row[j]) for row in rows[1:]])
         except (ValueError, IndexError):
             raise ValueError(f"{path}: the time column {clock} must hold a number (s) on every row") from None
         steps = np.diff(t)
@@ -102,8 +103,9 @@ def controller_from_record(config: ExperimentConfig, record: OpenLoopRecord) -> 
                                    fit_load_estimator(config, record, config.load_order, False), record)
     else:
         est = fit_load_estimator(config, record, config.load_order, bool(config.yaw_load))
-    logged, asked = len(record.command) * config.Ts, config.derived_settings()["load_order"]["value"]
-    if logged < config.identification - 1e-9 and est.order < asked:
+    logged = len(record.command) * config.Ts
+    asked = config.derived_settings()["load_order"]["value"] if logged < config.identification - 1e-9 else 0
+    if est.order < asked:
         warnings.warn(f"the record is {logged:g} s, shorter than the {config.identification:g} s of identification "
                       f"this hull's settings ask (ExperimentConfig.identification): its load model is AR({est.order})"
                       f" where the settings ask AR({asked}); log at least {config.identification:g} s",
