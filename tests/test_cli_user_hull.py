@@ -133,6 +133,8 @@ def test_failed_tasks_give_status_2_and_are_listed(hull, tmp_path, capsys):
                                       "default, or name a subclass that sets them")
 
 
+# The CLI prints its warnings through Python's filters, which `-W ignore` or PYTHONWARNINGS may silence.
+@pytest.mark.filterwarnings("default::UserWarning")
 def test_studies_take_the_sea_and_speed_of_rrs_run_and_record_each_cells_seeds(hull, tmp_path, capsys):
     vessel, js = hull(), tmp_path / "h.json"
     code, out, err = rrs(["horizon-study", "--vessel", vessel, "--scenarios", "A", "--speed", "18", "--hs", "3",

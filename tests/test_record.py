@@ -82,6 +82,8 @@ def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
                                OpenLoopRecord(real.ident.y, real.ident.command))
 
 
+# The CLI prints its warnings through Python's filters, which `-W ignore` or PYTHONWARNINGS may silence.
+@pytest.mark.filterwarnings("default::UserWarning")
 def test_a_log_too_short_for_the_hulls_load_model_is_warned_of_with_the_orders(real, tmp_path, capsys):
     """A 30 s log for settings that ask 100 s and AR(q): the controller is built on the AR order 120 samples
     fit (10 q + 10), with a warning that states both lengths and both orders; a log a little short that fits
