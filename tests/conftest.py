@@ -12,6 +12,13 @@ AW_BEAM = np.array([[0.9663, 0.2458], [-0.2637, 0.9575]])
 AR_BEAM = np.array([1.68, -0.78])
 
 
+@pytest.fixture(autouse=True)
+def _help_width(monkeypatch):
+    """argparse wraps ``--help`` at the terminal's width (``COLUMNS``), and textwrap breaks at hyphens: the
+    tests that read a help text read it wrapped at 100 columns, whatever terminal runs the suite."""
+    monkeypatch.setenv("COLUMNS", "100")
+
+
 @pytest.fixture(scope="session", params=["slides", "load"])
 def beam_model(request) -> AugmentedModel:
     """Both disturbance models (7 states each), so every controller test runs on each."""
