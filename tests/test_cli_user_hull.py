@@ -168,6 +168,29 @@ def test_vessels_speaks_knots(hull, capsys):
     assert code == 2 and "machinery()['max_angle'] (rad) is 33, expected in (0, 1.5708] rad" in err
 
 
+def test_vessels_gives_each_speed_range_in_both_units_with_its_froude_numbers(hull, capsys):
+    """Every built-in hull's row shows its speed range in kn (1 kn = 1852/3600 m/s, by hand); a hull's checks
+    show its range in m/s and kn with the Froude numbers V / sqrt(g L) of both ends; a speed outside the range
+    is named in kn as given (a fraction included)."""
+    import math
+
+    from plant.hulls.interface import BUILT_IN, load_vessel
+
+    kn = 1852 / 3600
+    code, out, _ = rrs(["vessels"], capsys)
+    assert code == 0
+    for name in BUILT_IN:
+        lo, hi = load_vessel(name)[0].speed_range
+        (row,) = [line for line in out.splitlines() if line.startswith(f"{name} ")]
+        assert f" {lo / kn:.3g}-{hi / kn:.3g}  " in row
+    code, out, _ = rrs(["vessels", "--check", hull(), "--speed", "18"], capsys)
+    fn = [v / math.sqrt(9.81 * 65.0) for v in (2.0, 10.0)]
+    assert code == 0 and (f"  speed range 2-10 m/s ({2 / kn:.3g}-{10 / kn:.3g} kn), Froude number {fn[0]:.2f}-"
+                          f"{fn[1]:.2f} at L = 65 m\n") in out
+    code, _, err = rrs(["vessels", "--check", hull(), "--speed", "25.5"], capsys)
+    assert code == 2 and err.startswith("rrs: error: --speed 25.5 kn lies outside the patrol model's speed range")
+
+
 def test_a_study_at_several_speeds_checks_the_hull_at_each(hull, tmp_path, capsys, monkeypatch):
     """A hull that passes the loading checks at 10 kn and fails them above 6 m/s (11.7 kn) is refused for
     ``--speeds 10,15``, at 15 kn."""
