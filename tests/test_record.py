@@ -45,6 +45,20 @@ def test_a_log_gives_the_controller_a_realisation_gives_from_the_same_record(rea
         assert ours.step(m) == theirs.step(m)
 
 
+@pytest.mark.parametrize("yaw", [False, True])
+def test_a_log_gives_the_realisations_controller_with_the_yaw_load_fixed_either_way(real, yaw):
+    """``yaw_load`` given as True or False (not "auto"): the record's controller is the realisation's, to the
+    bit, in its filter's state and in 10 steps of commands."""
+    config = replace(real.config, yaw_load=yaw)
+    twin = Realisation(config, 0)
+    ours, theirs = controller_from_record(config, OpenLoopRecord(twin.ident.y, twin.ident.command)), \
+        twin.controller("rhc")
+    np.testing.assert_array_equal(ours.kalman.x, theirs.kalman.x)
+    assert ours.model.A.shape == theirs.model.A.shape
+    for m in twin.ident.y[-10:]:
+        assert ours.step(m) == theirs.step(m)
+
+
 @pytest.mark.parametrize("edit, message", [
     (lambda t: t.replace("phi,", "roll,", 1), r"no column phi in the header"),
     (lambda t: t.replace("\n0.25,", "\n0.25,x", 1), r"line 3: want numbers in p, r, phi, psi, u"),
@@ -80,6 +94,71 @@ def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
     with pytest.raises(ValueError, match="a record identifies the load model"):
         controller_from_record(replace(real.config, disturbance="slides"),
                                OpenLoopRecord(real.ident.y, real.ident.command))
+
+
+def _log(path, t, y, u):
+    with open(path, "w") as fh:
+        fh.write("t," + ",".join(COLUMNS) + "\n")
+        for tk, row, c in zip(t, y, u, strict=True):
+            fh.write(f"{float(tk)!r}," + ",".join(repr(float(v)) for v in (*row, c)) + "\n")
+
+
+def test_a_logs_clock_may_jitter_but_not_skip_a_row_or_run_at_another_rate(real, tmp_path):
+    """Time stamps from a real logger: at a Unix-time offset with 5 ms of seeded jitter, accepted; one row
+    dropped (a step of 0.5 s), named at its line; a first step 9.6 % off accepted, 10.4 % off refused and named
+    at line 3 (``CLOCK_TOLERANCE``); a clock at 0.24 s a row, every step within 10 %, refused
+    by its span (399 rows x 0.01 s = 3.99 s short)."""
+    from rhc.studies.record import CLOCK_TOLERANCE
+
+    assert CLOCK_TOLERANCE == 0.1
+    y, u = real.ident.y[:400], real.ident.command[:400]
+    t = 1.7e9 + 0.25 * np.arange(400)
+    path = tmp_path / "log.csv"
+    _log(path, t + np.random.default_rng(3).uniform(-0.005, 0.005, 400), y, u)
+    np.testing.assert_array_equal(read_record(str(path), 0.25, 30.0).command, u)
+    keep = np.r_[0:40, 41:400]
+    _log(path, t[keep], y[keep], u[keep])
+    with pytest.raises(ValueError, match=r"line 42: the time column t steps by 0.5 s there; the rows must be 0.25 "
+                                         r"s apart \(one per control period, to 10%\)"):
+        read_record(str(path), 0.25, 30.0)
+    for first, ok in ((0.226, True), (0.274, True), (0.224, False), (0.276, False)):
+        t0 = 0.25 * np.arange(400)
+        t0[0] = 0.25 - first
+        _log(path, t0, y, u)
+        if ok:
+            read_record(str(path), 0.25, 30.0)
+        else:
+            with pytest.raises(ValueError, match=r"log.csv, line 3: the time column t steps by"):
+                read_record(str(path), 0.25, 30.0)
+    _log(path, 0.24 * np.arange(400), y, u)
+    with pytest.raises(ValueError, match=r"the time column t spans 95.76 s over 400 rows, where one row every 0.25 s "
+                                         r"spans 99.75 s"):
+        read_record(str(path), 0.25, 30.0)
+
+
+def test_a_heading_that_wraps_at_north_is_read_as_the_continuous_heading(real, tmp_path):
+    """A gyro's heading in [0, 2 pi): a course about north, wrapped, reads back as the heading logged (to
+    rounding), a dropout kept; a heading of 7 rad (beyond one turn) is refused as degrees, 6.2 rad is not."""
+    y = real.ident.y.copy()
+    k = np.arange(len(y))
+    y[:, 3] = 0.3 * np.sin(2 * np.pi * k / 200)
+    y[50, 3] = np.nan
+    wrapped = y.copy()
+    wrapped[:, 3] = np.mod(y[:, 3], 2 * np.pi)
+    assert np.nanmax(wrapped[:, 3]) > 6.0
+    path = tmp_path / "log.csv"
+    _write(path, wrapped, real.ident.command)
+    back = read_record(str(path), 0.25, 30.0)
+    np.testing.assert_allclose(back.y[:, 3], y[:, 3], rtol=0, atol=1e-12)
+    assert np.isnan(back.y[50, 3]) and np.array_equal(back.y[:, :3], y[:, :3], equal_nan=True)
+    for heading, refused in ((7.0, True), (6.2, False)):
+        y[:, 3] = heading
+        _write(path, y, real.ident.command)
+        if refused:
+            with pytest.raises(ValueError, match="look like degrees: give radians"):
+                read_record(str(path), 0.25, 30.0)
+        else:
+            assert read_record(str(path), 0.25, 30.0).y[0, 3] == heading
 
 
 # The CLI prints its warnings through Python's filters, which `-W ignore` or PYTHONWARNINGS may silence.

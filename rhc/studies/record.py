@@ -32,6 +32,10 @@ from rhc.studies.experiment import (
 )
 
 COLUMNS = ("p", "r", "phi", "psi", "u")
+# A logger's time stamps jitter by milliseconds about its period, while a dropped or doubled row moves one by a
+# whole period and a logger at another rate drifts: each step must be within this fraction of Ts of Ts, and
+# the whole span within half a period of one row every Ts.
+CLOCK_TOLERANCE = 0.1
 
 
 @dataclass(frozen=True)
@@ -45,10 +49,11 @@ class OpenLoopRecord:
 
 def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) -> OpenLoopRecord:
     """The log at ``path``: a CSV whose header names the columns ``p, r, phi, psi, u`` (rad/s, rad/s, rad, rad,
-    rad; others are ignored, but a time column ``t`` or ``t_s``, in s, must step by ``Ts``), one row per control
-    period ``Ts`` (s, default ``ExperimentConfig``'s), at least ``least`` s of them (default the shortest
-    identification ``ExperimentConfig`` takes); a ``ValueError`` naming the file, the row or the column that is
-    wrong."""
+    rad; a heading that wraps at 0 / 2 pi or +-pi is unwrapped from its first value; others are ignored, but a
+    time column ``t`` or ``t_s``, in s, must step by ``Ts`` to within ``CLOCK_TOLERANCE`` of it and span the
+    rows' count of periods to within half a period), one row per control period ``Ts`` (s, default
+    ``ExperimentConfig``'s), at least ``least`` s of them (default the shortest identification
+    ``ExperimentConfig`` takes); a ``ValueError`` naming the file, the row or the column that is wrong."""
     if not os.path.isfile(path):
         raise ValueError(f"no file {path} (a relative path starts from the current folder {os.getcwd()})")
     with open(path, newline="") as fh:
@@ -75,10 +80,15 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
         except (ValueError, IndexError):
             raise ValueError(f"{path}: the time column {clock} must hold a number (s) on every row") from None
         steps = np.diff(t)
-        off = np.flatnonzero(np.abs(steps - Ts) > 1e-6 * max(1.0, float(np.max(np.abs(t)))))
+        off = np.flatnonzero(~(np.abs(steps - Ts) <= CLOCK_TOLERANCE * Ts))
         if off.size:
             raise ValueError(f"{path}, line {3 + off[0]}: the time column {clock} steps by {steps[off[0]]:g} s "
-                             f"there; the rows must be {Ts:g} s apart (one per control period)")
+                             f"there; the rows must be {Ts:g} s apart (one per control period, to "
+                             f"{CLOCK_TOLERANCE:.0%})")
+        span, want = float(t[-1] - t[0]), (len(t) - 1) * Ts
+        if not abs(span - want) <= 0.5 * Ts:
+            raise ValueError(f"{path}: the time column {clock} spans {span:g} s over {len(t)} rows, where one row "
+                             f"every {Ts:g} s spans {want:g} s: the log's rate is not one row per control period")
     if not np.all(np.isfinite(data[:, 4])):
         line = 2 + int(np.flatnonzero(~np.isfinite(data[:, 4]))[0])
         raise ValueError(f"{path}, line {line}: the rudder command u must be given on every row")
@@ -86,7 +96,11 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
         raise ValueError(f"{path}: {data.shape[0]} rows are {data.shape[0] * Ts:g} s at {Ts:g} s a row; the "
                          f"identification needs at least {least:g} s")
     if np.abs(data[:, 4]).max() > math.pi / 2 or np.nanmax(np.abs(data[:, 2:4])) > 2 * math.pi:
-        raise ValueError(f"{path}: angles beyond pi/2 (u) or 2 pi (phi, psi) look like degrees: give radians")
+        raise ValueError(f"{path}: angles beyond pi/2 (u) or 2 pi (phi, psi) look like degrees: give radians (a "
+                         "heading within one turn)")
+    # A gyro's heading wraps at 0 / 2 pi (or +-pi); the filters take a continuous one, as RHCController.step does.
+    logged = np.isfinite(data[:, 3])
+    data[logged, 3] = np.unwrap(data[logged, 3])
     return OpenLoopRecord(data[:, :4], data[:, 4])
 
 
