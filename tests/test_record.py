@@ -107,7 +107,8 @@ def test_a_logs_clock_may_jitter_but_not_skip_a_row_or_run_at_another_rate(real,
     """Time stamps from a real logger: at a Unix-time offset with 5 ms of seeded jitter, accepted; one row
     dropped (a step of 0.5 s), named at its line; a first step 9.6 % off accepted, 10.4 % off refused and named
     at line 3 (``CLOCK_TOLERANCE``); a clock at 0.24 s a row, every step within 10 %, refused
-    by its span (399 rows x 0.01 s = 3.99 s short)."""
+    by its span (399 rows x 0.01 s = 3.99 s short), as is one 0.16 s short and not one 0.12 s short (half a
+    period)."""
     from rhc.studies.record import CLOCK_TOLERANCE
 
     assert CLOCK_TOLERANCE == 0.1
@@ -133,6 +134,11 @@ def test_a_logs_clock_may_jitter_but_not_skip_a_row_or_run_at_another_rate(real,
     _log(path, 0.24 * np.arange(400), y, u)
     with pytest.raises(ValueError, match=r"the time column t spans 95.76 s over 400 rows, where one row every 0.25 s "
                                          r"spans 99.75 s"):
+        read_record(str(path), 0.25, 30.0)
+    _log(path, 0.2497 * np.arange(400), y, u)  # 0.12 s short over the log: within half a period
+    read_record(str(path), 0.25, 30.0)
+    _log(path, 0.2496 * np.arange(400), y, u)  # 0.16 s short
+    with pytest.raises(ValueError, match=r"spans 99.5904 s over 400 rows"):
         read_record(str(path), 0.25, 30.0)
 
 
