@@ -557,14 +557,19 @@ def test_the_windows_end_is_accepted_and_help_states_each_default_once(capsys):
 
 
 def test_the_option_parsers_edges_and_the_config_block_of_a_command_without_bound(capsys):
-    """A 90 deg heading limit is the documented top; a rudder rate of 0 is not positive (refused as such, not
-    as radians); a preview range is two numbers; the radar's settings are recorded when the command line
-    (split as a shell splits it) asks for the radar; a subcommand without --bound records bound false."""
+    """A 90 deg heading limit is the documented top, as a preview correlation of 1 is; a rudder rate of 0 is not
+    positive (refused as such, not as radians); a preview range is two numbers; the radar's settings are
+    recorded when the command line (split as a shell splits it) asks for the radar; a subcommand without
+    --bound records bound false."""
     from rhc.studies.cli import build_parser
     from rhc.studies.cli.options import _base_config, _config_block, _describe_preview, _preview_block
 
     parser = build_parser()
     assert parser.parse_args(["run", "--heading-limit", "90"]).heading_limit == 90.0
+    assert parser.parse_args(["run", "--preview-correlation", "1"]).preview_correlation == 1.0  # (0, 1]
+    with pytest.raises(SystemExit):
+        main(["run", "--preview-correlation", "0"])
+    assert "--preview-correlation: must be in (0, 1], got '0'" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["run", "--rudder-limits", "25,0"])
     assert "'25,0': the angle must be in (0, 90) deg and the rate positive" in capsys.readouterr().err

@@ -45,6 +45,16 @@ def test_a_log_gives_the_controller_a_realisation_gives_from_the_same_record(rea
         assert ours.step(m) == theirs.step(m)
 
 
+def test_the_hand_over_command_is_the_logs_last_within_the_rudder_limit(real):
+    """The previous command handed over is the record's last one, clipped to the configuration's limit on
+    either side (a log may hold a command beyond what this controller may give)."""
+    u_max = real.config.u_max
+    for last, handed in ((0.1, 0.1), (1.2 * u_max, u_max), (-1.2 * u_max, -u_max)):
+        u = real.ident.command.copy()
+        u[-1] = last
+        assert controller_from_record(real.config, OpenLoopRecord(real.ident.y, u)).u_prev == handed
+
+
 @pytest.mark.parametrize("yaw", [False, True])
 def test_a_log_gives_the_realisations_controller_with_the_yaw_load_fixed_either_way(real, yaw):
     """``yaw_load`` given as True or False (not "auto"): the record's controller is the realisation's, to the
@@ -144,7 +154,8 @@ def test_a_logs_clock_may_jitter_but_not_skip_a_row_or_run_at_another_rate(real,
 
 def test_a_heading_that_wraps_at_north_is_read_as_the_continuous_heading(real, tmp_path):
     """A gyro's heading in [0, 2 pi): a course about north, wrapped, reads back as the heading logged (to
-    rounding), a dropout kept; a heading of 7 rad (beyond one turn) is refused as degrees, 6.2 rad is not."""
+    rounding), a dropout kept; a heading of 7 rad (beyond one turn) is refused as degrees, 6.2 rad is not; a
+    command of 2 rad is refused, pi/2 is not."""
     y = real.ident.y.copy()
     k = np.arange(len(y))
     y[:, 3] = 0.3 * np.sin(2 * np.pi * k / 200)
@@ -157,6 +168,15 @@ def test_a_heading_that_wraps_at_north_is_read_as_the_continuous_heading(real, t
     back = read_record(str(path), 0.25, 30.0)
     np.testing.assert_allclose(back.y[:, 3], y[:, 3], rtol=0, atol=1e-12)
     assert np.isnan(back.y[50, 3]) and np.array_equal(back.y[:, :3], y[:, :3], equal_nan=True)
+    u = real.ident.command.copy()
+    for last, refused in ((2.0, True), (np.pi / 2, False)):  # a command beyond 90 deg is degrees; 90 deg is not
+        u[-1] = last
+        _write(path, real.ident.y, u)
+        if refused:
+            with pytest.raises(ValueError, match="look like degrees: give radians"):
+                read_record(str(path), 0.25, 30.0)
+        else:
+            assert read_record(str(path), 0.25, 30.0).command[-1] == last
     for heading, refused in ((7.0, True), (6.2, False)):
         y[:, 3] = heading
         _write(path, y, real.ident.command)

@@ -200,16 +200,22 @@ def test_settings_state_their_rule_and_use_the_control_period_given():
 
 def test_template_formulas_by_hand():
     """KG's wall-sided estimate T/2 + B^2/(12 C_B T) - GM, the roll moment r_e rho g nabla GM k sin(chi)
-    sin(x)/x with x = k L cos(chi) / 2, the lift slope 1.8 pi L / (sqrt(L^2 + 4) + 1.8), at one point each."""
+    sin(x)/x with x = k L cos(chi) / 2 (at headings of 60 and 20 deg, and in beam seas, x = 0), the lift slope
+    1.8 pi L / (sqrt(L^2 + 4) + 1.8), at one point each."""
     hull = LinearHull(KG=None)
     assert hull.kg == pytest.approx(4.2 / 2 + 13.0**2 / (12 * 0.5 * 4.2) - 1.1, rel=1e-12)
-    w, chi = 0.6, math.radians(45)
+    w = 0.6
     k = w * w / 9.81
-    x = k * 90.0 * math.cos(chi) / 2
-    K = 0.8 * hull.restoring * k * math.sin(chi) * math.sin(x) / x
-    gain = hull.wave_gain(hull.rudder, 7.0, chi, np.array([w]))
-    assert gain.shape == (3, 1) and gain[1, 0] == pytest.approx(1j * K, rel=1e-12)
-    assert gain[0, 0] == 0 and gain[2, 0] == 0
+    for deg in (60.0, 20.0):  # cos(chi) != sin(chi): a swapped axis shows
+        chi = math.radians(deg)
+        x = k * 90.0 * math.cos(chi) / 2
+        K = 0.8 * hull.restoring * k * math.sin(chi) * math.sin(x) / x
+        gain = hull.wave_gain(hull.rudder, 7.0, chi, np.array([w]))
+        assert gain.shape == (3, 1) and gain[1, 0] == pytest.approx(1j * K, rel=1e-12)
+        assert gain[0, 0] == 0 and gain[2, 0] == 0
+    beam = hull.wave_gain(hull.rudder, 7.0, math.pi / 2, np.array([w]))  # x = 0: the whole length in phase
+    assert beam[1, 0] == pytest.approx(1j * 0.8 * 1025 * 9.81 * 0.5 * 90.0 * 13.0 * 4.2 * 1.1 * k, rel=1e-12)
+    assert hull.restoring == pytest.approx(1025 * 9.81 * 0.5 * 90.0 * 13.0 * 4.2 * 1.1, rel=1e-12)
     assert TemplateRudder(aspect_ratio=2.0).lift_slope == pytest.approx(1.8 * math.pi * 2 / (math.sqrt(8) + 1.8))
     for field in ("length", "roll_damping", "max_rate"):
         with pytest.raises(ValueError, match=field):
@@ -302,3 +308,30 @@ def test_a_short_identification_says_what_it_lowered_and_from_what():
         "; cut from 60 s to the 30 s identification")
     full = ExperimentConfig().derived_settings()
     assert "lowered" not in full["load_order"]["rule"] and "cut" not in full["warm_up_s"]["rule"]
+
+
+def test_the_documented_edges_of_the_servo_model_the_window_and_the_weights_scaling():
+    """The servo is in the RHC's model from half a control period on (``SERVO_MODEL_MIN`` = 0.5: 0.125 s at
+    0.25 s is in, 0.12 s is not); a window of ``WINDOW_MAX`` = 1800 s is accepted and one sample more is not;
+    the container ship's weights are the naval vessel's with ``Qp / s^2``, ``Sp / s^4``, ``R a^2``, where
+    ``s`` is the ratio of the roll frequencies, here from the roll periods ``check_vessel`` measures."""
+    from plant.hulls.container import ContainerShip
+    from plant.hulls.linearize import rudder_authority
+    from plant.hulls.naval import NavalVessel
+    from rhc.cost import RHCWeights
+    from rhc.studies.experiment import SERVO_MODEL_MIN, WINDOW_MAX, hull_weights
+
+    assert SERVO_MODEL_MIN == 0.5 and WINDOW_MAX == 1800.0
+    assert ExperimentConfig(servo=0.125).model_servo_time_constant == 0.125
+    assert ExperimentConfig(servo=0.12).model_servo_time_constant == 0.0
+    assert ExperimentConfig(duration=1800.0).duration == 1800.0
+    with pytest.raises(ValueError, match="duration must be between"):
+        ExperimentConfig(duration=1800.25)
+    ship, naval = ContainerShip(), NavalVessel()
+    rudder, U = ship.default_rudder(), 7.0
+    s = check_vessel(naval, naval.default_rudder(), U)["roll_period"] / check_vessel(ship, rudder, U)["roll_period"]
+    a = rudder_authority(ship, rudder, U) / rudder_authority(naval, naval.default_rudder(), U)
+    base, w = RHCWeights(), hull_weights(ship, rudder, U)
+    assert s < 0.5  # a slow hull: every scaled weight moves
+    assert w.Qp == pytest.approx(base.Qp / s**2, rel=1e-9) and w.Sp == pytest.approx(base.Sp / s**4, rel=1e-9)
+    assert w.R == pytest.approx(base.R * a**2, rel=1e-12) and (w.Qphi, w.Qpsi) == (base.Qphi, base.Qpsi)

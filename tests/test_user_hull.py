@@ -432,3 +432,25 @@ def test_a_hull_class_with_an_array_default_is_built():
             self.gain = gain
 
     assert np.array_equal(_build("gains.py:Gains", "Gains", Gains).gain, np.zeros(3))
+
+
+def test_a_hull_class_that_takes_star_args_or_keywords_is_built_with_none():
+    """``*args`` and ``**kwargs`` need no argument, so a class taking only them (a subclass passing its
+    options on) is built; a named argument without a default is still asked for."""
+    from plant.hulls.interface import _build
+
+    class Passes:
+        def __init__(self, *args, **kw):
+            self.args, self.kw = args, kw
+
+    class Keywords:
+        def __init__(self, **kw):
+            self.kw = kw
+
+    class Needs:
+        def __init__(self, length, **kw):
+            self.length = length
+
+    assert _build("p.py:Passes", "Passes", Passes).args == () and _build("k.py:Keywords", "Keywords", Keywords).kw == {}
+    with pytest.raises(ValueError, match=r"Needs\(\) needs arguments \(length\)"):
+        _build("n.py:Needs", "Needs", Needs)
