@@ -286,6 +286,9 @@ def test_the_rules_at_their_edges_by_hand():
     assert HullSettings.from_roll_period(0.2).horizon == 1
     assert HullSettings.from_roll_period(2.0).identification_time == 100.0
     assert HullSettings.from_roll_period(5.0).warm_up == 60.0
+    # Rounded to the nearest, not up: 36 x 29 = 1044 s -> 1000 s; 36 x 30 = 1080 s -> 1100 s.
+    assert HullSettings.from_roll_period(29.0).identification_time == 1000.0
+    assert HullSettings.from_roll_period(30.0).identification_time == 1100.0
     hull = PATROL_BOAT
     lo, hi = hull.speed_range
     assert hull_settings(hull, None) == hull_settings(hull, None, 0.5 * (lo + hi))
