@@ -244,14 +244,17 @@ def test_a_refinement_that_rolls_more_is_refused_and_the_radius_halved(short_rea
     np.testing.assert_allclose(second[1][inside], 0.025, rtol=1e-12)
 
 
-def test_the_preview_oracle_holds_each_samples_mean_load():
+@pytest.mark.parametrize("dt", [0.125, 0.05])
+def test_the_preview_oracle_holds_each_samples_mean_load(dt):
     """``PreviewRHC.held[k]``: the wave loads over sample ``k`` (from the identification's end), as their mean
     over the period: against a 64-point midpoint quadrature of ``loads.forces`` over ``[t_k, t_k + Ts]``,
     within 5e-3 of the loads' RMS (the two-point midpoint rule's error, (w dt)^2 / 24, is up to 2e-3 of it for
-    this sea's encounter frequencies; sampling at the integration steps' starts is several times further off)."""
+    this sea's encounter frequencies; sampling at the integration steps' starts is several times further off);
+    with the default integration step and with 0.05 s, five to a period (0.25 / 0.05 is 5 only when rounded:
+    in floating point it is 4.999...)."""
     from rhc.studies.oracles import PreviewRHC
 
-    real = Realisation(replace(ExperimentConfig(), duration=20.0), 0)
+    real = Realisation(replace(ExperimentConfig(), duration=20.0, dt=dt), 0)
     oracle = PreviewRHC(real, 10)
     cfg, loads = real.config, real.sim.loads
     k = np.arange(oracle.held.shape[0])
@@ -259,3 +262,18 @@ def test_the_preview_oracle_holds_each_samples_mean_load():
     mean = np.stack([np.mean(np.column_stack(loads.forces(row)), axis=0) for row in fine]) / cfg.vessel.restoring
     scale = np.sqrt(np.mean(mean**2, axis=0))
     assert np.all(np.abs(oracle.held - mean) <= 5e-3 * scale)
+
+
+def test_an_oracle_takes_the_applied_command_as_given_within_the_rudder_limit():
+    """``step(y, u_prev)``: the QP starts from the command actually applied, clipped to the rudder's limit on
+    either side: the command is the QP's own from that start, at the true state."""
+    from rhc.studies.oracles import TrueStateRHC
+
+    real = Realisation(replace(ExperimentConfig(), duration=10.0), 0)
+    oracle = TrueStateRHC(real)
+    u_max = oracle.ctrl.u_max
+    for given, start in ((-0.1, -0.1), (-2 * u_max, -u_max), (2 * u_max, u_max)):
+        state = oracle.state()
+        expected = float(oracle.ctrl.solve(state, start)[0])
+        assert oracle.step(None, given) == pytest.approx(expected, abs=1e-4)  # OSQP, warm-started: to its tolerance
+        assert abs(expected - start) <= oracle.ctrl.du_max * 1.0001
