@@ -170,7 +170,8 @@ def test_vessels_speaks_knots(hull, capsys):
 
 def test_vessels_gives_each_speed_range_in_both_units_with_its_froude_numbers(hull, capsys):
     """Every built-in hull's row shows its speed range in kn (1 kn = 1852/3600 m/s, by hand); a hull's checks
-    show its range in m/s and kn with the Froude numbers V / sqrt(g L) of both ends; a speed outside the range
+    show its range in m/s and kn with the Froude numbers V / sqrt(g L) of both ends and its machinery in degrees
+    as the file gives it (33 deg, 7 deg/s, 0.4 s); a speed outside the range
     is named in kn as given (a fraction included)."""
     import math
 
@@ -187,6 +188,7 @@ def test_vessels_gives_each_speed_range_in_both_units_with_its_froude_numbers(hu
     fn = [v / math.sqrt(9.81 * 65.0) for v in (2.0, 10.0)]
     assert code == 0 and (f"  speed range 2-10 m/s ({2 / kn:.3g}-{10 / kn:.3g} kn), Froude number {fn[0]:.2f}-"
                           f"{fn[1]:.2f} at L = 65 m\n") in out
+    assert "  steering machinery 33 deg, 7 deg/s, servo 0.4 s; MII counted at deck point" in out  # the file's
     code, _, err = rrs(["vessels", "--check", hull(), "--speed", "25.5"], capsys)
     assert code == 2 and err.startswith("rrs: error: --speed 25.5 kn lies outside the patrol model's speed range")
 
