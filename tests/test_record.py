@@ -191,8 +191,9 @@ def test_a_heading_that_wraps_at_north_is_read_as_the_continuous_heading(real, t
 @pytest.mark.filterwarnings("default::UserWarning")
 def test_a_log_too_short_for_the_hulls_load_model_is_warned_of_with_the_orders(real, tmp_path, capsys):
     """A 30 s log for settings that ask 100 s and AR(q): the controller is built on the AR order 120 samples
-    fit (10 q + 10), with a warning that states both lengths and both orders; a log a little short that fits
-    the order asked is not warned of; rrs export says it as one line."""
+    fit (10 q + 10), with a warning that states both lengths and both orders, shown at the caller's line; a log
+    a little short that fits the order asked is not warned of, nor is one as long as asked; rrs export says it
+    as one line."""
     from rhc.studies.cli import main
     from rhc.studies.experiment import IDENTIFICATION_MIN
 
@@ -200,11 +201,13 @@ def test_a_log_too_short_for_the_hulls_load_model_is_warned_of_with_the_orders(r
     short = OpenLoopRecord(real.ident.y[-120:], real.ident.command[-120:])
     with pytest.warns(UserWarning, match=r"the record is 30 s, shorter than the 100 s of identification this "
                                          r"hull's settings ask \(ExperimentConfig.identification\): its load model "
-                                         rf"is AR\(11\) where the settings ask AR\({asked}\)"):
+                                         rf"is AR\(11\) where the settings ask AR\({asked}\)") as caught:
         controller_from_record(real.config, short)
+    assert caught[0].filename == __file__  # the caller's line, as a user's script would be shown
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         controller_from_record(real.config, OpenLoopRecord(real.ident.y[8:], real.ident.command[8:]))  # 98 s
+        controller_from_record(real.config, OpenLoopRecord(real.ident.y, real.ident.command))  # the whole 100 s
     path = tmp_path / "log.csv"
     _write(path, real.ident.y[-120:], real.ident.command[-120:])
     assert read_record(str(path)).command.size == 120  # defaults: 0.25 s rows, at least IDENTIFICATION_MIN s
