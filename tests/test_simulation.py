@@ -184,3 +184,40 @@ def test_a_run_refuses_a_duration_that_is_not_positive_and_a_result_starts_witho
     empty = np.zeros(1)
     res = SimulationResult(empty, np.zeros((1, 6)), np.zeros((1, 3)), empty, empty, empty, np.zeros((1, 4)), empty, [])
     assert res.fallbacks == 0 and res.faults == {} and res.meta == {}
+
+
+def test_an_unstable_load_estimate_is_scaled_to_spectral_radius_0995_in_the_model():
+    """``augmented_model``: an AR block with a pole outside the unit circle (the identified coefficients
+    a_j scaled by c^j, which scales every pole by c) enters the model with its poles scaled to spectral radius
+    0.995, their directions kept; a stable block enters unchanged."""
+    from dataclasses import replace
+
+    from rhc.studies.experiment import Realisation, augmented_model
+
+    real = Realisation(replace(ExperimentConfig(), duration=10.0, yaw_load=False), 0)
+    est = real.load_estimator(order=4)  # a low order: a companion matrix's poles are well conditioned
+    q = est.orders[0]
+    stable = np.linalg.eigvals(est.A_d[:q, :q])
+    assert np.max(np.abs(stable)) < 1
+    model, _ = augmented_model(real.config, est)
+    d = [i for i, s in enumerate(model.states) if s.startswith("d_")]
+    np.testing.assert_array_equal(model.A[np.ix_(d, d)], est.A_d[:q, :q])
+    c = 1.2 / np.max(np.abs(stable))
+    est._theta = est.theta * c ** np.arange(1, q + 1)  # the companion's first row: its poles times c
+    assert np.max(np.abs(np.linalg.eigvals(est.A_d))) == pytest.approx(1.2, rel=1e-9)
+    model, _ = augmented_model(real.config, est)
+    poles = np.linalg.eigvals(model.A[np.ix_(d, d)])
+    assert np.max(np.abs(poles)) == pytest.approx(0.995, abs=1e-9)
+    want = stable * 0.995 / np.max(np.abs(stable))
+    assert all(np.min(np.abs(poles - w)) < 1e-7 for w in want)
+
+
+def test_a_sea_change_time_counts_from_the_identifications_end_and_a_preview_range_is_near_then_far():
+    """``change_time`` is the identification plus ``change_at`` (the run starts when the identification
+    ends); ``preview_range`` must be two finite ranges with 0 <= nearest < farthest."""
+    cfg = ExperimentConfig(change_to=scenario("B"), change_at=50.0)
+    assert cfg.change_time == cfg.identification + 50.0 and ExperimentConfig().change_time is None
+    assert ExperimentConfig(preview="radar", preview_range=(0.0, 50.0)).preview_range == (0.0, 50.0)
+    for bad in ((100.0, 50.0), (-1.0, 50.0), (50.0, 50.0), (0.0, float("inf"))):
+        with pytest.raises(ValueError, match=r"preview_range must be \(nearest, farthest\)"):
+            ExperimentConfig(preview="radar", preview_range=bad)
