@@ -57,6 +57,8 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     assert np.allclose(np.diff(t), 0.125)
     assert np.array_equal(command[0:-1:2], command[1::2]) and np.ptp(command) > 1.0
     assert np.max(np.abs(np.diff(angle))) <= 20.0 * 0.125 + 1e-3 and np.any(angle[0:-1:2] != angle[1::2])
+    # The angle follows the command through a 0.1 s servo: in the same unit, of the same size.
+    assert 0.8 < np.max(np.abs(angle)) / np.max(np.abs(command)) <= 1.0 + 1e-9
 
 
 @pytest.mark.parametrize("argv, option", [
@@ -608,3 +610,44 @@ def test_comparators_a_hull_cannot_have_are_left_out_unless_asked_for(capsys):
         with pytest.raises(ValueError, match=r"notch cannot be designed on the psv at 11.7 kn .*; sail without "
                                              r"them: --controllers open,rhc$"):
             _designable(["open", "rhc", "notch"], cfg, shlex.split(f"run {asked}"))
+
+
+def test_every_subcommand_parses_the_documented_defaults_and_refuses_a_zero_horizon(capsys):
+    """``rrs operability``'s criteria default to ``Criteria()``'s (4 deg roll RMS, 0.1 g, 1 MII a minute);
+    ``rrs export``'s heading constraint to ``ExperimentConfig``'s ("soft"); ``rrs compare --horizon 0`` is
+    refused as ``rrs run``'s is; ``horizon-study``'s mean +- SD column prints the SD."""
+    from rhc.studies.cli import build_parser
+    from rhc.studies.cli.horizon_study import _pm
+    from rhc.studies.experiment import ExperimentConfig
+    from rhc.studies.operability import Criteria
+
+    parser, crit = build_parser(), Criteria()
+    args = parser.parse_args(["operability"])
+    assert (args.roll_limit, args.lateral_acc_limit, args.mii_limit) == (crit.roll_rms_deg, crit.lateral_acc_rms_g,
+                                                                     crit.mii_per_min) == (4.0, 0.1, 1.0)
+    assert parser.parse_args(["export", "--fmu", "x.fmu"]).heading_constraint == ExperimentConfig().heading_constraint
+    assert ExperimentConfig().heading_constraint == "soft"
+    for command in ("compare", "run", "horizon-study"):
+        with pytest.raises(SystemExit) as exc:
+            main(shlex.split(f"{command} --horizon{'s' if command == 'horizon-study' else ''} 0"))
+        assert exc.value.code == 2
+    capsys.readouterr()
+    assert _pm({"x": 40.0, "x_std": 3.0}, "x") == "  40.0 +-    3.0"
+    assert _pm({"x": 40.0}, "x") == "  40.0 +-    n/a"
+
+
+def test_the_roll_spectra_figure_integrates_to_the_rolls_variance(tmp_path, monkeypatch):
+    """The plotted Welch spectrum is per rad/s: over the encounter frequencies it shows, its integral is the
+    roll's variance in deg^2 (Parseval), for a 4 deg amplitude roll at 0.9 rad/s (variance 8 deg^2)."""
+    from types import SimpleNamespace
+
+    from plant.units import DEG
+    from rhc.studies import figures
+
+    shown = []
+    monkeypatch.setattr(figures.plt, "close", shown.append)
+    t = np.arange(0.0, 600.0, 0.125)
+    figures.roll_spectra({"open": SimpleNamespace(t=t, roll=4.0 * DEG * np.sin(0.9 * t))}, tmp_path / "s.png")
+    (line,) = shown[0].axes[0].get_lines()
+    w, S = line.get_xdata(), line.get_ydata()
+    assert np.trapezoid(S, w) == pytest.approx(8.0, rel=0.03)

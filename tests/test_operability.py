@@ -219,3 +219,17 @@ def test_a_cluster_engine_maps_only_once_started_and_counts_at_least_one_worker(
     engine = Engine("local", workers=2)
     engine._client = NoWorkersYet()
     assert engine.n_workers == 1
+
+
+def test_a_cells_seed_is_its_seedsequence_child_and_the_criteria_hold_at_their_limits():
+    """``cell_seed(seed, cell, realisation)`` is numpy's ``SeedSequence(seed, spawn_key=(cell, realisation))``
+    state (so (1, 2) and (2, 1) differ); a cell exactly at 4 deg, 0.1 g and 1 MII a minute is operable (the
+    limits are inclusive), one a hair beyond any of them is not."""
+    from rhc.studies.operability import Criteria, cell_seed
+
+    want = int(np.random.SeedSequence(7, spawn_key=(1, 2)).generate_state(1, dtype=np.uint64)[0])
+    assert cell_seed(7, 1, 2) == want and cell_seed(7, 2, 1) != want
+    at = {"roll_rms_deg": 4.0, "lateral_acc_rms_g": 0.1, "mii_per_min": 1.0}
+    assert Criteria().holds(at)
+    for field in at:
+        assert not Criteria().holds({**at, field: at[field] * (1 + 1e-9)})

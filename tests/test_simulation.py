@@ -221,3 +221,55 @@ def test_a_sea_change_time_counts_from_the_identifications_end_and_a_preview_ran
     for bad in ((100.0, 50.0), (-1.0, 50.0), (50.0, 50.0), (0.0, float("inf"))):
         with pytest.raises(ValueError, match=r"preview_range must be \(nearest, farthest\)"):
             ExperimentConfig(preview="radar", preview_range=bad)
+
+
+def test_a_studys_realisation_i_sails_seed_plus_i_and_its_summary_is_the_plain_mean():
+    """``run_study(seed=s)``: realisation ``i`` records ``realisation_seed = s + i`` and the open-loop roll of
+    ``Realisation(config, s + i)``; every summarised field is the mean of the records' values."""
+    from dataclasses import replace
+
+    from rhc.studies.experiment import Realisation
+    from rhc.studies.runner import RECORD_FIELDS, run_study
+
+    base = replace(ExperimentConfig(), duration=10.0, identification_time=60.0)
+    study = run_study(("A",), ("open",), realisations=2, seed=3, workers=1, base=base)
+    runs = sorted(study["runs"], key=lambda r: r["realisation"])
+    assert [r["realisation_seed"] for r in runs] == [3, 4]
+    real = Realisation(replace(base, scenario=scenario("A")), 4)
+    assert runs[1]["roll_rms_deg"] == pytest.approx(real.measures("open").roll_rms / DEG, rel=1e-12)
+    entry = study["summary"][("A", "open", None, None)]
+    for f in RECORD_FIELDS[4:]:
+        vals = [r[f] for r in runs if r[f] is not None]
+        if vals:
+            assert entry[f] == pytest.approx(np.mean(vals), rel=1e-12), f
+
+
+def test_the_preview_correlation_of_a_perfect_forecast_is_one_at_every_lead():
+    """``PreviewFeed.correlation``: a sensor whose forecast at each lead is the true roll moment at ``t +
+    lead`` (over the restoring moment) correlates 1 with the truth at every lead; one a lead late does not."""
+    from types import SimpleNamespace
+
+    from rhc.studies.preview_feed import CORRELATION_LEADS, PreviewFeed
+
+    class Loads:
+        def forces(self, t):
+            t = np.asarray(t, dtype=float)
+            return 0 * t, 3.0 * np.sin(0.7 * t) + np.sin(1.9 * t + 0.3), 0 * t
+
+    class Ctrl:
+        def step(self, y, u_prev=None, psi_ref=None, preview=None):
+            return 0.0
+
+    loads, lead = Loads(), np.linspace(0.0, 12.0, 49)
+    for late, perfect in ((0.0, True), (0.25, False)):
+        sensor = SimpleNamespace(preview=lambda t, late=late: SimpleNamespace(
+            lead=lead, roll=loads.forces(t + lead + late)[1] / 2.0))
+        feed = PreviewFeed(Ctrl(), sensor, 100.0, 0.25)
+        for _ in range(200):
+            feed.step(None)
+        corr = feed.correlation(loads, 2.0)
+        assert set(corr) == set(CORRELATION_LEADS)
+        if perfect:
+            assert all(c == pytest.approx(1.0, abs=1e-12) for c in corr.values())
+        else:
+            assert all(c < 0.999 for c in corr.values())
