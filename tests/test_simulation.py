@@ -273,3 +273,53 @@ def test_the_preview_correlation_of_a_perfect_forecast_is_one_at_every_lead():
             assert all(c == pytest.approx(1.0, abs=1e-12) for c in corr.values())
         else:
             assert all(c < 0.999 for c in corr.values())
+
+
+def test_the_experiments_documented_edges_and_names_made_at_run_time():
+    """``change_at`` must be a whole number of periods inside the window; the servo rule states its 0.125 s;
+    a comparator plant and a controller named by strings made at run time (as a command line gives them, not
+    interned literals) are the thesis plant and the autopilot; a re-identification at the very instant of the
+    change counts as 0 s after it, and the earlier switches not at all."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from plant.hulls.linearize import thesis_rudder_to_roll
+    from rhc.studies.experiment import Realisation, _change_measures, comparator_plant
+
+    sea = scenario("B")
+    for at, ok in ((50.25, True), (0.25, True), (50.1, False), (0.0, False), (300.0, False)):
+        if ok:
+            assert ExperimentConfig(change_to=sea, change_at=at).change_at == at
+        else:
+            with pytest.raises(ValueError, match="change_at must be a whole multiple of Ts inside"):
+                ExperimentConfig(change_to=sea, change_at=at)
+    rule = ExperimentConfig().derived_settings()["servo_in_model"]["rule"]
+    assert rule.endswith("is at least 0.125 s, half a period")
+    thesis = "".join(["the", "sis"])
+    got, want = comparator_plant(ExperimentConfig(comparator_plant=thesis)), thesis_rudder_to_roll()
+    np.testing.assert_array_equal(np.ravel(got.num[0][0]), np.ravel(want.num[0][0]))
+    real = Realisation(replace(ExperimentConfig(), duration=10.0, identification_time=60.0), 0)
+    assert real.controller("".join(["op", "en"])) is real.autopilot
+    cfg = ExperimentConfig(change_to=sea, change_at=50.0, duration=100.0)
+    t = cfg.identification + np.arange(0.0, 100.0, 0.125)
+    res = SimpleNamespace(t=t, roll=np.ones_like(t), meta={"switch_times": [30.0, 25.0 + 25.0, 70.0]})
+    out = _change_measures(res, SimpleNamespace(t=t, roll=2 * np.ones_like(t)), cfg)
+    assert out["reidentifications"] == 3 and out["reidentification_time"] == 0.0
+
+
+def test_an_unstable_shaping_filter_estimate_is_scaled_to_spectral_radius_0995_in_the_model():
+    """The slides' model: an identified ``A_w`` with spectral radius 1.2 enters the augmented model as
+    ``A_w * 0.995 / 1.2`` (slides eq. (15) needs a stable filter); a stable one enters as identified."""
+    from dataclasses import replace
+
+    from rhc.studies.experiment import Realisation, augmented_model
+
+    real = Realisation(replace(ExperimentConfig(), duration=10.0, disturbance="slides"), 0)
+    est = real.estimator("slides")
+    stable = est.A_w
+    model, _ = augmented_model(real.config, est)
+    w = [model.states.index("phi_w"), model.states.index("p_w")]
+    assert np.array_equal(model.A[np.ix_(w, w)], stable)
+    est._kf.x[:, 0] = (stable * 1.2 / est.spectral_radius).ravel()  # an identification that came out unstable
+    model, _ = augmented_model(real.config, est)
+    np.testing.assert_allclose(model.A[np.ix_(w, w)], est.A_w * 0.995 / 1.2, rtol=1e-12)
