@@ -302,7 +302,8 @@ def test_the_experiments_documented_edges_and_names_made_at_run_time():
     assert real.controller("".join(["op", "en"])) is real.autopilot
     cfg = ExperimentConfig(change_to=sea, change_at=50.0, duration=100.0)
     t = cfg.identification + np.arange(0.0, 100.0, 0.125)
-    res = SimpleNamespace(t=t, roll=np.ones_like(t), meta={"switch_times": [30.0, 25.0 + 25.0, 70.0]})
+    switches = [float(x) for x in np.array([30.0, 50.0, 70.0])]  # made at run time, as a simulation's are
+    res = SimpleNamespace(t=t, roll=np.ones_like(t), meta={"switch_times": switches})
     out = _change_measures(res, SimpleNamespace(t=t, roll=2 * np.ones_like(t)), cfg)
     assert out["reidentifications"] == 3 and out["reidentification_time"] == 0.0
 
