@@ -276,7 +276,8 @@ def test_the_preview_correlation_of_a_perfect_forecast_is_one_at_every_lead():
 
 
 def test_the_experiments_documented_edges_and_names_made_at_run_time():
-    """``change_at`` must be a whole number of periods inside the window; the servo rule states its 0.125 s;
+    """A rudder angle limit of 2 rad is refused as degrees; ``change_at`` must be a whole number of periods
+    inside the window; the servo rule states its 0.125 s;
     a comparator plant and a controller named by strings made at run time (as a command line gives them, not
     interned literals) are the thesis plant and the autopilot; a re-identification at the very instant of the
     change counts as 0 s after it, and the earlier switches not at all."""
@@ -287,7 +288,9 @@ def test_the_experiments_documented_edges_and_names_made_at_run_time():
     from rhc.studies.experiment import Realisation, _change_measures, comparator_plant
 
     sea = scenario("B")
-    for at, ok in ((50.25, True), (0.25, True), (50.1, False), (0.0, False), (300.0, False)):
+    with pytest.raises(ValueError, match=r"rudder_limits\[0\] = 2.0 rad is not below pi/2: give the angle in rad"):
+        ExperimentConfig(rudder_limits=(2.0, 0.1))
+    for at, ok in ((50.25, True), (0.25, True), (50.1, False), (0.0, False), (-50.0, False), (300.0, False)):
         if ok:
             assert ExperimentConfig(change_to=sea, change_at=at).change_at == at
         else:
