@@ -290,7 +290,8 @@ def test_the_experiments_documented_edges_and_names_made_at_run_time():
     sea = scenario("B")
     with pytest.raises(ValueError, match=r"rudder_limits\[0\] = 2.0 rad is not below pi/2: give the angle in rad"):
         ExperimentConfig(rudder_limits=(2.0, 0.1))
-    for at, ok in ((50.25, True), (0.25, True), (50.1, False), (0.0, False), (-50.0, False), (300.0, False)):
+    for at, ok in ((50.25, True), (0.25, True), (50.1, False), (0.1, False), (0.0, False), (-50.0, False),
+                   (300.0, False)):
         if ok:
             assert ExperimentConfig(change_to=sea, change_at=at).change_at == at
         else:
