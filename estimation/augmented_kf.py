@@ -174,14 +174,22 @@ class AugmentedKalmanFilter:
         self._check_stationary()
         self.innovation = np.zeros(self.p)
         self.innovation_covariance = self.C @ P0 @ self.C.T + self.R
-        self.skipped_updates = 0
-        self.partial_updates = 0
-        self.rejections = dict.fromkeys(REJECTION_KINDS, 0)
+        self.clear_counters()
         self.last_rejected = np.zeros(self.p, dtype=bool)
         self._any_rejected = False
         self._rejected_run = np.zeros(self.p, dtype=int)
         self._since_reset = 0
         self._nu_var = np.diag(self.innovation_covariance).tolist()  # a list: the fast path works on floats
+
+    def clear_counters(self) -> None:
+        """Start ``skipped_updates``, ``partial_updates`` and ``rejections`` again from zero, the estimate, its
+        covariance and the screening's state (innovation statistics, gate) kept as they are.
+
+        For a hand-over: the filter run over the open-loop record counts for the record, not for the loop.
+        """
+        self.skipped_updates = 0
+        self.partial_updates = 0
+        self.rejections = dict.fromkeys(REJECTION_KINDS, 0)
 
     def _check_stationary(self) -> None:
         scale = np.abs(self._P_ss).max()
@@ -399,8 +407,9 @@ class AugmentedKalmanFilter:
     def run(self, y, u) -> np.ndarray:
         """Filter a record (update with ``y_k``, predict with the applied ``u_k``); return the last prior.
 
-        For the hand-over from the open loop: run the filter over the last open-loop samples, then start
-        the controller from the returned estimate.
+        For the hand-over from the open loop (``rhc.controller.RHCController.warm_start``): the filter keeps what
+        the record taught it (estimate, covariance, innovation statistics), and its gate is open from the next
+        sample once it has had more than ``reinit_after`` samples since its (re)start.
         """
         y = np.asarray(y, dtype=float)
         u = np.asarray(u, dtype=float).ravel()

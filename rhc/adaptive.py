@@ -228,14 +228,15 @@ class ReidentifyingRHC:
         return max(shift / self.peak_shift, var / math.log(self.variance_ratio)), new
 
     def _evaluate(self, y: np.ndarray, u: np.ndarray, over: int):
-        """The check of a record, in the worker thread: ``(s, new, model, ctrl)``, the last two (the model to
-        switch to and its controller, its filter run over the record's last ``warm_up`` s) only when this check
-        completes ``confirm`` mismatches; None if the record cannot be fitted (e.g. mostly dropouts)."""
+        """The check of a record, in the worker thread: ``(s, new, model, warm)``, the last two (the model to
+        switch to, and ``(ctrl, y, u)``: its controller and the record's last ``warm_up`` s to warm its filter on)
+        only when this check completes ``confirm`` mismatches; None if the record cannot be fitted (e.g. mostly
+        dropouts)."""
         try:
             s, new = self.mismatch(y, u)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError):
             return None
-        model = ctrl = None
+        model = warm = None
         if s > 1.0 and new.is_stable and over + 1 >= self.confirm:
             ref, old = self.estimator, self.controller
             order = "auto" if ref.auto_order else ref.order
@@ -250,8 +251,8 @@ class ReidentifyingRHC:
                 if old.preview_calibrated and len(u) >= 4 * old.N:
                     ctrl.calibrate_preview(y, u, model.loads)
                 n = min(len(u), int(round(self.warm_up / old.Ts)))
-                ctrl.kalman.run(y[-n:], u[-n:])  # the warm-up; the steps after the record follow at the switch
-        return s, new, model, ctrl
+                warm = (ctrl, y[-n:], u[-n:])
+        return s, new, model, warm
 
     def _apply(self, future: Future, since: int) -> None:
         try:
@@ -261,19 +262,20 @@ class ReidentifyingRHC:
         if outcome is None:
             self._over = 0
             return
-        s, new, model, ctrl = outcome
+        s, new, model, warm = outcome
         self.last_mismatch = s
         self._over = self._over + 1 if s > 1.0 and new.is_stable else 0
-        if ctrl is not None and self._over >= self.confirm:
+        if warm is not None and self._over >= self.confirm:
             self.detector = new
-            self._switch(model, ctrl, since)
+            self._switch(model, warm, since)
 
-    def _switch(self, new: LoadFilterEstimator, ctrl: RHCController, since: int) -> None:
-        """Hand over to ``ctrl`` (built on ``new``, its filter warmed up on the checked record): its filter
-        catches up the ``since`` steps that came after that record."""
-        old = self.controller
+    def _switch(self, new: LoadFilterEstimator, warm: tuple, since: int) -> None:
+        """Hand over to the controller ``ctrl`` of ``warm = (ctrl, y, u)`` (built on ``new``; ``y, u`` the checked
+        record's last ``warm_up`` s): ``RHCController.warm_start`` over them and the ``since`` steps that came
+        after that record."""
+        old, (ctrl, y_warm, u_warm) = self.controller, warm
         y, u = np.array(self._y)[-since:], np.array(self._u)[-since:]
-        ctrl.reset(ctrl.kalman.run(y, u))
+        ctrl.warm_start(np.vstack([y_warm, y]), np.concatenate([u_warm, u]))
         ctrl.u_prev = old.u_prev
         ctrl.psi_ref = old.psi_ref
         t = old.telemetry

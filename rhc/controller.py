@@ -366,6 +366,42 @@ class RHCController:
         self.last_preview_used = False
         self.preview_steps = 0
 
+    def warm_start(self, y, u) -> None:
+        """Start where an open-loop record ends: the hand-over before the slides' per-step procedure [DeDona2004].
+
+        The controller is reset (``reset()``), then its Kalman filter is run over the record (update with
+        ``y_k``, predict with the applied ``u_k``: eqs. (17)-(18)) and kept as the record leaves it: estimate,
+        covariance and innovation statistics. Its gate is therefore open from the first live step once the
+        record is longer than the filter's ``reinit_after`` samples; a restart from a guess (``reset(x0)``)
+        waits that long. The counters start from zero (the record's rejections are the record's), and the
+        previous command, where the rate bound starts, is the record's last clipped to ``+-u_max``.
+
+        Parameters
+        ----------
+        y : array_like (n, 4)
+            The record's measurements ``[p, r, phi, psi]`` (rad/s, rad), one row per control period; NaN
+            entries are dropouts.
+        u : array_like (n,)
+            The rudder commands applied over the same periods (rad).
+
+        Raises
+        ------
+        ValueError
+            If the record is empty, the shapes disagree or a command is not finite.
+        """
+        y = np.asarray(y, dtype=float)
+        u = np.asarray(u, dtype=float)
+        if u.ndim != 1 or y.shape != (u.size, len(MEASUREMENTS)):
+            raise ValueError(f"y must be (n, {len(MEASUREMENTS)}) and u (n,), got {y.shape} and {u.shape}")
+        if u.size == 0:
+            raise ValueError("the record to warm the filter on is empty (y and u have no rows)")
+        if not np.all(np.isfinite(u)):
+            raise ValueError("u (the record's rudder commands) must be finite (rad)")
+        self.reset()
+        self.kalman.run(y, u)
+        self.kalman.clear_counters()
+        self.u_prev = min(max(float(u[-1]), -self.u_max), self.u_max)
+
     @property
     def predicted_inputs(self) -> np.ndarray:
         """The plan ``[u_0, ..., u_{N-1}]`` of the last step (rad).

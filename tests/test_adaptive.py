@@ -10,6 +10,7 @@ from estimation import LoadFilterEstimator
 from plant.scenarios import scenario
 from plant.sea.seaway import WaveRealisation
 from plant.sea.wave_loads import SeaChange, WaveLoads
+from rhc import RHCController
 from rhc.adaptive import ReidentifyingRHC
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
@@ -150,9 +151,11 @@ def test_a_switch_needs_confirm_consecutive_mismatches_and_keeps_the_course():
     new_ctrl = spare.controller("rhc")
     assert new_ctrl is not old and new_ctrl.psi_ref != 0.3
 
+    warm = (new_ctrl, spare.ident.y[-40:], spare.ident.command[-40:])
+
     def check(s):
         f = Future()
-        f.set_result((s, est, est, new_ctrl))
+        f.set_result((s, est, est, warm))
         r._apply(f, 2)
         return r._over
 
@@ -161,6 +164,13 @@ def test_a_switch_needs_confirm_consecutive_mismatches_and_keeps_the_course():
     check(1.5)
     assert r.controller is new_ctrl and len(r.switch_times) == 1 and r._over == 0
     assert new_ctrl.psi_ref == 0.3 and new_ctrl.u_prev == old.u_prev
+    # Its filter was warmed on the 40 rows of the checked record and the 2 steps after it, as a filter run over
+    # them from its reset is (so its gate is open from its first step), with its counters cleared.
+    fresh = RHCController(new_ctrl.model, new_ctrl.process_noise, new_ctrl.measurement_noise).kalman
+    y_all = np.vstack([warm[1], np.array(r._y)[-2:]])
+    fresh.run(y_all, np.concatenate([warm[2], np.array(r._u)[-2:]]))
+    assert np.array_equal(new_ctrl.kalman.x, fresh.x) and new_ctrl.kalman._since_reset == 42
+    assert sum(new_ctrl.fault_counts.values()) == 0 and new_ctrl.steps == 0
 
 
 def test_telemetry_counts_the_fallbacks_and_faults_of_every_model_since_reset():
@@ -182,7 +192,8 @@ def test_telemetry_counts_the_fallbacks_and_faults_of_every_model_since_reset():
         r.controller._faults["budget_exceeded"] = budget
         if k < 2:
             f = Future()
-            f.set_result((1.5, est, est, ctrls[k + 1]))
+            warm = (ctrls[k + 1], reals[k + 1].ident.y[-40:], reals[k + 1].ident.command[-40:])
+            f.set_result((1.5, est, est, warm))
             r._apply(f, 2)
     t = r.telemetry
     assert t.fallback_count == 2 + 3 + 4
@@ -222,6 +233,7 @@ def test_a_confirmed_mismatch_switches_once_a_model_is_there():
     new_ctrl = spare.controller("rhc")
     for ctrl in (None, new_ctrl):
         f = Future()
-        f.set_result((1.5, est, None if ctrl is None else est, ctrl))
+        warm = None if ctrl is None else (ctrl, spare.ident.y[-40:], spare.ident.command[-40:])
+        f.set_result((1.5, est, None if ctrl is None else est, warm))
         r._apply(f, 2)
     assert r.controller is new_ctrl and len(r.switch_times) == 1

@@ -432,3 +432,81 @@ def test_a_fresh_controller_reports_that_nothing_ran_and_the_rate_bound_stops_at
     assert RHCController(beam_model, *noise, osqp_settings={"eps_abs": 0.0}).osqp_settings["eps_abs"] == 0.0
     with pytest.raises(ValueError, match=r"osqp_settings\['eps_abs'\] must be a finite number >= 0"):
         RHCController(beam_model, *noise, osqp_settings={"eps_abs": -1e-6})
+
+
+def _open_loop_record(model, noise, steps: int, seed: int = 5):
+    """``steps`` rows of the model's own measurements under a sinusoidal open-loop rudder, with its noises."""
+    Q, R = noise
+    rng = np.random.default_rng(seed)
+    x, ys, us = np.zeros(model.n), [], []
+    for k in range(steps):
+        u = 0.05 * np.sin(0.3 * k)
+        ys.append(model.C @ x + rng.normal(size=4) * np.sqrt(np.diag(R)))
+        us.append(u)
+        x = model.A @ x + model.B[:, 0] * u + rng.normal(size=model.n) * np.sqrt(np.diag(Q))
+    return np.array(ys), np.array(us), x
+
+
+def test_warm_start_is_the_kalman_recursion_over_the_record_from_zero(beam_model, noise):
+    """Eqs. (17)-(18) by hand with the stationary gain from scipy's DARE, from a zero state: the warmed filter's
+    prior after a clean record of 60 rows; the previous command is the record's last."""
+    from scipy.linalg import solve_discrete_are
+
+    m, (Q, R) = beam_model, noise
+    y, u, _ = _open_loop_record(m, noise, 60)
+    ctrl = RHCController(m, Q, R)
+    ctrl.warm_start(y, u)
+    P = solve_discrete_are(m.A.T, m.C.T, Q, R)
+    L = P @ m.C.T @ np.linalg.inv(m.C @ P @ m.C.T + R)
+    x = np.zeros(m.n)
+    for yk, uk in zip(y, u, strict=True):
+        x = m.A @ (x + L @ (yk - m.C @ x)) + m.B[:, 0] * uk
+    np.testing.assert_allclose(ctrl.kalman.x, x, rtol=1e-9, atol=1e-12)
+    assert ctrl.u_prev == u[-1] and ctrl.steps == 0
+
+
+def test_a_warmed_filter_gates_a_corrupt_first_frame_where_a_restart_from_the_same_state_cannot(beam_model, noise):
+    """After ``warm_start`` over 60 rows the gate is open at the first live step: a frame whose roll is 11 deg
+    off is rejected whole (4 channels) and the command is the one a step without measurement gives. A
+    ``reset`` to the same estimate is a restart from a guess: its gate waits ``reinit_after`` samples and the
+    frame goes in. The record's own rejections (a dropout and an out-of-range roll) are not counted."""
+    m, (Q, R) = beam_model, noise
+    y, u, x_true = _open_loop_record(m, noise, 60)
+    y[20, 2], y[30, 0] = np.nan, 10.0
+    ctrl = RHCController(m, Q, R)
+    ctrl.warm_start(y, u)
+    assert sum(ctrl.fault_counts.values()) == 0
+    assert ctrl.kalman.skipped_updates == ctrl.kalman.partial_updates == 0
+    restarted, blind = RHCController(m, Q, R), RHCController(m, Q, R)
+    blind.warm_start(y, u)
+    restarted.reset(ctrl.kalman.x)
+    restarted.u_prev = ctrl.u_prev
+    corrupt = m.C @ x_true + np.array([0.0, 0.0, 0.2, 0.0])  # a roll 11 deg off, well inside its range
+    u_gated = ctrl.step(corrupt)
+    assert ctrl.fault_counts["measurement_gated"] == 4
+    assert u_gated == pytest.approx(blind.step(None), abs=1e-12)
+    restarted.step(corrupt)
+    assert restarted.fault_counts["measurement_gated"] == 0
+
+
+@pytest.mark.parametrize("last", [0.5 * UMAX, 2 * UMAX, -2 * UMAX])
+def test_warm_start_takes_the_records_last_command_within_the_rudder_limit(beam_model, noise, last):
+    y, u, _ = _open_loop_record(beam_model, noise, 12)
+    u[-1] = last
+    ctrl = RHCController(beam_model, *noise)
+    ctrl.warm_start(y, u)
+    assert ctrl.u_prev == min(max(last, -UMAX), UMAX)
+
+
+@pytest.mark.parametrize("y, u, match", [
+    (np.zeros((0, 4)), np.zeros(0), "empty"),
+    (np.zeros((5, 3)), np.zeros(5), r"y must be \(n, 4\) and u \(n,\)"),
+    (np.zeros((5, 4)), np.zeros(4), r"y must be \(n, 4\) and u \(n,\)"),
+    (np.zeros((5, 4)), np.zeros((5, 1)), r"y must be \(n, 4\) and u \(n,\)"),
+    (np.zeros((5, 4)), np.array([0.0, 0.0, np.inf, 0.0, 0.0]), "u .* must be finite"),
+])
+def test_warm_start_refuses_a_record_it_cannot_run_the_filter_over(beam_model, noise, y, u, match):
+    ctrl = RHCController(beam_model, *noise)
+    with pytest.raises(ValueError, match=match):
+        ctrl.warm_start(y, u)
+    assert ctrl.steps == 0 and ctrl.kalman._since_reset == 0  # nothing was half-done

@@ -94,6 +94,8 @@ def _measure(y: np.ndarray, fault: str | None, stuck: np.ndarray) -> np.ndarray 
         return None
     elif fault == "outlier":
         y[2] = 1e3
+    elif fault == "roll_off":
+        y[2] += 0.2
     elif fault == "huge":
         y[0] = 1.7e308
     elif fault == "all_nan":
@@ -105,9 +107,9 @@ def _measure(y: np.ndarray, fault: str | None, stuck: np.ndarray) -> np.ndarray 
     return y
 
 
-def _closed_loop(ctrl: RHCController, seed: int = 3, steps: int = STEPS):
-    """The Python controller on its own linear model with faults (in the first 400 steps): measurements,
-    arguments and commands."""
+def _closed_loop(ctrl: RHCController, seed: int = 3, steps: int = STEPS, first: str | None = None):
+    """The Python controller on its own linear model with faults (in the first 400 steps; ``first``, a fault
+    of ``_measure``'s, in the first measurement): measurements, arguments and commands."""
     m = ctrl.model
     rng = np.random.default_rng(seed)
     sd_w = np.sqrt(np.diag(ctrl.process_noise))
@@ -119,6 +121,7 @@ def _closed_loop(ctrl: RHCController, seed: int = 3, steps: int = STEPS):
     for k in range(steps):
         y = m.C @ x + rng.normal(size=4) * sd_v
         fault, u_prev, psi_ref = _inputs(k)
+        fault = first if k == 0 and first is not None else fault
         stuck = y if stuck is None or fault != "stuck" else stuck
         meas = _measure(y, fault, stuck)
         u = ctrl.step(meas, u_prev=u_prev, psi_ref=psi_ref)
@@ -213,18 +216,26 @@ def test_the_whole_step_replayed_agrees_to_0_002_deg_and_never_leaves_the_bounds
     assert (slacks > 0) == (desc.nh > 0), slacks  # the heading bound was exceeded in the plan, and compared
 
 
-def test_a_handed_over_controller_steps_as_the_python_one(exported):
-    build, desc, lib = exported
+def _opening(build) -> tuple[np.ndarray, np.ndarray]:
+    """An open-loop record to hand over on: the measurements (NaN where there were none) and commands of the
+    first 120 steps of a fresh controller's ``_closed_loop``."""
     opening = _closed_loop(build())[:120]
     y = np.array([np.full(4, np.nan) if meas is None else meas for meas, *_ in opening])
-    u = np.array([r[3] for r in opening])
+    return y, np.array([r[3] for r in opening])
+
+
+def test_a_handed_over_controller_steps_as_the_python_one(exported):
+    build, desc, lib = exported
+    y, u = _opening(build)
     ctrl = build()
-    ctrl.kalman.run(y, u)  # the hand-over of rhc.studies.experiment: the filter run over the open loop's record
-    ctrl.u_prev = float(u[-1])
+    ctrl.warm_start(y, u)  # the hand-over of rhc.studies.experiment: the filter run over the open loop's record
     c = CController(lib, desc)
     c.hand_over(ctrl)
-    assert np.array_equal(c.x, ctrl.kalman.x) and c.u_prev == ctrl.u_prev
-    parted, violations, *_ = _replay(c, _closed_loop(ctrl))
+    assert np.array_equal(c.x, ctrl.kalman.x) and c.u_prev == ctrl.u_prev == u[-1]
+    # The warmed filter's gate is open from the first live step, on both sides: a roll 11 deg off is gated.
+    record = _closed_loop(ctrl, first="roll_off")
+    assert record[0][5]["measurement_gated"] == 4
+    parted, violations, *_ = _replay(c, record)
     assert violations == 0 and parted > 360, parted
     with pytest.raises(ValueError, match="stepped"):
         c.hand_over(ctrl)
@@ -302,15 +313,24 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     def build() -> RHCController:
         return RHCController(_model("load"), *noise, horizon=10)
 
+    y0, u0 = _opening(build)
+
+    def warmed() -> RHCController:
+        ctrl = build()
+        ctrl.warm_start(y0, u0)
+        return ctrl
+
+    # Exported after the hand-over, as rrs export exports: the FMU's filter starts with its gate open.
     path = tmp_path / "rrs.fmu"
-    desc = export_fmu(build(), path, c_dir=tmp_path / "c")
+    desc = export_fmu(warmed(), path, c_dir=tmp_path / "c")
     assert validate_fmu(str(path)) == []
     md = read_model_description(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
     assert units["p"] == "rad/s" and units["phi"] == "rad" and units["rudder_command"] == "rad"
     assert float(md.defaultExperiment.stepSize) == desc.Ts
-    record = _closed_loop(build())
+    record = _closed_loop(warmed(), first="roll_off")
+    assert record[0][5]["measurement_gated"] == 4
 
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="rrs")

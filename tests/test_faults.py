@@ -55,6 +55,16 @@ def test_solver_exception_is_a_fallback_and_leaves_a_consistent_state(real):
     assert not ctrl.last_used_fallback
 
 
+def test_the_hand_over_gates_a_corrupt_first_live_frame(real):
+    """The RHC handed over from the identification (its filter warmed on the record's last ``warm_up`` s)
+    rejects, at its first live step, a frame whose roll is 11 deg off: the whole frame gated, the command the
+    one a step without measurement gives."""
+    ctrl, blind = real.controller("rhc"), real.controller("rhc")
+    u = ctrl.step(real.ident.y[-1] + np.array([0.0, 0.0, 0.2, 0.0]))
+    assert ctrl.fault_counts["measurement_gated"] == 4 and sum(ctrl.fault_counts.values()) == 4
+    assert u == pytest.approx(blind.step(None), abs=1e-12)
+
+
 @pytest.mark.parametrize("value", [1e3, 1e9, 1.7e308])
 def test_single_corrupted_frame_is_rejected_and_the_loop_recovers(real, value):
     clean = real.run_controller(real.controller("rhc"), "clean", {"controller": "rhc"})

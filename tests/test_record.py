@@ -55,6 +55,14 @@ def test_the_hand_over_command_is_the_logs_last_within_the_rudder_limit(real):
         assert controller_from_record(real.config, OpenLoopRecord(real.ident.y, u)).u_prev == handed
 
 
+def test_the_logs_controller_gates_a_corrupt_first_live_frame(real):
+    """Handed over where the log ends, the filter has run over the log's last ``warm_up`` s: a first live frame
+    whose roll is 11 deg off is rejected whole, as the realisation's own RHC rejects it."""
+    ctrl = controller_from_record(real.config, OpenLoopRecord(real.ident.y, real.ident.command))
+    ctrl.step(real.ident.y[-1] + np.array([0.0, 0.0, 0.2, 0.0]))
+    assert ctrl.fault_counts["measurement_gated"] == 4
+
+
 @pytest.mark.parametrize("yaw", [False, True])
 def test_a_log_gives_the_realisations_controller_with_the_yaw_load_fixed_either_way(real, yaw):
     """``yaw_load`` given as True or False (not "auto"): the record's controller is the realisation's, to the

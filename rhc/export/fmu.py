@@ -8,7 +8,9 @@ period), ``psi_ref`` (rad), ``override`` and ``u_prev`` (rad: the command actual
 ``solver_iterations``, ``fallback_count`` and one ``fault_<kind>`` count per ``rhc.controller.FAULT_KINDS``;
 parameters ``u_hand_over`` (rad) and ``x_hand_over[i]``, the hand-over state of the filter (the filter
 starts from it with its stationary covariance), whose start values are the exported controller's present
-command and estimate. The controller's
+command and estimate. The filter's screening starts as the exported controller's stands (its innovation
+statistics and samples since its start): a controller exported after ``RHCController.warm_start`` has its
+gate open from the first step, a fresh one waits the filter's ``reinit_after`` samples. The controller's
 period is the only communication step (anything else is an ``fmi2Error`` with a logged reason) and the
 ``DefaultExperiment``'s step size. One instance per process (the solver's workspace is static): a second
 ``fmi2Instantiate`` is refused with a logged reason. The FMU's library needs libc and libm only.
@@ -177,11 +179,15 @@ def export_fmu(ctrl: RHCController, fmu: str | Path, c_dir: str | Path | None = 
         shutil.copyfile(SOURCES / "rrs_fmu.c", out / "rrs_fmu.c")
         x0, u0 = ctrl.kalman.x.tolist(), float(ctrl.u_prev)
         start = f"{{{', '.join(_c_double(x) for x in x0)}}}"
-        digest = hashlib.sha256((constants_source(desc)[1] + start + repr(u0)).encode()).hexdigest()
-        guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_OID, digest)) + "}"
+        nu_var = f"{{{', '.join(_c_double(v) for v in ctrl.kalman._nu_var)}}}"
+        since = int(ctrl.kalman._since_reset)
+        digest = hashlib.sha256((constants_source(desc)[1] + start + repr(u0) + nu_var + repr(since)).encode())
+        guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_OID, digest.hexdigest())) + "}"
         (out / "rrs_fmu.h").write_text(f'/* Written by rhc.export.fmu. */\n#define RRS_FMU_GUID "{guid}"\n'
                                        f"#define RRS_FMU_X_HAND_OVER {start}\n"
-                                       f"#define RRS_FMU_U_HAND_OVER {_c_double(u0)}\n")
+                                       f"#define RRS_FMU_U_HAND_OVER {_c_double(u0)}\n"
+                                       f"#define RRS_FMU_NU_VAR {nu_var}\n"
+                                       f"#define RRS_FMU_SINCE_RESET {since}L\n")
         library = build_shared(out)
         with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
             z.writestr("modelDescription.xml", model_description(desc, tuple(ctrl.model.states), x0, u0, guid))

@@ -729,8 +729,7 @@ class Realisation:
         identification record, the previous command the autopilot's last (clipped to the rudder's range)."""
         cfg = self.config
         n = int(round(cfg.warm_up / cfg.Ts))
-        ctrl.reset(ctrl.kalman.run(self.ident.y[-n:], self.ident.command[-n:]))
-        ctrl.u_prev = self.hand_over_command
+        ctrl.warm_start(self.ident.y[-n:], self.ident.command[-n:])
 
     def evaluate(self, name: str, horizon: int | None = None, label: str | None = None,
                  disturbance: str | None = None) -> SimulationResult:

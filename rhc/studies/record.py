@@ -126,6 +126,5 @@ def controller_from_record(config: ExperimentConfig, record: OpenLoopRecord) -> 
                       stacklevel=2)
     ctrl = make_rhc(config, est, Sensors(config.sensor_noise).covariance)
     n = min(len(record.command), int(round(config.warm_up / config.Ts)))
-    ctrl.reset(ctrl.kalman.run(record.y[-n:], record.command[-n:]))
-    ctrl.u_prev = float(np.clip(record.command[-1], -config.u_max, config.u_max))
+    ctrl.warm_start(record.y[-n:], record.command[-n:])
     return ctrl

@@ -68,6 +68,17 @@ static void defaults(instance *s)
     memset(s->integer, 0, sizeof s->integer);
 }
 
+/* The filter's start: the hand-over state with its stationary covariance, and the screening's innovation
+ * statistics and sample count as the exported controller's filter left them, so that a filter warmed on the
+ * open-loop record (RHCController.warm_start) has its gate open from the first step. */
+static void start(instance *s)
+{
+    static const double nu_var[RRS_NY] = RRS_FMU_NU_VAR;
+    rrs_reset(&s->c, s->real + VR_X_HAND_OVER);
+    s->c.kf.since_reset = RRS_FMU_SINCE_RESET;
+    memcpy(s->c.kf.nu_var, nu_var, sizeof nu_var);
+}
+
 static void telemetry(instance *s)
 {
     long counts[RRS_NFAULTS];
@@ -111,7 +122,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     if (!s) return NULL;
     *s = probe;
     defaults(s);
-    rrs_reset(&s->c, s->real + VR_X_HAND_OVER);
+    start(s);
     instances++;
     return s;
 }
@@ -166,7 +177,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
         logf_(s, fmi2Error, "the hand-over command u_hand_over is not finite");
         return fmi2Error;
     }
-    rrs_reset(&s->c, s->real + VR_X_HAND_OVER);
+    start(s);
     s->c.u_prev = u < -RRS_U_MAX ? -RRS_U_MAX : u > RRS_U_MAX ? RRS_U_MAX : u;
     s->real[VR_COMMAND] = s->c.u_prev;
     return fmi2OK;
@@ -182,7 +193,7 @@ fmi2Status fmi2Reset(fmi2Component c)
 {
     instance *s = c;
     defaults(s);
-    rrs_reset(&s->c, s->real + VR_X_HAND_OVER);
+    start(s);
     return fmi2OK;
 }
 
