@@ -96,6 +96,8 @@ def _measure(y: np.ndarray, fault: str | None, stuck: np.ndarray) -> np.ndarray 
         y[2] = 1e3
     elif fault == "roll_off":
         y[2] += 0.2
+    elif fault == "psi_nudge":
+        y[3] += 0.018  # 10 model sigmas of the heading's innovation, 4 of a sensor 2.5 times noisier
     elif fault == "huge":
         y[0] = 1.7e308
     elif fault == "all_nan":
@@ -107,21 +109,26 @@ def _measure(y: np.ndarray, fault: str | None, stuck: np.ndarray) -> np.ndarray 
     return y
 
 
-def _closed_loop(ctrl: RHCController, seed: int = 3, steps: int = STEPS, first: str | None = None):
-    """The Python controller on its own linear model with faults (in the first 400 steps; ``first``, a fault
-    of ``_measure``'s, in the first measurement): measurements, arguments and commands."""
+def _closed_loop(ctrl: RHCController, seed: int = 3, steps: int = STEPS, early: dict | None = None,
+                 x0: np.ndarray | None = None):
+    """The Python controller on its own linear model with faults (in the first 400 steps; ``early`` maps a
+    step to a fault of ``_measure``'s in its place), from the state ``x0`` (default a heading of 0.01 rad):
+    measurements, arguments and commands."""
     m = ctrl.model
     rng = np.random.default_rng(seed)
     sd_w = np.sqrt(np.diag(ctrl.process_noise))
     sd_v = np.sqrt(np.diag(ctrl.measurement_noise))
-    x = np.zeros(m.n)
-    x[m.index("psi")] = 0.01
+    if x0 is None:
+        x = np.zeros(m.n)
+        x[m.index("psi")] = 0.01
+    else:
+        x = x0.copy()
     record = []
     stuck = None
     for k in range(steps):
         y = m.C @ x + rng.normal(size=4) * sd_v
         fault, u_prev, psi_ref = _inputs(k)
-        fault = first if k == 0 and first is not None else fault
+        fault = (early or {}).get(k, fault)
         stuck = y if stuck is None or fault != "stuck" else stuck
         meas = _measure(y, fault, stuck)
         u = ctrl.step(meas, u_prev=u_prev, psi_ref=psi_ref)
@@ -216,25 +223,32 @@ def test_the_whole_step_replayed_agrees_to_0_002_deg_and_never_leaves_the_bounds
     assert (slacks > 0) == (desc.nh > 0), slacks  # the heading bound was exceeded in the plan, and compared
 
 
-def _opening(build) -> tuple[np.ndarray, np.ndarray]:
-    """An open-loop record to hand over on: the measurements (NaN where there were none) and commands of the
-    first 120 steps of a fresh controller's ``_closed_loop``."""
-    opening = _closed_loop(build())[:120]
-    y = np.array([np.full(4, np.nan) if meas is None else meas for meas, *_ in opening])
-    return y, np.array([r[3] for r in opening])
+def _opening(model: AugmentedModel, Q: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """An open-loop record to hand over on: 120 steps of the model under a sinusoidal rudder, its sensors 2.5
+    times noisier than ``R`` says (the filter's running innovation variance ends above the model's), a dropout
+    and an out-of-range roll among them. The measurements, the commands and the state after the record."""
+    rng = np.random.default_rng(11)
+    x, ys, us = np.zeros(model.n), [], []
+    for k in range(120):
+        us.append(0.05 * np.sin(0.3 * k))
+        ys.append(model.C @ x + 2.5 * rng.normal(size=4) * np.sqrt(np.diag(R)))
+        x = model.A @ x + model.B[:, 0] * us[-1] + rng.normal(size=model.n) * np.sqrt(np.diag(Q))
+    ys[30][1], ys[60][2] = np.nan, 10.0
+    return np.array(ys), np.array(us), x
 
 
 def test_a_handed_over_controller_steps_as_the_python_one(exported):
     build, desc, lib = exported
-    y, u = _opening(build)
     ctrl = build()
+    y, u, x_end = _opening(ctrl.model, ctrl.process_noise, ctrl.measurement_noise)
     ctrl.warm_start(y, u)  # the hand-over of rhc.studies.experiment: the filter run over the open loop's record
     c = CController(lib, desc)
     c.hand_over(ctrl)
     assert np.array_equal(c.x, ctrl.kalman.x) and c.u_prev == ctrl.u_prev == u[-1]
-    # The warmed filter's gate is open from the first live step, on both sides: a roll 11 deg off is gated.
-    record = _closed_loop(ctrl, first="roll_off")
-    assert record[0][5]["measurement_gated"] == 4
+    # The warmed filter's gate is open from the first live step, on both sides: a roll 11 deg off is gated; a
+    # heading 10 model sigmas off passes the gate of the innovation variance the record measured.
+    record = _closed_loop(ctrl, early={0: "roll_off", 2: "psi_nudge"}, x0=x_end)
+    assert [r[5]["measurement_gated"] for r in record[:3]] == [4, 4, 4]
     parted, violations, *_ = _replay(c, record)
     assert violations == 0 and parted > 360, parted
     with pytest.raises(ValueError, match="stepped"):
@@ -313,7 +327,7 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     def build() -> RHCController:
         return RHCController(_model("load"), *noise, horizon=10)
 
-    y0, u0 = _opening(build)
+    y0, u0, x_end = _opening(build().model, *noise)
 
     def warmed() -> RHCController:
         ctrl = build()
@@ -329,8 +343,10 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
     assert units["p"] == "rad/s" and units["phi"] == "rad" and units["rudder_command"] == "rad"
     assert float(md.defaultExperiment.stepSize) == desc.Ts
-    record = _closed_loop(warmed(), first="roll_off")
-    assert record[0][5]["measurement_gated"] == 4
+    # A roll 11 deg off at the first step is gated; a heading 10 model sigmas off at the third passes the gate
+    # of the innovation variance the record measured (2.5 times the model's standard deviation).
+    record = _closed_loop(warmed(), early={0: "roll_off", 2: "psi_nudge"}, x0=x_end)
+    assert [r[5]["measurement_gated"] for r in record[:3]] == [4, 4, 4]
 
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="rrs")
