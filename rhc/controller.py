@@ -343,7 +343,8 @@ class RHCController:
         """Restart: filter at ``x0`` (default zero), previous command 0, empty plan, counters cleared.
 
         The OSQP problem is set up afresh so that its adapted step size and duals do not carry over, and a
-        reset controller repeats a run exactly.
+        reset controller repeats a run exactly. ``x0`` is taken as a guess: the filter's innovation gate opens
+        ``kalman.reinit_after`` samples later. To start where an open-loop record ends, use ``warm_start``.
         """
         self._l[self._rate_row], self._u[self._rate_row] = -self.du_max, self.du_max
         self._l[self._heading_rows], self._u[self._heading_rows] = self._zl, self._zu
