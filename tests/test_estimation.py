@@ -389,3 +389,28 @@ def test_the_shaping_filters_residual_statistics_by_hand():
         with pytest.raises(ValueError, match="theta0 must be 4 finite numbers"):
             ShapingFilterEstimator(theta0=bad)
     assert ShapingFilterEstimator(Ts=0.5).Ts == 0.5
+
+
+def test_clear_counters_zeroes_the_counts_and_keeps_the_estimate_and_the_screening():
+    """After a record with a skipped update, a dropout and an out-of-range value, ``clear_counters`` zeroes
+    ``skipped_updates``, ``partial_updates`` and every kind of ``rejections``, and keeps the estimate, its
+    covariance, the running innovation variance and the samples since the reset: what the hand-over needs."""
+    rng = np.random.default_rng(4)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    for k in range(40):
+        y = None if k == 5 else rng.normal(scale=0.05, size=4)
+        if k == 12:
+            y[1] = np.nan
+        if k == 20:
+            y[2] = 3.0
+        kf.update(y)
+        kf.predict(float(rng.normal(scale=0.01)))
+    assert kf.skipped_updates == 1 and kf.partial_updates > 0
+    assert kf.rejections["nonfinite"] == 1 and kf.rejections["out_of_range"] == 1
+    x, P, nu_var, since = kf.x, kf.P, list(kf._nu_var), kf._since_reset
+    kf.clear_counters()
+    assert kf.skipped_updates == kf.partial_updates == 0 and set(kf.rejections.values()) == {0}
+    np.testing.assert_array_equal(kf.x, x)
+    np.testing.assert_array_equal(kf.P, P)
+    assert kf._nu_var == nu_var and kf._since_reset == since == 39
