@@ -289,9 +289,14 @@ def test_rrs_export_writes_an_fmu_and_says_what_it_exported(tmp_path, capsys):
     log = tmp_path / "log.csv"
     log.write_text("p,r,phi,psi,u\n" + "".join(",".join(repr(float(v)) for v in (*y, u)) + "\n"
                                                for y, u in zip(ident.y, ident.command, strict=True)))
-    assert main(["export", "--fmu", str(tmp_path / "log.fmu"), "--record", str(log)]) == 0
+    assert main(["export", "--fmu", str(tmp_path / "log.fmu"), "--record", str(log), "--speed", "15"]) == 0
     assert f"identified on the log {log}, 400 rows = 100 s (load disturbance model)" in capsys.readouterr().out
-    assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(tmp_path / "none.csv")]) == 2
+    assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(tmp_path / "none.csv"),
+                 "--speed", "15"]) == 2
+    # A log's speed is the log's: without --speed the scenario's 15 kn would be taken for it silently.
+    assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(log)]) == 2
+    assert "--record needs --speed: the speed in kn the log was logged at" in capsys.readouterr().err
+    assert not (tmp_path / "x.fmu").exists()
 
 
 def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():
@@ -469,6 +474,21 @@ def test_a_rate_in_radians_or_a_half_named_vessel_is_refused_by_the_parser(argv,
     with pytest.raises(SystemExit):
         main(argv)
     assert says in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, option", [
+    ("run --real 1", "--real"),
+    ("run --rudder-lim 20,15", "--rudder-lim"),
+    ("compare --scen A", "--scen"),
+    ("export --fmu x.fmu --rec log.csv", "--rec"),
+])
+def test_an_abbreviated_option_is_refused_not_taken_for_the_one_it_begins(argv, option, capsys):
+    """Options go by their full names: an abbreviation would mean another option once one with the same prefix
+    is added."""
+    with pytest.raises(SystemExit) as exc:
+        main(shlex.split(argv))
+    assert exc.value.code == 2
+    assert f"rrs: error: unrecognized arguments: {option}" in capsys.readouterr().err
 
 
 def test_a_runs_record_gives_every_angle_in_degrees_and_the_reductions_by_hand():

@@ -94,15 +94,18 @@ def test_a_log_that_is_not_what_it_must_be_is_refused_naming_the_line_or_column(
 def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
     path = tmp_path / "log.csv"
     _write(path, np.degrees(real.ident.y), np.degrees(real.ident.command))
-    with pytest.raises(ValueError, match="look like degrees: give radians"):
+    top = [np.abs(np.degrees(v)).max() for v in (real.ident.command, real.ident.y[:, 2], real.ident.y[:, 3])]
+    assert top[0] > np.pi / 2 and top[1] > 2 * np.pi and top[2] < 2 * np.pi  # the heading in deg: within 2 pi
+    with pytest.raises(ValueError, match=rf"log.csv: u reaches {top[0]:.4g}, phi reaches {top[1]:.4g}: angles "
+                                         r"beyond pi/2 \(u\) or 2 pi \(phi, psi\) look like degrees: give radians"):
         read_record(str(path), 0.25, 30.0)
-    # Each angle channel alone in degrees is refused too: the roll, the heading, the rudder.
-    for column, scale in ((2, 20.0), (3, 10.0), (None, 60.0)):
+    # Each angle channel alone in degrees is refused too, and named: the roll, the heading, the rudder.
+    for column, scale, name in ((2, 20.0, "phi"), (3, 10.0, "psi"), (None, 60.0, "u")):
         y = real.ident.y.copy()
         if column is not None:
             y[:, column] = scale + np.degrees(y[:, column])
         _write(path, y, real.ident.command if column is not None else real.ident.command * scale)
-        with pytest.raises(ValueError, match="look like degrees: give radians"):
+        with pytest.raises(ValueError, match=rf"log.csv: {name} reaches [0-9.]+: angles beyond"):
             read_record(str(path), 0.25, 30.0)
     u = real.ident.command.copy()
     u[5] = np.nan
@@ -228,7 +231,7 @@ def test_a_log_too_short_for_the_hulls_load_model_is_warned_of_with_the_orders(r
     _write(tiny, real.ident.y[:119], real.ident.command[:119])
     with pytest.raises(ValueError, match=f"119 rows are 29.75 s .* needs at least {IDENTIFICATION_MIN:g} s"):
         read_record(str(tiny))
-    assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(path), "--identification",
-                 "100"]) == 0
+    assert main(["export", "--fmu", str(tmp_path / "x.fmu"), "--record", str(path), "--speed", "15",
+                 "--identification", "100"]) == 0
     err = capsys.readouterr().err
     assert err.startswith("rrs: warning: the record is 30 s, shorter than the 100 s") and err.count("\n") == 1

@@ -230,7 +230,7 @@ class LinearHull:
                              f"{self.speed_range!r}")
         froude = hi / math.sqrt(self.g * self.length)
         if froude > FROUDE_WARNING:
-            warnings.warn(f"{cls}.speed_range tops out at {hi:g} m/s, Froude number {froude:.2f} on {self.length:g} m: "
+            warnings.warn(f"{cls}.speed_range tops out at {hi:g} m/s, Froude number {froude:.3g} on {self.length:g} m: "
                           f"beyond {FROUDE_WARNING:g} a displacement hull's regressions (Clarke et al. 1983) are "
                           "stretched; speed_range is in m/s (1 kn = 0.5144 m/s)", UserWarning, stacklevel=3)
         if not self.block_coefficient <= 1.0:

@@ -95,9 +95,12 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
     if data.shape[0] * Ts < least:
         raise ValueError(f"{path}: {data.shape[0]} rows are {data.shape[0] * Ts:g} s at {Ts:g} s a row; the "
                          f"identification needs at least {least:g} s")
-    if np.abs(data[:, 4]).max() > math.pi / 2 or np.nanmax(np.abs(data[:, 2:4])) > 2 * math.pi:
-        raise ValueError(f"{path}: angles beyond pi/2 (u) or 2 pi (phi, psi) look like degrees: give radians (a "
-                         "heading within one turn)")
+    beyond = [f"{name} reaches {top:.4g}" for name, top, bound in (
+        ("u", np.abs(data[:, 4]).max(), math.pi / 2), ("phi", np.nanmax(np.abs(data[:, 2])), 2 * math.pi),
+        ("psi", np.nanmax(np.abs(data[:, 3])), 2 * math.pi)) if top > bound]
+    if beyond:
+        raise ValueError(f"{path}: {', '.join(beyond)}: angles beyond pi/2 (u) or 2 pi (phi, psi) look like "
+                         "degrees: give radians (a heading within one turn)")
     # A gyro's heading wraps at 0 / 2 pi (or +-pi); the filters take a continuous one, as RHCController.step does.
     logged = np.isfinite(data[:, 3])
     data[logged, 3] = np.unwrap(data[logged, 3])

@@ -43,6 +43,9 @@ def cmd_export(args, argv) -> int:
 
     if os.path.isdir(args.fmu):
         raise ValueError(f"--fmu {args.fmu!r} is a folder; give the FMU's file name")
+    if args.record is not None and args.speed is None:
+        raise ValueError("--record needs --speed: the speed in kn the log was logged at (the hull's model, "
+                         "settings and load filters follow it; the scenario's speed is not the log's)")
     base = _base_config(args)
     sc = _sailing(args, vessel=base.vessel)
     sailed = _sailed(args, base, sc)
@@ -81,7 +84,7 @@ def add_parser(sub, own: dict) -> None:
     ex.add_argument("--record", default=None, metavar="CSV",
                     help="identify on the ship's own open-loop log instead: a CSV with columns p, r, phi, psi "
                          "(rad/s, rad) and u (the rudder command, rad), one row every 0.25 s, at least "
-                         f"{IDENTIFICATION_MIN:g} s (rhc.studies.record); --speed is the speed it was logged at")
+                         f"{IDENTIFICATION_MIN:g} s (rhc.studies.record); needs --speed, the speed it was logged at")
     ex.add_argument("--horizon", type=_int_at_least(1, MAX_HORIZON), default=None,
                     help="RHC horizon N (samples); default as rrs run")
     ex.add_argument("--heading-limit", type=_heading_limit, default=None,

@@ -48,6 +48,12 @@ def version() -> str:
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        # An abbreviation that means one option today means another, or is refused as ambiguous, once an option
+        # with the same prefix is added (--rudder: --rudder-limits, and later --rudder-area): options by full name.
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, exit status 2
         sys.stderr.write(f"rrs: error: {message}\n")
         raise SystemExit(2)
