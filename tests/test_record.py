@@ -235,3 +235,33 @@ def test_a_log_too_short_for_the_hulls_load_model_is_warned_of_with_the_orders(r
                  "--identification", "100"]) == 0
     err = capsys.readouterr().err
     assert err.startswith("rrs: warning: the record is 30 s, shorter than the 100 s") and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("column, angle", [(0, 2), (1, 3)])
+def test_a_rate_logged_in_deg_per_s_beside_angles_in_rad_is_refused_naming_it(real, tmp_path, column, angle):
+    """A rate's RMS is about that of its angle's change per row over 0.25 s (the realisation's record: at most
+    1.05); logged in deg/s it is 57 times more. The ratio in the message is recomputed here."""
+    y = real.ident.y.copy()
+    for k, a in ((0, 2), (1, 3)):
+        ratio = np.sqrt(np.mean(y[1:, k] ** 2) / np.mean((np.diff(y[:, a]) / 0.25) ** 2))
+        assert 0.05 < ratio <= 1.05, (k, ratio)
+    y[:, column] = np.degrees(y[:, column])
+    ratio = np.sqrt(np.mean(y[1:, column] ** 2) / np.mean((np.diff(y[:, angle]) / 0.25) ** 2))
+    path = tmp_path / "log.csv"
+    _write(path, y, real.ident.command)
+    name, of = ("p", "phi") if column == 0 else ("r", "psi")
+    with pytest.raises(ValueError, match=rf"log.csv: the RMS of {name} is {ratio:.3g} times that of {of}'s change "
+                                         rf"per row over 0.25 s .*: {name} looks like deg/s; give rad/s"):
+        read_record(str(path), 0.25, 30.0)
+    # Three times the rate (at the limit, with the angle's change as it is) still passes; a hair more does not.
+    y = real.ident.y.copy()
+    scale = 3.0 / np.sqrt(np.mean(y[1:, column] ** 2) / np.mean((np.diff(y[:, angle]) / 0.25) ** 2))
+    for factor, refused in ((0.999, False), (1.001, True)):
+        z = y.copy()
+        z[:, column] *= scale * factor
+        _write(path, z, real.ident.command)
+        if refused:
+            with pytest.raises(ValueError, match="looks like deg/s"):
+                read_record(str(path), 0.25, 30.0)
+        else:
+            read_record(str(path), 0.25, 30.0)

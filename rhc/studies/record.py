@@ -36,6 +36,10 @@ COLUMNS = ("p", "r", "phi", "psi", "u")
 # whole period and a logger at another rate drifts: each step must be within this fraction of Ts of Ts, and
 # the whole span within half a period of one row every Ts.
 CLOCK_TOLERANCE = 0.1
+# A rate's RMS is at most about that of its angle's change per period divided by the period (the difference
+# also carries the angle sensor's noise, so the ratio is lower in calm seas), while a rate logged in deg/s
+# beside an angle in rad is 57 times it: a ratio above this is refused.
+RATE_RATIO_MAX = 3.0
 
 
 @dataclass(frozen=True)
@@ -53,7 +57,9 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
     time column ``t`` or ``t_s``, in s, must step by ``Ts`` to within ``CLOCK_TOLERANCE`` of it and span the
     rows' count of periods to within half a period), one row per control period ``Ts`` (s, default
     ``ExperimentConfig``'s), at least ``least`` s of them (default the shortest identification
-    ``ExperimentConfig`` takes); a ``ValueError`` naming the file, the row or the column that is wrong."""
+    ``ExperimentConfig`` takes); a ``ValueError`` naming the file, the row or the column that is wrong. Angles
+    beyond pi/2 (u) or 2 pi (phi, psi) are refused as degrees, and so is a rate whose RMS is more than
+    ``RATE_RATIO_MAX`` times that of its angle's change per period over ``Ts`` (a rate in deg/s)."""
     if not os.path.isfile(path):
         raise ValueError(f"no file {path} (a relative path starts from the current folder {os.getcwd()})")
     with open(path, newline="") as fh:
@@ -104,6 +110,16 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
     # A gyro's heading wraps at 0 / 2 pi (or +-pi); the filters take a continuous one, as RHCController.step does.
     logged = np.isfinite(data[:, 3])
     data[logged, 3] = np.unwrap(data[logged, 3])
+    for rate, angle in ((0, 2), (1, 3)):
+        change = np.diff(data[:, angle]) / Ts
+        both = np.isfinite(change) & np.isfinite(data[1:, rate])
+        if both.sum() >= 2 and np.any(change[both] != 0):
+            ratio = math.sqrt(np.mean(data[1:, rate][both] ** 2) / np.mean(change[both] ** 2))
+            if ratio > RATE_RATIO_MAX:
+                name = COLUMNS[rate]
+                raise ValueError(f"{path}: the RMS of {name} is {ratio:.3g} times that of {COLUMNS[angle]}'s change "
+                                 f"per row over {Ts:g} s (at most about 1 for a rate in rad/s beside an angle in "
+                                 f"rad): {name} looks like deg/s; give rad/s")
     return OpenLoopRecord(data[:, :4], data[:, 4])
 
 
