@@ -510,3 +510,33 @@ def test_warm_start_refuses_a_record_it_cannot_run_the_filter_over(beam_model, n
     with pytest.raises(ValueError, match=match):
         ctrl.warm_start(y, u)
     assert ctrl.steps == 0 and ctrl.kalman._since_reset == 0  # nothing was half-done
+
+
+def test_the_rudder_and_heading_bounds_are_accepted_up_to_a_quarter_turn_and_refused_beyond(beam_model, noise):
+    """``u_max`` and ``heading_limit`` in rad: pi/2 is accepted, a hair beyond is refused as degrees."""
+    import math
+
+    for name, kwargs in (("u_max", {"solver": "daqp"}), ("heading_limit", {"u_max": 0.4})):
+        ctrl = RHCController(beam_model, *noise, **{name: math.pi / 2}, **kwargs)
+        assert getattr(ctrl, name) == math.pi / 2
+        with pytest.raises(ValueError, match=rf"{name} = 1.5707963\d* rad looks like degrees: .* at most 1.57 rad"):
+            RHCController(beam_model, *noise, **{name: math.pi / 2 * (1 + 1e-12)}, **kwargs)
+
+
+def test_auto_is_osqp_up_to_a_horizon_of_20_on_the_hull_alone_and_daqp_beyond_with_a_limit_or_a_servo(noise):
+    """``solver="auto"``: OSQP for N <= 20 without a heading limit on a model whose hull has 5 states, DAQP at
+    N = 21, with a heading limit, or with the servo state in the model."""
+    from estimation import ar_companion
+    from plant import NavalVessel, Rudder
+    from rhc import AugmentedModel
+
+    Q, R = noise
+    hull = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(np.array([1.68, -0.78])))
+    servo = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(np.array([1.68, -0.78])),
+                                         servo=0.5)
+    assert hull.hull_size == 5 and servo.hull_size == 6
+    Qs = np.diag(np.r_[np.diag(Q)[:5], 1e-8, np.diag(Q)[5:]])
+    assert RHCController(hull, Q, R, horizon=20).solver == "osqp"
+    assert RHCController(hull, Q, R, horizon=21).solver == "daqp"
+    assert RHCController(hull, Q, R, horizon=10, heading_limit=0.1).solver == "daqp"
+    assert RHCController(servo, Qs, R, horizon=10).solver == "daqp"
