@@ -45,8 +45,9 @@ y_open, u_open = real.ident.y, real.ident.command
 # The wave roll and yaw moments are reconstructed from the record through the hull model and an
 # autoregressive :term:`shaping filter` is fitted to each: the :term:`load model`. The controller is built on
 # the hull and that filter (the hull's own rudder limits, 25 deg and 20 deg/s, which the model carries;
-# Ts = 0.25 s, :term:`horizon` N = 10). The :term:`hand-over` runs its Kalman filter over the record's last
-# 60 s and takes the last open-loop command as the previous one.
+# Ts = 0.25 s, :term:`horizon` N = 10). The :term:`hand-over` (``warm_start``) runs its Kalman filter over the
+# record's last 60 s, so that its gate screens the first live measurement, and takes the last open-loop
+# command as the previous one.
 #
 # These pieces are built by hand to show them, with the naval vessel's settings (N = 10, the default weights,
 # a 60 s warm-up, no servo state). On another hull those are the wrong settings: there
@@ -57,8 +58,7 @@ Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, yaw=True)
 est = LoadFilterEstimator(Ac, Bc, Ec, R).fit(y_open, u_open)
 model = AugmentedModel.for_ship_load(vessel, rudder, speed, est.stable_A_d(), orders=est.orders)
 ctrl = RHCController(model, est.augmented_process_noise(), R, horizon=10)
-ctrl.reset(ctrl.kalman.run(y_open[-240:], u_open[-240:]))
-ctrl.u_prev = float(u_open[-1])
+ctrl.warm_start(y_open[-240:], u_open[-240:])
 
 # %%
 # 3. The loop
@@ -76,8 +76,7 @@ for y in y_open[:4]:
 # The same controller, handed over again, now sails the rest of the realisation on the simulated ship, and
 # the autopilot alone sails the same waves with the same sensor noise. The line printed is the
 # :term:`RMS reduction` of roll between the two and whether the rudder ever left its bounds.
-ctrl.reset(ctrl.kalman.run(y_open[-240:], u_open[-240:]))
-ctrl.u_prev = float(u_open[-1])
+ctrl.warm_start(y_open[-240:], u_open[-240:])
 closed = real.run_controller(ctrl, "rhc", {"controller": "rhc"})
 open_loop = real.evaluate("open")
 m = real.measures("rhc")
