@@ -432,6 +432,10 @@ def test_a_fresh_controller_reports_that_nothing_ran_and_the_rate_bound_stops_at
     assert RHCController(beam_model, *noise, osqp_settings={"eps_abs": 0.0}).osqp_settings["eps_abs"] == 0.0
     with pytest.raises(ValueError, match=r"osqp_settings\['eps_abs'\] must be a finite number >= 0"):
         RHCController(beam_model, *noise, osqp_settings={"eps_abs": -1e-6})
+    # A count of 0 is a count (OSQP's scaling 0: no scaling), -1 is not.
+    assert RHCController(beam_model, *noise, osqp_settings={"scaling": 0}).osqp_settings["scaling"] == 0
+    with pytest.raises(ValueError, match=r"osqp_settings\['scaling'\] must be a whole number >= 0, got -1"):
+        RHCController(beam_model, *noise, osqp_settings={"scaling": -1})
 
 
 def _open_loop_record(model, noise, steps: int, seed: int = 5):
