@@ -517,14 +517,18 @@ def test_warm_start_refuses_a_record_it_cannot_run_the_filter_over(beam_model, n
 
 
 def test_the_rudder_and_heading_bounds_are_accepted_up_to_a_quarter_turn_and_refused_beyond(beam_model, noise):
-    """``u_max`` and ``heading_limit`` in rad: pi/2 is accepted, a hair beyond is refused as degrees."""
+    """``u_max`` and ``heading_limit`` in rad: pi/2 is accepted, a hair beyond is refused as degrees; so is a
+    ``rate`` a hair beyond ``MAX_RATE`` = 2 rad/s, which is accepted."""
     import math
 
     for name, kwargs in (("u_max", {"solver": "daqp"}), ("heading_limit", {"u_max": 0.4})):
         ctrl = RHCController(beam_model, *noise, **{name: math.pi / 2}, **kwargs)
         assert getattr(ctrl, name) == math.pi / 2
         with pytest.raises(ValueError, match=rf"{name} = 1.5707963\d* rad looks like degrees: .* at most 1.57 rad"):
-            RHCController(beam_model, *noise, **{name: math.pi / 2 * (1 + 1e-12)}, **kwargs)
+            RHCController(beam_model, *noise, **{name: math.nextafter(math.pi / 2, 4.0)}, **kwargs)
+    assert RHCController(beam_model, *noise, rate=2.0).du_max == 2.0 * beam_model.Ts
+    with pytest.raises(ValueError, match=r"rate = 2.0000000\d* rad/s looks like degrees"):
+        RHCController(beam_model, *noise, rate=math.nextafter(2.0, 3.0))
 
 
 def test_auto_is_osqp_up_to_a_horizon_of_20_on_the_hull_alone_and_daqp_beyond_with_a_limit_or_a_servo(noise):

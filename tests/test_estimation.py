@@ -414,3 +414,27 @@ def test_clear_counters_zeroes_the_counts_and_keeps_the_estimate_and_the_screeni
     np.testing.assert_array_equal(kf.x, x)
     np.testing.assert_array_equal(kf.P, P)
     assert kf._nu_var == nu_var and kf._since_reset == since == 39
+
+
+@pytest.mark.parametrize("start", ["stationary", "inflated"])
+def test_the_gate_opens_on_the_sample_after_reinit_after_samples(start):
+    """``REINIT_AFTER`` = 8: after a reset, a 20-sigma outlier is let in as the 8th sample and gated (the whole
+    frame) as the 9th; from the stationary covariance (the fast path from the 9th sample on) and from an
+    inflated one (the full recursion throughout)."""
+    from estimation.augmented_kf import REINIT_AFTER
+
+    assert REINIT_AFTER == 8
+    rng = np.random.default_rng(6)
+    model, Q, R = random_augmented(rng)
+    for k, gated in ((8, 0), (9, 4)):
+        kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[np.inf] * 4)
+        outlier = np.array([0.0, 0.0, 20.0 * np.sqrt(kf.innovation_covariance[2, 2]), 0.0])  # 20 sigma, in range
+        if start == "inflated":
+            kf.reset(None, 3.0 * kf.steady_state_prior_covariance)
+        for _ in range(k - 1):
+            kf.update(np.zeros(4))
+            kf.predict(0.0)
+        before = kf.x
+        kf.update(outlier)
+        assert kf.rejections["gated"] == gated, (start, k)
+        assert (np.array_equal(kf.x, before) if gated else not np.allclose(kf.x, before)), (start, k)

@@ -188,6 +188,24 @@ def test_the_filter_layer_agrees_to_1e_12_with_identical_counters_under_faults(e
     assert py.skipped_updates > 0 and py.partial_updates > 0
 
 
+def test_the_c_filter_s_gate_opens_on_the_sample_pythons_does(exported):
+    """After a reset, a 20-sigma roll outlier as the 8th sample goes in and as the 9th is gated, in C as in
+    Python (``REINIT_AFTER`` = 8); the estimates agree."""
+    build, desc, lib = exported
+    kf = build().kalman
+    outlier = np.array([0.0, 0.0, 20.0 * math.sqrt(kf.innovation_covariance[2, 2]), 0.0])
+    for k, gated in ((8, 0), (9, 4)):
+        py = AugmentedKalmanFilter(kf.A, kf.B, kf.C, kf.Q, kf.R, limits=kf.limits, initial_state=kf._initial_state)
+        c = CFilter(lib, desc)
+        for f in (py, c):
+            for _ in range(k - 1):
+                f.update(np.zeros(4))
+                f.predict(0.0)
+            f.update(outlier)
+        assert py.rejections["gated"] == c.rejections["gated"] == gated, k
+        np.testing.assert_allclose(c.x, py.x, rtol=1e-12, atol=1e-15)
+
+
 def _replay(c: CController, record) -> tuple[int, int, int, int]:
     """Step ``c`` on the record's measurements and arguments; compare each command, the fault counts and the
     heading slack with Python's up to the first fallback only one side takes. Returns that step (the record's

@@ -289,3 +289,19 @@ def test_rrs_vessels_check_says_whether_the_hull_is_directionally_stable(dims, s
     line = _steering(hull, hull.rudder, U)
     assert line.startswith("directionally stable at 11.7 kn" if stable else "directionally unstable at 11.7 kn")
     assert stable or "rrs run leaves out the thesis comparators" in line
+
+
+@pytest.mark.parametrize("key, most", [("max_angle", math.pi / 2), ("max_rate", 1.0)])
+def test_the_machinery_limits_are_accepted_up_to_their_documented_tops_and_refused_a_hair_beyond(key, most):
+    """Check 0: ``max_angle`` in (0, pi/2] rad and ``max_rate`` in (0, 1] rad/s, closed at the top, in the
+    template and in ``check_vessel``; the next float up is refused as degrees."""
+    check_vessel(LinearHull(**{key: most}))
+    assert LinearHull(**{key: most}).machinery()[key] == most
+
+    @dataclass(frozen=True)
+    class Beyond(LinearHull):
+        def machinery(self) -> dict:
+            return {**super().machinery(), key: math.nextafter(most, 4.0)}
+
+    with pytest.raises(ValueError, match=rf"machinery\(\)\['{key}'\].* a larger value looks like degrees"):
+        check_vessel(Beyond(name="beyond"))

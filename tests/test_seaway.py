@@ -277,3 +277,17 @@ def test_scenario_names_are_case_insensitive_and_the_disturbance_filter_is_eq_3_
     np.testing.assert_allclose(den, [1.0, 2 * 0.25 * 0.8, 0.64], rtol=1e-15)
     np.testing.assert_allclose(num, [2 * 0.25 * 0.8 * 2.0, 0.0], rtol=1e-15)
     assert abs(complex(H(0.8j))) == pytest.approx(2.0, rel=1e-12)
+
+
+def test_a_heading_lies_in_0_to_a_full_turn_open_at_the_top():
+    """``check_heading``: [0, 2 pi) rad; a full turn is 0 again and is refused as given, as is the float below 0
+    (the message in degrees)."""
+    from plant.sea.seaway import SeaState, check_heading
+
+    for ok in (0.0, math.pi, math.nextafter(2 * math.pi, 0.0)):
+        assert check_heading(ok) == ok
+    for bad in (2 * math.pi, -1e-300, math.inf, math.nan):
+        with pytest.raises(ValueError, match=r"heading must lie in \[0, 360\) deg"):
+            check_heading(bad)
+    with pytest.raises(ValueError, match=r"heading must lie in \[0, 360\) deg, got 360 deg"):
+        SeaState(hs=3.0, t1=8.0, heading=2 * math.pi)
