@@ -29,6 +29,7 @@ def test_the_naval_vessel_keeps_the_slides_horizon_and_its_windows():
     assert (HORIZON_PERIODS, HEADING_HORIZON, IDENTIFICATION_PERIODS) == (0.45, 30, 36)
 
 
+@pytest.mark.filterwarnings("ignore:LinearHull.speed_range tops out:UserWarning")  # the patrol boat's 0.65, on purpose
 def test_a_roll_period_doubled_doubles_the_horizon_in_seconds_and_the_load_order():
     """GM / 4 doubles a LinearHull's roll period (T = 2 pi k' / sqrt(g GM)): the horizon's span in seconds and
     the AR order double too (to the sample the rounding allows; the 35 m patrol boat stays below the order's

@@ -12,6 +12,7 @@
 """
 
 import math
+import warnings
 
 from plant.hulls import LinearHull
 
@@ -20,9 +21,13 @@ DEG = math.pi / 180.0
 FRIGATE = LinearHull(name="frigate135", length=135.0, beam=16.0, draught=4.8, block_coefficient=0.48, GM=1.2,
                      KG=7.0, speed_range=(4.0, 13.0), max_angle=35 * DEG, max_rate=8 * DEG,
                      servo_time_constant=0.6, source="benchmarks/hulls: a 135 m frigate for the benchmark")
-PATROL_BOAT = LinearHull(name="patrol35", length=35.0, beam=7.0, draught=1.9, block_coefficient=0.45, GM=1.3,
-                         KG=3.2, speed_range=(3.0, 12.0), max_angle=30 * DEG, max_rate=15 * DEG,
-                         servo_time_constant=0.2, source="benchmarks/hulls: a 35 m patrol boat for the benchmark")
+with warnings.catch_warnings():
+    # Its 12 m/s top (Froude number 0.65) is past the displacement regressions on purpose: the benchmark's
+    # fast small hull, whose settings are extrapolated; the template warns of exactly that.
+    warnings.filterwarnings("ignore", message=r"LinearHull\.speed_range tops out", category=UserWarning)
+    PATROL_BOAT = LinearHull(name="patrol35", length=35.0, beam=7.0, draught=1.9, block_coefficient=0.45, GM=1.3,
+                             KG=3.2, speed_range=(3.0, 12.0), max_angle=30 * DEG, max_rate=15 * DEG,
+                             servo_time_constant=0.2, source="benchmarks/hulls: a 35 m patrol boat for the benchmark")
 FRIGATE_120 = LinearHull(name="frigate120", length=120.0, beam=14.8, draught=4.4, block_coefficient=0.50, GM=1.05,
                          KG=6.4, speed_range=(4.0, 13.0), roll_damping=0.06, max_angle=35 * DEG,
                          max_rate=6 * DEG, servo_time_constant=0.8,
