@@ -277,6 +277,36 @@ def test_a_handed_over_controller_steps_as_the_python_one(exported):
         c.hand_over(once)  # one step is enough to adapt the solver
 
 
+def test_the_c_warm_start_is_pythons(exported):
+    """``CController.warm_start`` (``rrs_warm_start``) over the same open-loop record as
+    ``RHCController.warm_start``: the same estimate (to 1e-12), no counts, the same previous command (the
+    record's last, here beyond the bound and clipped); then the same commands, the gate open from the first
+    step on both sides. An empty record or a non-finite command is refused and changes nothing."""
+    build, desc, lib = exported
+    ctrl = build()
+    y, u, x_end = _opening(ctrl.model, ctrl.process_noise, ctrl.measurement_noise)
+    u[-1] = -2 * desc.u_max
+    ctrl.warm_start(y, u)
+    c = CController(lib, desc)
+    c.warm_start(y, u)
+    np.testing.assert_allclose(c.x, ctrl.kalman.x, rtol=1e-12, atol=1e-15)
+    assert c.u_prev == ctrl.u_prev == -desc.u_max
+    assert set(c.fault_counts.values()) == {0} and c.steps == 0
+    record = _closed_loop(ctrl, early={0: "roll_off", 2: "psi_nudge"}, x0=x_end)
+    assert [r[5]["measurement_gated"] for r in record[:3]] == [4, 4, 4]
+    # The estimates differ by rounding here (the hand-over copies them), so a solve at the iteration budget
+    # may fall back on one side only and part the runs (step 212 of the load model's record): 200 steps at least.
+    parted, violations, *_ = _replay(c, record)
+    assert violations == 0 and parted > 200, parted
+    before = c.x
+    for bad_y, bad_u in ((np.zeros((0, 4)), np.zeros(0)), (y[:3], np.array([0.0, np.nan, 0.0]))):
+        with pytest.raises(ValueError, match="a row at least and finite commands"):
+            c.warm_start(bad_y, bad_u)
+    with pytest.raises(ValueError, match=r"y must be \(n, 4\) and u \(n,\)"):
+        c.warm_start(y[:, :3], u)
+    np.testing.assert_array_equal(c.x, before)
+
+
 def test_a_reset_controller_repeats_its_run(exported):
     build, desc, lib = exported
     ctrl = build()

@@ -73,6 +73,7 @@ class _Library:
                 ("rrs_filter_reset", [F, _D], None), ("rrs_filter_update", [F, _D], ctypes.c_int),
                 ("rrs_filter_predict", [F, ctypes.c_double], None), ("rrs_filter_state", [F, _D], None),
                 ("rrs_reset", [C, _D], None), ("rrs_step", [C, _D, _D, _D, _D], ctypes.c_int),
+                ("rrs_warm_start", [C, _D, _D, ctypes.c_long], ctypes.c_int),
                 ("rrs_fault_counts", [C, _L], None),
                 ("rrs_project", [ctypes.c_double, ctypes.c_double], ctypes.c_double),
                 ("rrs_qp_solve", [_D, _D, _D, _D, _D, _L, _L], ctypes.c_int), ("rrs_qp_reset", [], None)):
@@ -200,6 +201,24 @@ class CController:
         """Restart as ``RHCController.reset``: filter at ``x0``, fresh solver workspace, counters cleared."""
         arg = None if x0 is None else _vec(x0, self.desc.n, "x0")
         self._lib.lib.rrs_reset(ctypes.byref(self._c), arg)
+
+    def warm_start(self, y, u) -> None:
+        """Start where an open-loop record ends, as ``RHCController.warm_start`` (``rrs_warm_start``): reset,
+        the filter run over the record ``y`` (n, 4) with the commands ``u`` (n,) and kept as it leaves it,
+        counters cleared, the previous command the record's last clipped to ``+-u_max``.
+
+        Raises
+        ------
+        ValueError
+            If the record is empty, the shapes disagree or a command is not finite (nothing changed).
+        """
+        y = np.ascontiguousarray(y, dtype=float)
+        u = np.ascontiguousarray(u, dtype=float)
+        if u.ndim != 1 or y.shape != (u.size, self.desc.p):
+            raise ValueError(f"y must be (n, {self.desc.p}) and u (n,), got {y.shape} and {u.shape}")
+        if self._lib.lib.rrs_warm_start(ctypes.byref(self._c), _vec(y, y.size, "y"), _vec(u, u.size, "u"),
+                                        u.size) != 0:
+            raise ValueError("the record must have a row at least and finite commands u (rad)")
 
     def step(self, y, u_prev: float | None = None, psi_ref: float | None = None) -> float:
         """One control period (``RHCController.step`` without preview): the rudder command (rad).

@@ -578,6 +578,25 @@ void rrs_reset(rrs_controller *c, const double *x0)
     c->last_used_fallback = 0;
 }
 
+/* warm_start(y, u): reset, the filter run over the record (update with y_k, predict with u_k) and kept as it
+ * leaves it (its gate then open from the first step), its counters cleared, the previous command the record's
+ * last clipped to the magnitude bound. */
+int rrs_warm_start(rrs_controller *c, const double *y, const double *u, long n)
+{
+    if (n < 1) return -1;
+    for (long k = 0; k < n; k++)
+        if (!isfinite(u[k])) return -1;
+    rrs_reset(c, NULL);
+    for (long k = 0; k < n; k++) {
+        rrs_filter_update(&c->kf, y + k * NY);
+        rrs_filter_predict(&c->kf, u[k]);
+    }
+    for (int k = 0; k < 4; k++) c->kf.rejections[k] = 0;
+    c->kf.skipped_updates = c->kf.partial_updates = 0;
+    c->u_prev = u[n - 1] < -RRS_U_MAX ? -RRS_U_MAX : u[n - 1] > RRS_U_MAX ? RRS_U_MAX : u[n - 1];
+    return 0;
+}
+
 /* _override(u_prev): NaN ignored, beyond the magnitude bound clipped; both counted. */
 static void override(rrs_controller *c, double u_prev)
 {

@@ -62,6 +62,9 @@ void rrs_filter_state(rrs_filter *f, double *x);
 
 /* The controller (rhc.controller.RHCController). */
 void rrs_reset(rrs_controller *c, const double *x0);
+/* The hand-over from an open-loop record of n rows (y row-major n x RRS_NY, NaN a dropout; u the n commands):
+ * RHCController.warm_start. Returns 0, or -1 (nothing changed) if n < 1 or a command is not finite. */
+int rrs_warm_start(rrs_controller *c, const double *y, const double *u, long n);
 int rrs_step(rrs_controller *c, const double *y, const double *u_prev, const double *psi_ref, double *u);
 void rrs_fault_counts(const rrs_controller *c, long *counts);
 double rrs_project(double u, double u_prev);
