@@ -45,9 +45,10 @@ y_open, u_open = real.ident.y, real.ident.command
 # The wave roll and yaw moments are reconstructed from the record through the hull model and an
 # autoregressive :term:`shaping filter` is fitted to each: the :term:`load model`. The controller is built on
 # the hull and that filter (the hull's own rudder limits, 25 deg and 20 deg/s, which the model carries;
-# Ts = 0.25 s, :term:`horizon` N = 10). The :term:`hand-over` (``warm_start``) runs its Kalman filter over the
-# record's last 60 s, so that its gate screens the first live measurement, and takes the last open-loop
-# command as the previous one.
+# Ts = 0.25 s, :term:`horizon` N = 10). The :term:`hand-over` (``warm_start``) runs its Kalman filter over 60 s
+# of record, so that its gate screens the first live measurement, and takes the last open-loop command as the
+# previous one. Here it comes 2 s before the record ends, so that the record's last 2 s can stand in for the
+# measurements that follow it.
 #
 # These pieces are built by hand to show them, with the naval vessel's settings (N = 10, the default weights,
 # a 60 s warm-up, no servo state). On another hull those are the wrong settings: there
@@ -58,15 +59,15 @@ Ac, Bc, Ec = ship_load_model(vessel, rudder, speed, yaw=True)
 est = LoadFilterEstimator(Ac, Bc, Ec, R).fit(y_open, u_open)
 model = AugmentedModel.for_ship_load(vessel, rudder, speed, est.stable_A_d(), orders=est.orders)
 ctrl = RHCController(model, est.augmented_process_noise(), R, horizon=10)
-ctrl.warm_start(y_open[-240:], u_open[-240:])
+ctrl.warm_start(y_open[-248:-8], u_open[-248:-8])
 
 # %%
 # 3. The loop
 # -----------
 # Every 0.25 s: measurement in, rudder command (rad) out. ``psi_ref`` is the course to keep; a NaN in ``y``
-# is a dropout, which the filter skips. Four steps show the call; the measurements fed here are the record's
-# first four samples, not what the ship would measure next, so the commands only show the interface.
-for y in y_open[:4]:
+# is a dropout, which the filter skips. The measurements fed here are the record's last 2 s, the ones that
+# followed the hand-over (on the ship, the rudder would from then on be the RHC's, not the record's).
+for y in y_open[-8:]:
     delta = ctrl.step(y, psi_ref=0.0)
     print(f"{np.degrees(delta):6.2f} deg  ({ctrl.telemetry.status})")
 
