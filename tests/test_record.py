@@ -7,6 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from plant.scenarios import scenario
 from rhc.studies.experiment import ExperimentConfig, Realisation
 from rhc.studies.record import COLUMNS, OpenLoopRecord, controller_from_record, read_record
 
@@ -265,3 +266,43 @@ def test_a_rate_logged_in_deg_per_s_beside_angles_in_rad_is_refused_naming_it(re
                 read_record(str(path), 0.25, 30.0)
         else:
             read_record(str(path), 0.25, 30.0)
+
+
+def test_a_calm_seas_roll_logged_in_degrees_is_refused_by_its_rate(tmp_path):
+    """In case A's sea at Hs 0.5 m the naval vessel rolls less than 2 pi degrees, so its roll in degrees passes
+    the angles' bound; its roll rate's RMS, about that of the roll's change per row over 0.25 s in rad, is then
+    57 times less than it (the ratio recomputed here). A roll ratio of 0.05 (the documented floor) is accepted
+    and a hair less refused; the heading's ratio has no floor (a course kept: its change is the gyro's noise)."""
+    calm = scenario("A")
+    calm = replace(calm, sea=replace(calm.sea, hs=0.5))
+    real = Realisation(replace(ExperimentConfig(scenario=calm), identification_time=100.0, duration=30.0), 0)
+    y, u = real.ident.y.copy(), real.ident.command
+    path = tmp_path / "log.csv"
+
+    def ratio(z, k, a):
+        return np.sqrt(np.mean(z[1:, k] ** 2) / np.mean((np.diff(z[:, a]) / 0.25) ** 2))
+
+    assert 0.5 < ratio(y, 0, 2) <= 1.05
+    _write(path, y, u)
+    read_record(str(path), 0.25, 30.0)
+    deg = y.copy()
+    deg[:, 2] = np.degrees(deg[:, 2])
+    assert np.nanmax(np.abs(deg[:, 2])) < 2 * np.pi and ratio(deg, 0, 2) < 0.0175
+    _write(path, deg, u)
+    with pytest.raises(ValueError, match=rf"log.csv: the RMS of p is {ratio(deg, 0, 2):.3g} times that of phi's "
+                                         r"change per row over 0.25 s \(at least 0.05 .*: phi looks like degrees "
+                                         r"\(or p is not the roll rate\); give rad"):
+        read_record(str(path), 0.25, 30.0)
+    for factor, refused in ((1.001, False), (0.999, True)):
+        z = y.copy()
+        z[:, 0] *= 0.05 / ratio(y, 0, 2) * factor
+        _write(path, z, u)
+        if refused:
+            with pytest.raises(ValueError, match="phi looks like degrees"):
+                read_record(str(path), 0.25, 30.0)
+        else:
+            read_record(str(path), 0.25, 30.0)
+    z = y.copy()
+    z[:, 1] *= 0.001 / ratio(y, 1, 3)
+    _write(path, z, u)
+    read_record(str(path), 0.25, 30.0)

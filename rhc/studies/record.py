@@ -40,6 +40,12 @@ CLOCK_TOLERANCE = 0.1
 # also carries the angle sensor's noise, so the ratio is lower in calm seas), while a rate logged in deg/s
 # beside an angle in rad is 57 times it: a ratio above this is refused.
 RATE_RATIO_MAX = 3.0
+# A roll angle logged in degrees beside a roll rate in rad/s puts the same ratio at 1/57 of its value, at most
+# 0.0175, where a roll record in rad holds it at 0.2-1 (the angle sensor's noise lowers it in calm seas, whose
+# roll stays within the 2 pi that refuses larger angles as degrees): a roll ratio below this is refused. The
+# heading's ratio is not bounded below: on a ship keeping its course its change is the gyro's noise, and the
+# ratio can be as low as a degree's.
+ROLL_RATE_RATIO_MIN = 0.05
 
 
 @dataclass(frozen=True)
@@ -59,7 +65,9 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
     ``ExperimentConfig``'s), at least ``least`` s of them (default the shortest identification
     ``ExperimentConfig`` takes); a ``ValueError`` naming the file, the row or the column that is wrong. Angles
     beyond pi/2 (u) or 2 pi (phi, psi) are refused as degrees, and so is a rate whose RMS is more than
-    ``RATE_RATIO_MAX`` times that of its angle's change per period over ``Ts`` (a rate in deg/s)."""
+    ``RATE_RATIO_MAX`` times that of its angle's change per period over ``Ts`` (a rate in deg/s), and a roll
+    rate whose RMS is less than ``ROLL_RATE_RATIO_MIN`` times that of the roll angle's (a roll angle in
+    degrees)."""
     if not os.path.isfile(path):
         raise ValueError(f"no file {path} (a relative path starts from the current folder {os.getcwd()})")
     with open(path, newline="") as fh:
@@ -120,6 +128,11 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
                 raise ValueError(f"{path}: the RMS of {name} is {ratio:.3g} times that of {COLUMNS[angle]}'s change "
                                  f"per row over {Ts:g} s (at most about 1 for a rate in rad/s beside an angle in "
                                  f"rad): {name} looks like deg/s; give rad/s")
+            if rate == 0 and ratio < ROLL_RATE_RATIO_MIN:
+                raise ValueError(f"{path}: the RMS of p is {ratio:.3g} times that of phi's change per row over "
+                                 f"{Ts:g} s (at least {ROLL_RATE_RATIO_MIN:g} for a roll in rad beside a roll "
+                                 f"rate in rad/s, 57 times less for a roll in degrees): phi looks like degrees "
+                                 f"(or p is not the roll rate); give rad")
     return OpenLoopRecord(data[:, :4], data[:, 4])
 
 
