@@ -116,6 +116,8 @@ class ReidentifyingRHC:
     warm_up : float
         Seconds of the record's end a new filter is run over before it takes over: ``WARM_UP_PERIODS`` roll
         periods rounded to 10 s, at most ``window``.
+
+    Like its controller, it is not copied nor pickled (a ``TypeError``): a copy would share the controller.
     """
 
     def __init__(self, controller: RHCController, estimator: LoadFilterEstimator, window: float | None = None,
@@ -186,6 +188,11 @@ class ReidentifyingRHC:
         faults = {k: v + old.fault_counts.get(k, 0) for k, v in t.fault_counts.items()}
         return Telemetry(t.status, t.iterations, t.solve_time, t.used_fallback, t.fallback_count + old.fallback_count,
                          faults)
+
+    def __reduce_ex__(self, protocol):
+        # copy.copy, copy.deepcopy and pickle all come here; RHCController's docstring says why they may not.
+        raise TypeError("a ReidentifyingRHC cannot be copied or pickled: a copy would share its controller with "
+                        "the original; build another from a new RHCController")
 
     def reset(self, x0=None) -> None:
         """Restart the controller in use at ``x0`` and forget the record, a pending check and the switches."""

@@ -208,6 +208,11 @@ class RHCController:
     with ``Q``, ``S``, ``R``; here ``Qbar``, ``Rbar``, ``Tbar`` and the terminal ``P``) and the noise
     covariances of eq. (17)-(18) (``R_w``, ``R_v``; filterpy's ``Q``, ``R`` inside ``kalman``). The
     controller names the latter ``process_noise`` and ``measurement_noise`` and never calls them Q or R.
+
+    A controller is not copied nor pickled (a ``TypeError`` says so): a shallow copy would share its Kalman
+    filter and solver workspace with the original, so that stepping one moves the other, and the solver's
+    compiled workspace cannot be serialised. A second controller is built from the same arguments and handed
+    over with ``warm_start`` (or ``reset``).
     """
 
     def __init__(self, model: AugmentedModel, process_noise, measurement_noise,
@@ -338,6 +343,13 @@ class RHCController:
         self._heading_rows = slice(self._nvar + N, A.shape[0])
         self.A_con, self._l, self._u = A, lower, upper
         self._zl, self._zu = lower[self._heading_rows].copy(), upper[self._heading_rows].copy()
+
+    def __reduce_ex__(self, protocol):
+        # copy.copy, copy.deepcopy and pickle all come here (class docstring: why none of them may proceed).
+        raise TypeError("an RHCController cannot be copied or pickled: a copy would share its Kalman filter and "
+                        "QP solver with the original (copy.copy) or cannot rebuild the solver's workspace "
+                        "(copy.deepcopy, pickle); build another from the same arguments and hand it over with "
+                        "warm_start(y, u) or reset()")
 
     def reset(self, x0=None) -> None:
         """Restart: filter at ``x0`` (default zero), previous command 0, empty plan, counters cleared.

@@ -1,6 +1,8 @@
 """Re-identification with the loop closed (rhc.adaptive) and the changing sea it answers (plant.sea.wave_loads)."""
 
+import copy
 import math
+import pickle
 from dataclasses import replace
 
 import numpy as np
@@ -237,3 +239,13 @@ def test_a_confirmed_mismatch_switches_once_a_model_is_there():
         f.set_result((1.5, est, None if ctrl is None else est, warm))
         r._apply(f, 2)
     assert r.controller is new_ctrl and len(r.switch_times) == 1
+
+
+@pytest.mark.parametrize("how", [copy.copy, copy.deepcopy, pickle.dumps])
+def test_a_reidentifying_controller_is_not_copied_or_pickled(how):
+    """A copy would share its controller (and that one's filter and solver) with the original."""
+    real = Realisation(replace(ExperimentConfig(), identification_time=120.0, duration=30.0), 1)
+    ctrl = ReidentifyingRHC(real.controller("rhc"), real.estimator())
+    with pytest.raises(TypeError, match="a ReidentifyingRHC cannot be copied or pickled: a copy would share its "
+                                        "controller with the original"):
+        how(ctrl)

@@ -1,5 +1,8 @@
 """RHCController: OSQP against a second solver, KKT conditions, and bound safety in every case."""
 
+import copy
+import pickle
+
 import numpy as np
 import pytest
 import qpsolvers
@@ -548,3 +551,17 @@ def test_auto_is_osqp_up_to_a_horizon_of_20_on_the_hull_alone_and_daqp_beyond_wi
     assert RHCController(hull, Q, R, horizon=21).solver == "daqp"
     assert RHCController(hull, Q, R, horizon=10, heading_limit=0.1).solver == "daqp"
     assert RHCController(servo, Qs, R, horizon=10).solver == "daqp"
+
+
+@pytest.mark.parametrize("how", [copy.copy, copy.deepcopy, pickle.dumps])
+def test_a_controller_is_not_copied_or_pickled_and_the_original_still_steps(beam_model, noise, how):
+    """A shallow copy would share the Kalman filter with the original (stepping one moves the other), and the
+    solver's workspace cannot be serialised: all three refuse, naming what to do, and leave the original as it
+    was (its next command is a fresh controller's)."""
+    ctrl, fresh = RHCController(beam_model, *noise), RHCController(beam_model, *noise)
+    y = np.array([0.01, 0.0, 0.05, 0.0])
+    ctrl.step(y), fresh.step(y)
+    with pytest.raises(TypeError, match=r"an RHCController cannot be copied or pickled: .* build another from the "
+                                        r"same arguments and hand it over with warm_start\(y, u\) or reset\(\)"):
+        how(ctrl)
+    assert ctrl.step(y) == fresh.step(y)
