@@ -149,11 +149,9 @@ class RHCController:
         active-set, exact on these small QPs and faster; ``benchmarks/solver_timing.py``), or any installed
         qpsolvers solver (one fresh solve per step: for comparisons, not for speed). ``"auto"`` (default) is
         OSQP up to ``OSQP_MAX_AUTO_HORIZON`` without a heading limit on a hull model without the servo, else
-        DAQP: with the 5 deg limit OSQP needs a median of 150-800 iterations and up to its budget, DAQP at most
-        120, and DAQP's p99.9 step is 20-90x shorter in CPU time (``benchmarks/step_latency.py``); at N = 40
-        OSQP's budget stopped 3-14 of 1200 steps (case A, seeds 0-2), DAQP none, with the same roll to 0.03
-        point; with the container ship's servo in the model (S2, seeds 100-119) OSQP's stopped 16 of 24000,
-        DAQP none, with the same roll to 1e-4 point where both ran. The attribute
+        DAQP: with a heading limit, a long horizon or the servo state, OSQP's iterations reach its budget on
+        some steps (each then a fallback) where DAQP's stay far below its own, with the same roll
+        (``benchmarks/step_latency.py``; the figures are on the development page). The attribute
         ``solver`` holds the backend in force and ``backend`` the object (``solve(q, lower, upper, warm)``),
         which a fault-injection test may replace.
     heading_limit : float, optional
