@@ -160,6 +160,12 @@ def test_discrete_controller_holds_the_last_roll_angle_through_nan():
     b, a = _prewarped_tustin(C, 0.25, math.pi / 4)
     expected = -signal.lfilter(b, a, held) + pd
     np.testing.assert_allclose([dc.step(y) for y in frames], expected, rtol=1e-9, atol=1e-12)
+    # After reset the filter is at rest and the roll it holds through a NaN is 0, not the last one before:
+    # scipy's filter of the held sequence from rest, where a first NaN holds 0.
+    dc.reset()
+    frames = [[nan, 0.0, nan, 0.0], [0.0, 0.0, 0.03, 0.0], [nan, 0.0, nan, 0.0]]
+    expected = -signal.lfilter(b, a, [0.0, 0.03, 0.03])
+    np.testing.assert_allclose([dc.step(y) for y in frames], expected, rtol=1e-9, atol=1e-12)
 
 
 def _prewarped_tustin(C, Ts: float, w: float):

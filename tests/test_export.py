@@ -511,7 +511,9 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     fell_back = np.array([s == "fallback" for s in py.status[:rec.command.size]])
     assert not fell_back.any() and not rec.used_fallback.any() and rec.fallback_count == 0
     assert np.max(np.abs(rec.command[:-1] - py.command[1:rec.command.size])) <= TOLERANCE
-    assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-3)
+    # The RMS over the RK4 grid, every point once (the step end counted by the next step), as the Python run
+    # sums it: the trajectories agree to the commands' tolerance, the RMS to 1e-8 of itself.
+    assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-6)
     assert late.telemetry.fallback_count == 0
 
 

@@ -72,6 +72,22 @@ def test_the_measures_are_the_records_statistics_by_hand():
     assert m.fraction_at_angle_limit == np.mean(np.abs(res.delta) >= cfg.u_max * (1 - 1e-6))
     at_rate = np.mean(np.abs(res.delta_rate) >= cfg.rate * (1 - 1e-3))
     assert m.fraction_at_rate_limit == at_rate and 0.05 < at_rate < 0.95
+    # Against the open loop on the same waves: the RMS and the variance reductions, 100 (1 - on / off) of the
+    # RMS and of its square (thesis eq. 4.7), and the RRO at 5 deg, 100 (1 - P_on / P_off) with the Rayleigh
+    # peak probability P = exp(-phi*^2 / (2 var)) (eq. 4.8-4.9).
+    off = real.evaluate("open")
+    var, var_off = np.var(res.state[:, 4]), np.var(off.state[:, 4])
+    assert m.roll_rms_open == pytest.approx(np.std(off.state[:, 4]), rel=1e-12)
+    assert m.roll_rms_reduction_pct == pytest.approx(100 * (1 - np.sqrt(var / var_off)), rel=1e-9)
+    assert m.roll_var_reduction_pct == pytest.approx(100 * (1 - var / var_off), rel=1e-9)
+    phi = np.radians(5.0)
+    peaks = np.exp(-phi**2 / (2 * var)) / np.exp(-phi**2 / (2 * var_off))
+    assert m.rro_5deg_pct == pytest.approx(100 * (1 - peaks), rel=1e-9)
+    assert m.yaw_rms == pytest.approx(np.std(res.yaw), rel=1e-12)
+    assert m.max_abs_heading_deviation == np.max(np.abs(res.yaw))
+    assert m.max_abs_rudder == np.max(np.abs(res.delta))
+    assert m.max_abs_rudder_rate == np.max(np.abs(res.delta_rate))
+    assert m.roll_acc_rms == pytest.approx(np.std(res.roll_acceleration), rel=1e-12)
 
 
 def test_summaries_average_every_measure_of_the_records():
