@@ -87,7 +87,7 @@ MODULES = {
     "rhc/autopilot.py": ("test_comparators", "test_library", "test_simulation"),
     "rhc/comparators.py": ("test_comparators", "test_seakeeping", "test_library"),
     "rhc/studies/limits.py": ("test_limits", "test_own_hull"),
-    "rhc/studies/engine.py": ("test_operability", "test_tls"),
+    "rhc/studies/engine.py": ("test_engine", "test_operability", "test_tls"),
     "rhc/studies/latency.py": ("test_latency", "test_export"),
     "rhc/studies/cli/options.py": ("test_cli", "test_cli_user_hull", "test_own_hull", "test_settings"),
     "rhc/studies/cli/run.py": ("test_cli", "test_cli_user_hull", "test_settings"),
