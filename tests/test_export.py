@@ -428,6 +428,18 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
         assert parted > 360, parted
         with pytest.raises(Exception):  # noqa: B017 - fmi2Error of a step other than the period
             fmu.doStep(currentCommunicationPoint=len(record) * desc.Ts, communicationStepSize=0.1)
+        # The outputs cannot be set (fmi2Error) and keep their values, and a reference beyond the last real
+        # is refused: a master cannot overwrite the command it is about to apply.
+        held = (fmu.getReal([vr["rudder_command"]]), fmu.getBoolean([vr["used_fallback"]]),
+                fmu.getInteger([vr["fallback_count"]]))
+        beyond = 1 + max(v.valueReference for v in md.modelVariables if v.type == "Real")
+        for setter, ref, value in ((fmu.setReal, vr["rudder_command"], 0.3), (fmu.setReal, beyond, 0.0),
+                                   (fmu.setBoolean, vr["used_fallback"], True),
+                                   (fmu.setInteger, vr["fallback_count"], 7)):
+            with pytest.raises(Exception):  # noqa: B017 - fmpy raises a bare Exception on fmi2Error
+                setter([ref], [value])
+        assert (fmu.getReal([vr["rudder_command"]]), fmu.getBoolean([vr["used_fallback"]]),
+                fmu.getInteger([vr["fallback_count"]])) == held
     finally:
         fmu.terminate()
         fmu.freeInstance()
@@ -514,6 +526,13 @@ def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_
     # The RMS over the RK4 grid, every point once (the step end counted by the next step), as the Python run
     # sums it: the trajectories agree to the commands' tolerance, the RMS to 1e-8 of itself.
     assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-6)
+    # The recorded roll after each step is the true roll at that step's end, not the noisy measured one: within
+    # 2e-5 rad, where the commands' 0.002 deg part the runs by up to 1e-6 rad and the roll sensor's noise is
+    # 0.05 deg (8.7e-4 rad).
+    periods = np.round((py.t - py.t[0]) / 0.25, 9)
+    ends = py.roll[(periods >= 1) & (periods % 1 == 0)][:rec.roll.size]
+    assert ends.size == rec.roll.size
+    np.testing.assert_allclose(rec.roll, ends, rtol=0, atol=2e-5)
     assert late.telemetry.fallback_count == 0
 
 
