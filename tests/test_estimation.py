@@ -296,6 +296,18 @@ def test_a_gated_frame_leaves_the_running_innovation_variance_alone():
         assert kf.rejections["gated"] == gated + 8
 
 
+@pytest.mark.parametrize("y_shape, u_shape", [((5, 4), (4,)), ((4, 4), (5,)), ((5, 5), (5,)), ((5, 3), (5,)),
+                                              ((5,), (5,)), ((5, 4, 1), (5,))])
+def test_run_refuses_a_record_whose_measurements_and_commands_do_not_pair_up(y_shape, u_shape):
+    """``run`` takes ``n`` rows of the 4 measurements and ``n`` commands; any other pairing (a row more, a row
+    fewer, a channel more or fewer, a vector, a third axis) is refused, saying so, before any update."""
+    model, Q, R = random_augmented(np.random.default_rng(5))
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R)
+    with pytest.raises(ValueError, match=r"y must be \(n, 4\) and u \(n,\), got "):
+        kf.run(np.zeros(y_shape), np.zeros(u_shape))
+    assert kf._since_reset == 0 and not kf.x.any()
+
+
 def test_the_roll_forecast_error_of_a_record_the_model_made_itself_is_zero():
     """A noiseless record of ``x+ = A x + B u``, ``y = C x``, the filter started on the true state: every
     innovation is zero, every forecast ``C_phi x_{k+j|k}`` the measured ``phi_{k+j}``, the error 0 (and the
