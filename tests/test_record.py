@@ -306,3 +306,33 @@ def test_a_calm_seas_roll_logged_in_degrees_is_refused_by_its_rate(tmp_path):
     z[:, 1] *= 0.001 / ratio(y, 1, 3)
     _write(path, z, u)
     read_record(str(path), 0.25, 30.0)
+
+
+def test_a_yaw_load_choice_given_as_a_string_made_at_run_time_is_the_same_choice():
+    """``yaw_load="auto"`` read from a file or a command line is a string built at run time, not the interned
+    literal: it chooses as the literal does. In case C the choice drops the yaw moment (a smaller model than
+    ``yaw_load=True``'s), so a run-time "auto" taken for a true value would show."""
+    cfg = replace(ExperimentConfig(scenario=scenario("C")), identification_time=100.0, duration=30.0)
+    real = Realisation(cfg, 0)
+    record = OpenLoopRecord(real.ident.y, real.ident.command)
+    literal = controller_from_record(cfg, record)
+    built = controller_from_record(replace(cfg, yaw_load="".join(["au", "to"])), record)
+    with_yaw = controller_from_record(replace(cfg, yaw_load=True), record)
+    assert literal.model.n == built.model.n < with_yaw.model.n
+    np.testing.assert_array_equal(built.model.A, literal.model.A)
+
+
+def test_the_rate_check_needs_two_pairs_of_a_rate_and_its_angles_change(real, tmp_path):
+    """The roll rate in deg/s on only two rows (the rest dropouts), each paired with the roll's change over the
+    period before it: refused. On one row (one pair) the ratio is not formed and the record passes."""
+    path = tmp_path / "log.csv"
+    for rows, refused in ((2, True), (1, False)):
+        y = real.ident.y.copy()
+        y[:, 0] = np.nan
+        y[10:10 + rows, 0] = np.degrees(real.ident.y[10:10 + rows, 0])
+        _write(path, y, real.ident.command)
+        if refused:
+            with pytest.raises(ValueError, match="p looks like deg/s"):
+                read_record(str(path), 0.25, 30.0)
+        else:
+            read_record(str(path), 0.25, 30.0)
