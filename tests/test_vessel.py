@@ -261,3 +261,20 @@ def test_the_state_space_measures_p_r_phi_psi_and_the_authority_is_the_roll_tf_a
     wn, _ = roll_mode(vessel, rudder, speed)
     tf = rudder_to_roll(vessel, rudder, speed)
     assert rudder_authority(vessel, rudder, speed) == pytest.approx(abs(complex(tf(1j * wn))), rel=1e-9)
+
+
+@pytest.mark.parametrize("name", ["Kp", "Kpp", "Kup", "Nrr", "Xuu"])
+def test_a_damping_derivative_that_feeds_energy_in_is_refused_and_zero_is_taken(name):
+    """A damping derivative must be <= 0: the smallest positive value is refused, naming it; 0 is taken."""
+    with pytest.raises(ValueError, match=rf"NavalVessel.{name} must be <= 0 \(a damping derivative\)"):
+        dataclasses.replace(NavalVessel(), **{name: 5e-324})
+    assert getattr(dataclasses.replace(NavalVessel(), **{name: 0.0}), name) == 0.0
+
+
+@pytest.mark.parametrize("name", ["rho", "g", "disp", "Ixx", "Izz", "GM", "Lpp", "beam", "draught", "U_nominal"])
+def test_a_size_or_constant_that_is_not_positive_is_refused(name):
+    """The sizes, inertias and constants must be positive: 0 is refused, naming it; a NaN anywhere too."""
+    with pytest.raises(ValueError, match=rf"NavalVessel.{name} must be positive, got 0"):
+        dataclasses.replace(NavalVessel(), **{name: 0.0})
+    with pytest.raises(ValueError, match=rf"NavalVessel.{name} must be finite, got nan"):
+        dataclasses.replace(NavalVessel(), **{name: float("nan")})
