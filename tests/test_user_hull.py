@@ -282,8 +282,12 @@ def test_a_hull_class_whose_signature_cannot_be_read_is_built_by_calling_it():
     from plant.hulls import LinearHull
     from plant.hulls.interface import _build
 
+    # Its own docstring: dataclass would otherwise read the signature to write one (Python 3.11.2 does, without
+    # catching the TypeError; 3.11.7 catches it).
     @dataclasses.dataclass(frozen=True)
     class Odd(LinearHull):
+        """A hull whose signature cannot be read."""
+
         name: str = "odd"
         __signature__ = "not a signature"
 
