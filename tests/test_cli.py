@@ -98,6 +98,8 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["run", "--rudder-area", "20000"], "rudder area / (L T) is 168.848, expected at most 0.25"),
     (["run", "--heading-limit", "0.087"], "a heading limit below 1 deg looks like radians; give degrees (0.087 rad "
                                           "would be 4.98 deg)"),
+    (["run", "--heading-limit", "0.999"], "a heading limit below 1 deg looks like radians; give degrees (0.999 rad "
+                                          "would be 57.2 deg)"),
     (["run", "--change-to", "C"], "--change-to"),
     (["run", "--change-to", "X", "--change-at", "100"], "--change-to"),
     (["run", "--change-to", "C", "--change-at", "400"], "--change-at"),
@@ -588,6 +590,7 @@ def test_the_option_parsers_edges_and_the_config_block_of_a_command_without_boun
 
     parser = build_parser()
     assert parser.parse_args(["run", "--heading-limit", "90"]).heading_limit == 90.0
+    assert parser.parse_args(["run", "--heading-limit", "1"]).heading_limit == 1.0  # the bottom of [1, 90] deg
     assert parser.parse_args(["run", "--preview-correlation", "1"]).preview_correlation == 1.0  # (0, 1]
     with pytest.raises(SystemExit):
         main(["run", "--preview-correlation", "0"])

@@ -35,6 +35,16 @@ def test_bad_conditions_are_refused():
         Criteria(roll_rms_deg=0)
 
 
+def test_a_sailing_condition_is_the_named_scenario_of_the_same_sea_speed_and_heading():
+    """Headings in deg from the stern (0 following, 180 head seas), speeds in kn: 15 kn in the slides' seas at
+    90, 45 and 135 deg are their cases A, B and C (beam, quartering, bow), to the bit."""
+    from plant.scenarios import scenario
+
+    for name, heading, hs, period in (("A", 90, 2.5, 7.5), ("B", 45, 2.5, 7.5), ("C", 135, 4.0, 9.5)):
+        cell, case = sailing_condition(15, heading, hs, period), scenario(name)
+        assert (cell.sea, cell.speed) == (case.sea, case.speed), name
+
+
 def test_lateral_acceleration_of_a_still_heeled_ship_is_g_sin_phi():
     state = np.zeros((3, 6))
     state[:, 4] = np.radians(10.0)

@@ -264,6 +264,14 @@ def test_preview_faults_schedule(sea_a):
     assert s.preview(15.0) is None
     late = s.preview(25.0)
     assert late.age > late.latency + late.update_period
+    # A late preview is the forecast issued latency + 2 update periods earlier, as it was: the same loads at the
+    # same instants, so each lead is shorter by that time and the age longer by it.
+    inner = ExactPreview(loads, vessel.restoring)
+    shift = inner.latency + 2 * inner.update_period
+    stale = inner.preview(25.0 - shift)
+    assert shift > 0 and late.age == pytest.approx(stale.age + shift, abs=1e-12)
+    np.testing.assert_allclose(late.lead, stale.lead - shift, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(late.roll, stale.roll, rtol=1e-9, atol=1e-15)
     assert np.all(np.isnan(s.preview(35.0).roll))
     p = s.preview(45.0)
     assert p.roll.size == p.lead.size - 1
