@@ -82,7 +82,7 @@ MODULES = {
     "rhc/qp.py": ("test_qp", "test_heading", "test_controller", "test_preview"),
     "rhc/cost.py": ("test_qp", "test_library"),
     "rhc/settings.py": ("test_settings",),
-    "rhc/model.py": ("test_qp", "test_controller", "test_faults", "test_limits", "test_load_filter", "test_preview"),
+    "rhc/model.py": ("test_model", "test_qp", "test_controller", "test_faults", "test_limits", "test_load_filter", "test_preview"),
     "rhc/adaptive.py": ("test_adaptive",),
     "rhc/autopilot.py": ("test_comparators", "test_library", "test_simulation"),
     "rhc/comparators.py": ("test_comparators", "test_seakeeping", "test_library"),

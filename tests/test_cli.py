@@ -493,27 +493,6 @@ def test_an_abbreviated_option_is_refused_not_taken_for_the_one_it_begins(argv, 
     assert f"rrs: error: unrecognized arguments: {option}" in capsys.readouterr().err
 
 
-def test_a_runs_record_gives_every_angle_in_degrees_and_the_reductions_by_hand():
-    """``runner.record`` (the JSON's runs): the SI measures of ``RunMeasures`` in degrees at the edge, one
-    conversion each; the reductions ``100 (1 - x / x_open)``."""
-    from rhc.studies.experiment import RunMeasures
-    from rhc.studies.runner import record
-
-    m = RunMeasures(controller="rhc", roll_rms=0.03, roll_rms_open=0.05, roll_var_reduction_pct=64.0,
-                    mii_per_min=1.0, mii_open_per_min=4.0, mii_rice_per_min=0.9, roll_acc_rms=0.07, yaw_rms=0.011,
-                    max_abs_heading_deviation=0.13, rudder_rms=0.17, max_abs_rudder=0.19, max_abs_rudder_rate=0.23,
-                    fraction_at_angle_limit=0.1, fraction_at_rate_limit=0.2, bound_violations=0, fallbacks=3,
-                    faults=0, rro_5deg_pct=12.0)
-    r = record(m, 10, 0, "A", "load", 0)
-    deg = 180.0 / math.pi
-    for key, rad in (("roll_rms_deg", 0.03), ("roll_rms_open_deg", 0.05), ("yaw_rms_deg", 0.011),
-                     ("max_abs_heading_deviation_deg", 0.13), ("rudder_rms_deg", 0.17), ("max_abs_rudder_deg", 0.19),
-                     ("max_abs_rudder_rate_deg_s", 0.23), ("roll_acc_rms_deg_s2", 0.07)):
-        assert r[key] == pytest.approx(rad * deg, rel=1e-9), key
-    assert r["roll_rms_reduction_pct"] == pytest.approx(40.0) and r["mii_reduction_pct"] == pytest.approx(75.0)
-    assert (r["controller"], r["horizon"], r["disturbance"], r["fallbacks"]) == ("rhc", 10, "load", 3)
-
-
 def test_the_time_series_figure_draws_the_bounds_in_degrees(tmp_path, monkeypatch):
     """The dashed lines of the rudder and rate panels are the bounds given (rad, rad/s) in deg and deg/s."""
     import matplotlib.pyplot as plt

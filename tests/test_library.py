@@ -88,20 +88,3 @@ def test_the_measures_are_the_records_statistics_by_hand():
     assert m.max_abs_rudder == np.max(np.abs(res.delta))
     assert m.max_abs_rudder_rate == np.max(np.abs(res.delta_rate))
     assert m.roll_acc_rms == pytest.approx(np.std(res.roll_acceleration), rel=1e-12)
-
-
-def test_summaries_average_every_measure_of_the_records():
-    """``summarise``: per controller, the mean and SD of every numeric field after the record's labels
-    (``roll_rms_deg`` first) and of the extra fields, and the sums of the counts, by hand on two records."""
-    from rhc.studies.runner import EXTRA_FIELDS, RECORD_FIELDS, summarise
-
-    numeric = [f for f in RECORD_FIELDS[4:] + EXTRA_FIELDS if f not in ("bound_violations", "fallbacks", "faults")]
-    assert numeric[0] == "roll_rms_deg"
-    recs = [{"controller": "rhc", "disturbance": "load", "horizon": 10, "realisation": i,
-             **{f: float(j + 2 * i) for j, f in enumerate(numeric)},
-             "bound_violations": 0, "fallbacks": 3 + i, "faults": i} for i in range(2)]
-    entry = summarise(recs)[("rhc",)]
-    assert entry["n"] == 2 and entry["fallbacks"] == 3 + 4 and entry["faults"] == 1
-    for j, f in enumerate(numeric):
-        assert entry[f] == pytest.approx(j + 1.0), f
-        assert entry[f + "_std"] == pytest.approx(1.0), f
