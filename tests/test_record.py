@@ -20,6 +20,17 @@ def _write(path, y, u, extra=True):
             fh.write((f"{0.25 * k}," if extra else "") + ",".join([*cells, repr(float(c))]) + "\n")
 
 
+def _written_and_read(path, y, u, refused: str | None):
+    """Write ``y, u`` to ``path`` and read it back (0.25 s rows, 30 s at least): refused with a message matching
+    ``refused``, or read (returned) where ``refused`` is None."""
+    _write(path, y, u)
+    if refused is None:
+        return read_record(str(path), 0.25, 30.0)
+    with pytest.raises(ValueError, match=refused):
+        read_record(str(path), 0.25, 30.0)
+    return None
+
+
 @pytest.fixture(scope="module")
 def real():
     return Realisation(replace(ExperimentConfig(), identification_time=100.0, duration=30.0), 0)
@@ -183,20 +194,12 @@ def test_a_heading_that_wraps_at_north_is_read_as_the_continuous_heading(real, t
     u = real.ident.command.copy()
     for last, refused in ((2.0, True), (np.pi / 2, False)):  # a command beyond 90 deg is degrees; 90 deg is not
         u[-1] = last
-        _write(path, real.ident.y, u)
-        if refused:
-            with pytest.raises(ValueError, match="look like degrees: give radians"):
-                read_record(str(path), 0.25, 30.0)
-        else:
-            assert read_record(str(path), 0.25, 30.0).command[-1] == last
+        got = _written_and_read(path, real.ident.y, u, "look like degrees: give radians" if refused else None)
+        assert refused or got.command[-1] == last
     for heading, refused in ((7.0, True), (6.2, False)):
         y[:, 3] = heading
-        _write(path, y, real.ident.command)
-        if refused:
-            with pytest.raises(ValueError, match="look like degrees: give radians"):
-                read_record(str(path), 0.25, 30.0)
-        else:
-            assert read_record(str(path), 0.25, 30.0).y[0, 3] == heading
+        got = _written_and_read(path, y, real.ident.command, "look like degrees: give radians" if refused else None)
+        assert refused or got.y[0, 3] == heading
 
 
 # The CLI prints its warnings through Python's filters, which `-W ignore` or PYTHONWARNINGS may silence.
@@ -260,12 +263,7 @@ def test_a_rate_logged_in_deg_per_s_beside_angles_in_rad_is_refused_naming_it(re
     for factor, refused in ((0.999, False), (1.001, True)):
         z = y.copy()
         z[:, column] *= scale * factor
-        _write(path, z, real.ident.command)
-        if refused:
-            with pytest.raises(ValueError, match="looks like deg/s"):
-                read_record(str(path), 0.25, 30.0)
-        else:
-            read_record(str(path), 0.25, 30.0)
+        _written_and_read(path, z, real.ident.command, "looks like deg/s" if refused else None)
 
 
 def test_a_calm_seas_roll_logged_in_degrees_is_refused_by_its_rate(tmp_path):
@@ -296,12 +294,7 @@ def test_a_calm_seas_roll_logged_in_degrees_is_refused_by_its_rate(tmp_path):
     for factor, refused in ((1.001, False), (0.999, True)):
         z = y.copy()
         z[:, 0] *= 0.05 / ratio(y, 0, 2) * factor
-        _write(path, z, u)
-        if refused:
-            with pytest.raises(ValueError, match="phi looks like degrees"):
-                read_record(str(path), 0.25, 30.0)
-        else:
-            read_record(str(path), 0.25, 30.0)
+        _written_and_read(path, z, u, "phi looks like degrees" if refused else None)
     z = y.copy()
     z[:, 1] *= 0.001 / ratio(y, 1, 3)
     _write(path, z, u)
@@ -330,9 +323,4 @@ def test_the_rate_check_needs_two_pairs_of_a_rate_and_its_angles_change(real, tm
         y = real.ident.y.copy()
         y[:, 0] = np.nan
         y[10:10 + rows, 0] = np.degrees(real.ident.y[10:10 + rows, 0])
-        _write(path, y, real.ident.command)
-        if refused:
-            with pytest.raises(ValueError, match="p looks like deg/s"):
-                read_record(str(path), 0.25, 30.0)
-        else:
-            read_record(str(path), 0.25, 30.0)
+        _written_and_read(path, y, real.ident.command, "p looks like deg/s" if refused else None)
