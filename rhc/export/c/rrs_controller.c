@@ -26,6 +26,13 @@ static void check_stationary(rrs_filter *f)
     f->stationary = dev <= 1e-9 * scale;
 }
 
+/* clear_counters(): the rejection, skipped and partial counts from zero, the estimate and screening kept. */
+static void filter_clear_counters(rrs_filter *f)
+{
+    for (int k = 0; k < 4; k++) f->rejections[k] = 0;
+    f->skipped_updates = f->partial_updates = 0;
+}
+
 /* reset(x0, P0); P0 NULL is the stationary prior. */
 static void filter_reset(rrs_filter *f, const double *x0, const double *P0)
 {
@@ -44,8 +51,7 @@ static void filter_reset(rrs_filter *f, const double *x0, const double *P0)
         }
         f->nu_var[i] = s + rrs_R[i * NY + i];
     }
-    for (int k = 0; k < 4; k++) f->rejections[k] = 0;
-    f->skipped_updates = f->partial_updates = 0;
+    filter_clear_counters(f);
     for (int i = 0; i < NY; i++) {
         f->last_rejected[i] = 0;
         f->rejected_run[i] = 0;
@@ -591,8 +597,7 @@ int rrs_warm_start(rrs_controller *c, const double *y, const double *u, long n)
         rrs_filter_update(&c->kf, y + k * NY);
         rrs_filter_predict(&c->kf, u[k]);
     }
-    for (int k = 0; k < 4; k++) c->kf.rejections[k] = 0;
-    c->kf.skipped_updates = c->kf.partial_updates = 0;
+    filter_clear_counters(&c->kf);
     c->u_prev = u[n - 1] < -RRS_U_MAX ? -RRS_U_MAX : u[n - 1] > RRS_U_MAX ? RRS_U_MAX : u[n - 1];
     return 0;
 }
