@@ -241,6 +241,27 @@ def test_a_confirmed_mismatch_switches_once_a_model_is_there():
     assert r.controller is new_ctrl and len(r.switch_times) == 1
 
 
+def test_a_check_builds_the_model_to_switch_to_only_when_it_completes_confirm_mismatches():
+    """``_evaluate`` with the mismatch handed in: with ``confirm = 2`` a mismatch (s > 1, a stable fit) after
+    none before builds nothing, after one it builds the model and its controller, warmed on the record's last
+    ``warm_up`` s; no mismatch (s <= 1) builds nothing however many came before."""
+    cfg = replace(ExperimentConfig(), identification_time=120.0, duration=30.0)
+    real = Realisation(cfg, 1)
+    est = real.estimator()
+    r = ReidentifyingRHC(real.controller("rhc"), est, confirm=2)
+    y, u = real.ident.y, real.ident.command
+    for s, over, builds in ((2.0, 0, False), (2.0, 1, True), (0.5, 1, False), (0.5, 5, False)):
+        r.mismatch = lambda y, u, s=s: (s, est)
+        got_s, new, model, warm = r._evaluate(y, u, over)
+        assert (got_s, new) == (s, est) and (model is not None) == builds and (warm is not None) == builds
+    r.mismatch = lambda y, u: (2.0, est)
+    _, _, model, (ctrl, y_warm, u_warm) = r._evaluate(y, u, 1)
+    n = int(round(r.warm_up / cfg.Ts))
+    assert model.is_stable and isinstance(ctrl, RHCController) and ctrl is not r.controller
+    np.testing.assert_array_equal(y_warm, y[-n:])
+    np.testing.assert_array_equal(u_warm, u[-n:])
+
+
 @pytest.mark.parametrize("how", [copy.copy, copy.deepcopy, pickle.dumps])
 def test_a_reidentifying_controller_is_not_copied_or_pickled(how):
     """A copy would share its controller (and that one's filter and solver) with the original."""
