@@ -301,6 +301,28 @@ def test_rrs_export_writes_an_fmu_and_says_what_it_exported(tmp_path, capsys):
     assert not (tmp_path / "x.fmu").exists()
 
 
+def test_export_says_what_building_an_fmu_lacks_before_any_work(tmp_path, capsys, monkeypatch):
+    """Without fmpy (FMI 2.0's headers) or a C compiler, rrs export stops at once with one line naming what to
+    install, exit status 2: no realisation is simulated and no file written."""
+    import sys
+
+    from rhc.export import fmu
+    from rhc.studies.experiment import Realisation
+
+    monkeypatch.setattr(Realisation, "__init__", lambda *a, **k: pytest.fail("work done before the check"))
+    monkeypatch.setitem(sys.modules, "fmpy", None)  # an import of fmpy now fails
+    assert main(["export", "--fmu", str(tmp_path / "x.fmu")]) == 2
+    err = capsys.readouterr().err
+    assert err == 'rrs: error: building an FMU needs FMI 2.0\'s headers, which come with fmpy: pip install ".[fmu]"\n'
+    monkeypatch.undo()
+    monkeypatch.setattr(Realisation, "__init__", lambda *a, **k: pytest.fail("work done before the check"))
+    monkeypatch.setattr(fmu, "find_compiler", lambda: None)
+    assert main(["export", "--fmu", str(tmp_path / "x.fmu")]) == 2
+    assert "rrs: error: building an FMU needs a C compiler (set CC or install one of cc, gcc, clang)" in \
+        capsys.readouterr().err
+    assert not (tmp_path / "x.fmu").exists()
+
+
 def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():
     """1 interruption a minute over 2 x 150 s is 5 of them (flagged, fewer than 10); 4 a minute is 20 (not);
     no MII measured, no note."""

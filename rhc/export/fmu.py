@@ -30,7 +30,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from rhc.controller import RHCController
-from rhc.export.build import build_shared
+from rhc.export.build import COMPILERS, build_shared, find_compiler
 from rhc.export.codegen import SOURCES, _c_double, constants_source, export_c
 from rhc.export.description import StepDescription
 
@@ -38,12 +38,24 @@ MODEL_IDENTIFIER = "rrs_controller"
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 
 
-def _fmi2_headers() -> Path:
+def check_fmu_tools() -> Path:
+    """The folder of FMI 2.0's headers, after checking that an FMU can be built here: 64-bit Linux (the FMU's
+    one platform), fmpy (the headers) and a C compiler (``rhc.export.build.find_compiler``).
+
+    Raises
+    ------
+    RuntimeError
+        Naming the one that is missing, before any work.
+    """
+    if not (sys.platform.startswith("linux") and sys.maxsize > 2**32):
+        raise RuntimeError("rhc.export builds the FMU's linux64 binary only")
     try:
         import fmpy
     except ImportError as exc:
         raise RuntimeError('building an FMU needs FMI 2.0\'s headers, which come with fmpy: pip install ".[fmu]"') \
             from exc
+    if find_compiler() is None:
+        raise RuntimeError(f"building an FMU needs a C compiler (set CC or install one of {', '.join(COMPILERS)})")
     return Path(fmpy.__file__).resolve().parent / "c-code"
 
 
@@ -168,9 +180,7 @@ def export_fmu(ctrl: RHCController, fmu: str | Path, c_dir: str | Path | None = 
         If this is not 64-bit Linux (the FMU's one platform), fmpy (FMI 2.0's headers) is missing or the
         compilation fails.
     """
-    if not (sys.platform.startswith("linux") and sys.maxsize > 2**32):
-        raise RuntimeError("rhc.export builds the FMU's linux64 binary only")
-    headers = _fmi2_headers()
+    headers = check_fmu_tools()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(c_dir) if c_dir is not None else Path(tmp)
         desc = export_c(ctrl, out)

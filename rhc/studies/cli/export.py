@@ -37,7 +37,7 @@ from rhc.studies.experiment import IDENTIFICATION_MIN
 
 def cmd_export(args, argv) -> int:
     """``rrs export``: build the controller of realisation ``--seed`` and write its FMU (module docstring)."""
-    from rhc.export.fmu import export_fmu
+    from rhc.export.fmu import check_fmu_tools, export_fmu
     from rhc.studies.experiment import Realisation
     from rhc.studies.record import controller_from_record, read_record
 
@@ -46,6 +46,10 @@ def cmd_export(args, argv) -> int:
     if args.record is not None and args.speed is None:
         raise ValueError("--record needs --speed: the speed in kn the log was logged at (the hull's model, "
                          "settings and load filters follow it; the scenario's speed is not the log's)")
+    try:
+        check_fmu_tools()  # before the identification's work, not after it
+    except RuntimeError as exc:
+        raise ValueError(str(exc)) from None
     base = _base_config(args)
     sc = _sailing(args, vessel=base.vessel)
     sailed = _sailed(args, base, sc)
