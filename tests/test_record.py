@@ -9,6 +9,7 @@ import pytest
 
 from plant.scenarios import scenario
 from rhc.studies.experiment import ExperimentConfig, Realisation
+from rhc.studies.operability import sailing_condition
 from rhc.studies.record import COLUMNS, OpenLoopRecord, controller_from_record, read_record
 
 
@@ -324,3 +325,71 @@ def test_the_rate_check_needs_two_pairs_of_a_rate_and_its_angles_change(real, tm
         y[:, 0] = np.nan
         y[10:10 + rows, 0] = np.degrees(real.ident.y[10:10 + rows, 0])
         _written_and_read(path, y, real.ident.command, "p looks like deg/s" if refused else None)
+
+
+def _cosine(a, b):
+    """The correlation about zero of ``a`` and ``b`` by scipy's cosine distance (1 - cos)."""
+    from scipy.spatial.distance import cosine
+    return 1.0 - cosine(a, b)
+
+
+@pytest.mark.parametrize("edit, name, of", [("swap", "p", "phi"), ("p sign", "p", "phi"), ("r sign", "r", "psi")])
+def test_a_rate_swapped_with_its_angle_or_of_the_opposite_sign_is_refused(real, tmp_path, edit, name, of):
+    """In case A the realisation's roll rate moves with the roll's change per row (correlation about zero above
+    0.95) and its yaw rate with the heading's (above 0.5). The columns p and phi swapped (which the rates' RMS
+    ratios pass) or a rate of the opposite sign put the correlation below -0.5: refused with the correlation,
+    recomputed here by scipy, and the bound -max(0.15, 4 / sqrt(399)) over the record's 399 pairs."""
+    y = real.ident.y.copy()
+    assert _cosine(y[1:, 0], np.diff(y[:, 2])) > 0.95 and _cosine(y[1:, 1], np.diff(y[:, 3])) > 0.5
+    if edit == "swap":
+        y[:, [0, 2]] = y[:, [2, 0]]
+    else:
+        y[:, 0 if name == "p" else 1] *= -1
+    k, a = (0, 2) if name == "p" else (1, 3)
+    along = _cosine(y[1:, k], np.diff(y[:, a]))
+    assert along < -0.5
+    path = tmp_path / "log.csv"
+    _write(path, y, real.ident.command)
+    bound = -max(0.15, 4 / np.sqrt(399))
+    with pytest.raises(ValueError, match=rf"log.csv: {name} moves against {of}'s change per row \(correlation "
+                                         rf"{along:.3g}, at least {bound:.3g} over 399 rows\): the columns {name} "
+                                         rf"and {of} look swapped, or {name}'s sign is the opposite of {of}'s"):
+        read_record(str(path), 0.25, 30.0)
+
+
+def test_a_head_seas_record_of_sensor_noise_passes_the_rates_correlation_check(tmp_path):
+    """In head seas the naval vessel does not roll: its roll record is the sensors' noise, and its rate's
+    correlation with the roll's change is that of noise (within 4 / sqrt(n) of zero). The record is read."""
+    cfg = replace(ExperimentConfig(scenario=sailing_condition(15, 180, 2.5, 7.5)), identification_time=100.0,
+                  duration=30.0)
+    real = Realisation(cfg, 0)
+    y = real.ident.y
+    assert abs(_cosine(y[1:, 0], np.diff(y[:, 2]))) < 0.15
+    path = tmp_path / "log.csv"
+    _write(path, y, real.ident.command)
+    np.testing.assert_array_equal(read_record(str(path), 0.25, 30.0).y, y)
+
+
+@pytest.mark.parametrize("rows, bound", [(1000, 0.15), (200, 4 / np.sqrt(199))])
+def test_the_rates_correlation_bound_is_the_floor_or_four_noise_sds(tmp_path, rows, bound):
+    """A synthetic record whose roll rate has the correlation ``rho`` with the roll's change (built from the
+    change and a vector orthogonal to it, RMS 0.8 of it): the bound is -0.15 over 999 pairs and -4 / sqrt(199)
+    over 199 pairs; a correlation 1 % above it is read, 1 % below refused. The same for the yaw rate."""
+    t = 0.25 * np.arange(rows)
+    y = np.column_stack([np.zeros(rows), np.zeros(rows), 0.05 * np.sin(1.1 * t), 0.02 * np.sin(0.2 * t)])
+    y[:, 0], y[:, 1] = np.r_[0.0, np.diff(y[:, 2]) / 0.25], np.r_[0.0, np.diff(y[:, 3]) / 0.25]
+    u = 0.01 * np.sin(0.3 * t)
+    rng = np.random.default_rng(3)
+    path = tmp_path / "log.csv"
+    for k, a in ((0, 2), (1, 3)):
+        change = np.diff(y[:, a]) / 0.25
+        along = change / np.linalg.norm(change)
+        other = rng.normal(size=rows - 1)
+        other -= (other @ along) * along
+        other /= np.linalg.norm(other)
+        for factor, refused in ((0.99, False), (1.01, True)):
+            rho = -bound * factor
+            z = y.copy()
+            z[1:, k] = 0.8 * np.linalg.norm(change) * (rho * along + np.sqrt(1 - rho ** 2) * other)
+            assert _cosine(z[1:, k], change) == pytest.approx(rho, rel=1e-9)
+            _written_and_read(path, z, u, "moves against" if refused else None)

@@ -46,6 +46,14 @@ RATE_RATIO_MAX = 3.0
 # heading's ratio is not bounded below: on a ship keeping its course its change is the gyro's noise, and the
 # ratio can be as low as a degree's.
 ROLL_RATE_RATIO_MIN = 0.05
+# A rate moves with its angle's change per period (p = dphi/dt, r = dpsi/dt to first order): their correlation
+# (about zero) is 0.8-0.99 for the roll in a sea that rolls the ship, within the noise of zero in one that does
+# not (head and following seas, where the record is the sensors' noise), and for the heading 0.01-0.9. Columns
+# p and phi swapped put it at -0.3 to -0.95 (phi's change is then p's second derivative, -w^2 p at the roll
+# frequency), and so does a rate whose sign is the opposite of its angle's. A correlation below minus the larger
+# of this floor and CORRELATION_NOISE_SDS standard deviations of a correlation of noise (1 / sqrt(n)) is refused.
+CORRELATION_FLOOR = 0.15
+CORRELATION_NOISE_SDS = 4.0
 
 
 @dataclass(frozen=True)
@@ -67,7 +75,9 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
     beyond pi/2 (u) or 2 pi (phi, psi) are refused as degrees, and so is a rate whose RMS is more than
     ``RATE_RATIO_MAX`` times that of its angle's change per period over ``Ts`` (a rate in deg/s), and a roll
     rate whose RMS is less than ``ROLL_RATE_RATIO_MIN`` times that of the roll angle's (a roll angle in
-    degrees)."""
+    degrees). A rate whose correlation (about zero) with its angle's change per period is below
+    ``-max(CORRELATION_FLOOR, CORRELATION_NOISE_SDS / sqrt(n))`` over the ``n`` rows where both are logged is
+    refused: the columns are swapped, or the rate's sign is the opposite of its angle's."""
     if not os.path.isfile(path):
         raise ValueError(f"no file {path} (a relative path starts from the current folder {os.getcwd()})")
     with open(path, newline="") as fh:
@@ -133,6 +143,15 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
                                  f"{Ts:g} s (at least {ROLL_RATE_RATIO_MIN:g} for a roll in rad beside a roll "
                                  f"rate in rad/s, 57 times less for a roll in degrees): phi looks like degrees "
                                  f"(or p is not the roll rate); give rad")
+            along = float(np.sum(data[1:, rate][both] * change[both]) / math.sqrt(
+                np.sum(data[1:, rate][both] ** 2) * np.sum(change[both] ** 2))) if ratio > 0 else 0.0
+            least_along = -max(CORRELATION_FLOOR, CORRELATION_NOISE_SDS / math.sqrt(both.sum()))
+            if along < least_along:
+                name = COLUMNS[rate]
+                raise ValueError(f"{path}: {name} moves against {COLUMNS[angle]}'s change per row (correlation "
+                                 f"{along:.3g}, at least {least_along:.3g} over {both.sum()} rows): the columns "
+                                 f"{name} and {COLUMNS[angle]} look swapped, or {name}'s sign is the opposite of "
+                                 f"{COLUMNS[angle]}'s; give {name} = d{COLUMNS[angle]}/dt in the column {name}")
     return OpenLoopRecord(data[:, :4], data[:, 4])
 
 
