@@ -289,6 +289,11 @@ def test_rrs_vessels_check_says_whether_the_hull_is_directionally_stable(dims, s
     line = _steering(hull, hull.rudder, U)
     assert line.startswith("directionally stable at 11.7 kn" if stable else "directionally unstable at 11.7 kn")
     assert stable or "rrs run leaves out the thesis comparators" in line
+    if not stable:
+        from plant.hulls.linearize import linear_matrices
+
+        top = np.linalg.eigvals(linear_matrices(hull, hull.rudder, U)[0][:4, :4]).real.max()
+        assert f"a sway-roll-yaw mode at {top:+.4g} 1/s, growing e-fold in {1 / top:.3g} s)" in line
 
 
 @pytest.mark.parametrize("key, most", [("max_angle", math.pi / 2), ("max_rate", 1.0)])

@@ -73,17 +73,19 @@ def cmd_vessels(args, argv) -> int:
 
 
 def _steering(vessel, rudder, speed: float) -> str:
-    """Whether the hull is directionally stable at ``speed``: the rudder-to-roll plant's poles (the thesis
-    comparators [Macovez2008] are designed on it, and need none in the closed right half plane)."""
+    """Whether the hull is directionally stable at ``speed``: the poles of its rudder-to-roll plant, the modes
+    of its sway-roll-yaw linearisation (the thesis comparators [Macovez2008] are designed on it, and need none
+    in the closed right half plane); an unstable mode's e-folding time."""
     from plant.hulls.linearize import rudder_to_roll
 
     poles = rudder_to_roll(vessel, rudder, speed).poles()
     worst = max(poles, key=lambda z: z.real)
     if worst.real < 0:
-        return f"directionally stable at {speed / KNOT:.3g} kn (every rudder-to-roll pole in the left half plane)"
-    return (f"directionally unstable at {speed / KNOT:.3g} kn (a rudder-to-roll pole at {worst.real:+.4g} 1/s): "
-            "rrs run leaves out the thesis comparators, which cannot be designed on it, and an RHC without "
-            "--heading-limit may let the heading wander (rrs run warns beyond 20 deg)")
+        return f"directionally stable at {speed / KNOT:.3g} kn (every sway-roll-yaw mode decays)"
+    grows = f", growing e-fold in {1 / worst.real:.3g} s" if worst.real > 0 else ""
+    return (f"directionally unstable at {speed / KNOT:.3g} kn (a sway-roll-yaw mode at {worst.real:+.4g} 1/s"
+            f"{grows}): rrs run leaves out the thesis comparators, which cannot be designed on it, and an RHC "
+            "without --heading-limit may let the heading wander (rrs run warns beyond 20 deg)")
 
 
 def add_parser(sub, own: dict) -> None:
