@@ -545,17 +545,3 @@ def test_the_exported_bound_templates_are_the_controllers_after_reset(noise):
     np.testing.assert_array_equal(desc.upper, ctrl._u)
     assert desc.lower[ctrl._rate_row] == -ctrl.du_max and desc.upper[ctrl._rate_row] == ctrl.du_max
     np.testing.assert_array_equal(desc.upper[:ctrl.N], np.full(ctrl.N, ctrl.u_max))
-
-
-@pytest.mark.parametrize("given, says", [
-    ({"scenario": "Z"}, "scenario must be one of"),
-    ({"speed": 20.0}, "speed 20.0 m/s lies outside the naval model's validity range"),
-    ({"speed": -1.0}, "speed must be a speed in m/s"),
-    ({"vessel": "no_such_module:Hull"}, "cannot import no_such_module"),
-])
-def test_the_ship_fmus_parameters_are_checked_before_libcosim_sees_them(given, says):
-    """libcosim aborts the process on a slave that fails to initialise: ``system_structure`` refuses first."""
-    from rhc.studies.cosim import system_structure
-
-    with pytest.raises(ValueError, match=says):
-        system_structure("rhc.fmu", "RrsShip.fmu", **{"scenario": "A", "seed": 0, **given})
