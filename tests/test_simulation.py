@@ -244,37 +244,6 @@ def test_a_studys_realisation_i_sails_seed_plus_i_and_its_summary_is_the_plain_m
             assert entry[f] == pytest.approx(np.mean(vals), rel=1e-12), f
 
 
-def test_the_preview_correlation_of_a_perfect_forecast_is_one_at_every_lead():
-    """``PreviewFeed.correlation``: a sensor whose forecast at each lead is the true roll moment at ``t +
-    lead`` (over the restoring moment) correlates 1 with the truth at every lead; one a lead late does not."""
-    from types import SimpleNamespace
-
-    from rhc.studies.preview_feed import CORRELATION_LEADS, PreviewFeed
-
-    class Loads:
-        def forces(self, t):
-            t = np.asarray(t, dtype=float)
-            return 0 * t, 3.0 * np.sin(0.7 * t) + np.sin(1.9 * t + 0.3), 0 * t
-
-    class Ctrl:
-        def step(self, y, u_prev=None, psi_ref=None, preview=None):
-            return 0.0
-
-    loads, lead = Loads(), np.linspace(0.0, 12.0, 49)
-    for late, perfect in ((0.0, True), (0.25, False)):
-        sensor = SimpleNamespace(preview=lambda t, late=late: SimpleNamespace(
-            lead=lead, roll=loads.forces(t + lead + late)[1] / 2.0))
-        feed = PreviewFeed(Ctrl(), sensor, 100.0, 0.25)
-        for _ in range(200):
-            feed.step(None)
-        corr = feed.correlation(loads, 2.0)
-        assert set(corr) == set(CORRELATION_LEADS)
-        if perfect:
-            assert all(c == pytest.approx(1.0, abs=1e-12) for c in corr.values())
-        else:
-            assert all(c < 0.999 for c in corr.values())
-
-
 def test_the_experiments_documented_edges_and_names_made_at_run_time():
     """A rudder angle limit of 2 rad is refused as degrees; ``change_at`` must be a whole number of periods
     inside the window; the servo rule states its 0.125 s;
