@@ -244,16 +244,25 @@ def test_preview_on_the_command_line_records_its_correlation(tmp_path, capsys):
     assert rhc["reidentifications"] is not None
 
 
-def test_a_sea_override_keeps_the_named_scenarios_spectrum(tmp_path, capsys):
-    """--hs over the container's JONSWAP swell S1 keeps its spectrum, peak enhancement and peak period."""
+@pytest.mark.parametrize("given, hs, t1, peak", [
+    (["--hs", "5"], 5.0, None, 24.0), (["--heading", "60"], None, None, 24.0), (["--speed", "12"], None, None, 24.0),
+    (["--period", "12"], None, 12.0, 1.2958 * 12.0), (["--period", "12", "--hs", "5"], 5.0, 12.0, 1.2958 * 12.0)])
+def test_a_sea_override_keeps_the_named_scenarios_spectrum(given, hs, t1, peak):
+    """--hs, --heading or --speed over the container's JONSWAP swell S1 keep its spectrum, peak enhancement and
+    24 s peak period; --period gives a new T1, whose peak period is then the ITTC one, 1.2958 T1 (S1's would
+    be stale): the sea's spectrum peaks there (its argmax on a 1e-4 rad/s grid)."""
     from rhc.studies.cli import build_parser
     from rhc.studies.cli.options import _sailing
 
-    args = build_parser().parse_args(["run", "--vessel", "container", "--scenario", "S1", "--hs", "5"])
+    args = build_parser().parse_args(["run", "--vessel", "container", "--scenario", "S1", *given])
     sc = _sailing(args)
     s1 = SCENARIOS["S1"].sea
-    assert (sc.sea.spectrum, sc.sea.gamma, sc.sea.tp, sc.sea.hs) == ("jonswap", s1.gamma, s1.tp, 5.0)
-    assert sc.vessel == "container" and sc.speed == pytest.approx(SCENARIOS["S1"].speed)
+    assert (sc.sea.spectrum, sc.sea.gamma) == ("jonswap", s1.gamma)
+    assert (sc.sea.hs, sc.sea.t1) == (hs or s1.hs, t1 or s1.t1)
+    w = np.arange(0.05, 1.5, 1e-4)
+    assert w[np.argmax(sc.sea.density(w))] == pytest.approx(2 * np.pi / peak, abs=2e-4)
+    assert sc.vessel == "container"
+    assert sc.speed == pytest.approx(12 * 0.5144444 if "--speed" in given else SCENARIOS["S1"].speed)
 
 
 def test_a_sea_change_keeps_the_runs_speed(tmp_path):
