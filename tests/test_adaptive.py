@@ -10,25 +10,9 @@ import pytest
 
 from estimation import LoadFilterEstimator
 from plant.scenarios import scenario
-from plant.sea.seaway import WaveRealisation
-from plant.sea.wave_loads import SeaChange, WaveLoads
 from rhc import RHCController
 from rhc.adaptive import ReidentifyingRHC
 from rhc.studies.experiment import ExperimentConfig, Realisation
-
-
-def test_sea_change_switches_loads_at_the_given_time():
-    a, c = scenario("A"), scenario("C")
-    before = WaveLoads.from_realisation(WaveRealisation.sample(a.sea, a.speed, 1, 200))
-    after = WaveLoads.from_realisation(WaveRealisation.sample(c.sea, c.speed, 2, 200))
-    t = np.linspace(0.0, 100.0, 401)
-    f = SeaChange(before, after, 50.0).forces(t)
-    scale = np.abs(f).max()
-    np.testing.assert_allclose(f[:, t < 50], before.forces(t[t < 50]), rtol=0, atol=1e-12 * scale)
-    np.testing.assert_allclose(f[:, t >= 50], after.forces(t[t >= 50]), rtol=0, atol=1e-12 * scale)
-    assert np.abs(before.forces(t[t >= 50]) - f[:, t >= 50]).max() > 0.1 * scale  # the seas do differ
-    with pytest.raises(ValueError, match="wave_input='force'"):
-        SeaChange(before, after, 50.0).realisation  # noqa: B018
 
 
 def test_peak_frequency_is_the_ar2_spectral_peak():

@@ -1,5 +1,5 @@
 """The augmented models (rhc.model): the slides' shaping-filter model and the load model, their stability
-checks, initial states and the load columns that drive the hull."""
+checks, initial states, the load columns that drive the hull and the roll spectrum the models generate."""
 
 import numpy as np
 import pytest
@@ -66,3 +66,73 @@ def test_the_load_states_drive_the_hull_through_the_held_roll_and_yaw_moments():
     np.testing.assert_allclose(both.A[:n, n + q], held[:, 1], rtol=1e-9, atol=1e-15)
     drives = [j for j in range(n, both.n) if both.A[:n, j].any()]
     assert drives == [n, n + q]
+
+
+def test_the_models_roll_spectrum_integrates_to_the_lyapunov_variance():
+    """For the slides model the wave states are an output disturbance (block-diagonal A): the roll spectrum
+    ``roll_spectrum`` generates is the wave filter's, and its integral over (0, pi / Ts) is the variance of
+    phi_w from the discrete Lyapunov equation P = A_w P A_w' + Q_d (scipy), to 0.5 %."""
+    from conftest import AW_BEAM
+    from scipy import linalg
+
+    from plant import NavalVessel, Rudder
+    from rhc.model import AugmentedModel, roll_spectrum
+
+    m = AugmentedModel.for_ship(NavalVessel(), Rudder(), 7.717, AW_BEAM)
+    Qd = np.diag([1e-4, 2e-4])
+    w = np.linspace(1e-4, np.pi / m.Ts, 40001)
+    area = np.trapezoid(roll_spectrum(m, Qd, w), w)
+    P = linalg.solve_discrete_lyapunov(np.asarray(AW_BEAM), Qd)
+    sl = m.disturbance_slice
+    i = m.index("phi_w") - sl.start
+    assert area == pytest.approx(P[i, i], rel=5e-3)
+
+
+def _load_model(order: int = 2):
+    from plant import NavalVessel, Rudder
+    from rhc.model import AugmentedModel, ship_load_model
+
+    Ac, Bc, Ec = ship_load_model(NavalVessel(), Rudder(), 7.717)
+    Ad = np.zeros((order, order))
+    Ad[0, :2] = [1.6, -0.8]  # a resonant AR(2) load, poles at radius 0.894
+    Ad[1:, :-1] += np.eye(order - 1)
+    return AugmentedModel.build_load(Ac, Bc, Ec, Ad, 0.25)
+
+
+def test_the_roll_spectrum_integrates_to_the_stationary_roll_variance():
+    """Parseval: the one-sided PSD of ``roll_spectrum`` over (0, pi / Ts) integrates to ``c P c'``, ``P`` the
+    stationary covariance of the model driven by the disturbance noise (scipy's discrete Lyapunov solution,
+    taken without the heading, which nothing else depends on and which only integrates)."""
+    from scipy.linalg import solve_discrete_lyapunov
+
+    from rhc.model import roll_spectrum
+
+    m = _load_model()
+    Qd = np.array([[1e-6, 0.0], [0.0, 0.0]])
+    keep = [i for i in range(m.n) if i != m.index("psi")]
+    Ed = np.zeros((m.n, 2))
+    Ed[m.disturbance_slice] = np.eye(2)
+    A, E = m.A[np.ix_(keep, keep)], Ed[keep]
+    P = solve_discrete_lyapunov(A, E @ Qd @ E.T)
+    c = m.C[2, keep]
+    w = np.linspace(1e-6, np.pi / m.Ts, 40001)
+    S = roll_spectrum(m, Qd, w)
+    assert np.trapezoid(S, w) == pytest.approx(float(c @ P @ c), rel=1e-4)
+    # Point by point (the integral alone cannot tell S(w) from its mirror S(pi / Ts - w)): scipy's frequency
+    # response of the single-input system from the first disturbance state to the roll.
+    import warnings
+
+    from scipy.signal import BadCoefficients, dfreqresp, dlti
+
+    few = np.array([0.3, 1.1, 2.0, 5.0])
+    with warnings.catch_warnings():  # its transfer-function form has numerator terms of order 1e-17
+        warnings.simplefilter("ignore", BadCoefficients)
+        _, h = dfreqresp(dlti(A, E[:, :1], c[None, :], np.zeros((1, 1)), dt=m.Ts), few * m.Ts)
+    np.testing.assert_allclose(roll_spectrum(m, Qd, few), m.Ts / np.pi * 1e-6 * np.abs(h) ** 2, rtol=1e-9)
+
+
+def test_the_roll_spectrum_refuses_a_noise_covariance_of_the_wrong_size_by_its_size():
+    from rhc.model import roll_spectrum
+
+    with pytest.raises(ValueError, match="Qd must be the 3x3 disturbance noise covariance"):
+        roll_spectrum(_load_model(3), np.eye(2), [0.5])

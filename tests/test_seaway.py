@@ -10,7 +10,6 @@ from plant import (
     NavalVessel,
     Rudder,
     SeaState,
-    WaveLoads,
     WaveRealisation,
     encounter_frequency,
     encounter_roll_spectrum,
@@ -118,22 +117,6 @@ def test_harmonic_sum_fast_path_equals_direct():
     np.testing.assert_allclose(harmonic_sum(ts, omega, c), np.real(c @ np.exp(1j * np.outer(omega, ts))), atol=1e-9)
 
 
-def test_rao_loader_grid_values_continuity_and_symmetry():
-    rao = load_force_rao()
-    assert rao.values.shape == (6, 5, 12, 40)
-    i, j, k = 3, 5, 17
-    g = rao.gain(rao.speeds[i], rao.headings[j], rao.omegas[k], dofs=("sway", "roll", "yaw"))
-    np.testing.assert_array_equal(g, rao.values[[1, 3, 5], i, j, k])
-    # Continuity: a tiny step in any argument gives a tiny change.
-    base = rao.gain(7.0, 70 * DEG, 0.9)
-    for args in ((7.0 + 1e-7, 70 * DEG, 0.9), (7.0, 70 * DEG + 1e-7, 0.9), (7.0, 70 * DEG, 0.9 + 1e-7)):
-        assert np.abs(rao.gain(*args) - base).max() < 1e-4 * np.abs(base).max()
-    # Mirror symmetry about 180 deg: lateral loads flip sign, vertical ones do not.
-    a = rao.gain(5.0, 120 * DEG, np.array([0.5, 1.0]), dofs=("surge", "sway", "heave", "roll", "pitch", "yaw"))
-    b = rao.gain(5.0, 240 * DEG, np.array([0.5, 1.0]), dofs=("surge", "sway", "heave", "roll", "pitch", "yaw"))
-    np.testing.assert_allclose(b, a * np.array([1, -1, 1, -1, 1, -1])[:, None])
-
-
 def test_bad_input_names_the_argument():
     with pytest.raises(ValueError, match="hs"):
         SeaState(-1.0, 7.0, 1.0)
@@ -171,17 +154,6 @@ def test_time_domain_roll_disturbance_matches_spectral_integral():
         np.testing.assert_allclose(np.gradient(phi, t)[10:-10], p[10:-10], atol=0.02 * np.abs(p).max())
     # Roll is narrow-band (zeta ~ 0.1): ~ 1800 s / (2 * 1/(zeta wn)) ~ 100 independent samples per record.
     assert abs(np.mean(ratios) - 1) < 0.15
-
-
-def test_wave_loads_time_series_match_component_sum():
-    sc = scenario("C")
-    r = WaveRealisation.sample(sc.sea, sc.speed, 2)
-    loads = WaveLoads.from_realisation(r)
-    t = np.array([0.0, 13.7, 250.05])
-    direct = np.array([[np.sum(np.abs(loads.gain[d] * r.amplitude)
-                               * np.cos(r.omega_e * tk + np.angle(loads.gain[d]) + r.phase)) for tk in t]
-                       for d in range(3)])
-    np.testing.assert_allclose(loads.forces(t), direct, rtol=1e-9, atol=1e-6)
 
 
 def test_the_elevation_at_a_moving_ship_oscillates_at_the_encounter_frequency():

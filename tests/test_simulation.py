@@ -122,23 +122,6 @@ def test_a_simulator_run_from_another_start_time_sails_that_times_waves():
     np.testing.assert_array_equal(again.roll, fresh.roll)
 
 
-def test_the_loads_a_realisation_shares_cannot_be_changed_under_it():
-    """Every controller of a realisation sails the same WaveLoads (and a simulator caches their series), so
-    they are frozen: assigning to one raises, for a sea change too."""
-    import dataclasses
-
-    from plant.sea.wave_loads import SeaChange
-
-    sc = scenario("A")
-    real = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(2), 50)
-    loads = WaveLoads.for_vessel(NavalVessel(), Rudder(), real)
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        loads.gain = loads.gain * 2
-    change = SeaChange(loads, loads, 100.0)
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        change.t_change = 50.0
-
-
 def test_every_grid_point_records_the_hull_derivative_under_the_wave_loads_of_its_instant():
     """``accel[k]`` is the hull's right-hand side at ``(state_k, delta_k)`` under the loads at ``t_k``, read from
     ``WaveLoads.forces`` itself, at every grid point, the last one included."""

@@ -263,6 +263,31 @@ def test_the_state_space_measures_p_r_phi_psi_and_the_authority_is_the_roll_tf_a
     assert rudder_authority(vessel, rudder, speed) == pytest.approx(abs(complex(tf(1j * wn))), rel=1e-9)
 
 
+@pytest.mark.parametrize("hull, speed", [("naval", 4.0), ("naval", 7.717), ("container", 7.0), ("template", 7.0)])
+def test_the_roll_mode_is_an_eigenvalue_of_the_linearisation_rebuilt_from_its_frequency_and_damping(hull, speed):
+    """``roll_mode``'s ``(omega_n, zeta)`` rebuilt as ``omega_n (-zeta + j sqrt(1 - zeta^2))`` is an eigenvalue
+    of the sway-roll-yaw matrix (scipy's ``eigvals``) to 1e-9 of its modulus, the one whose eigenvector leans
+    most on the roll angle (the naval vessel: its 5.5 s period, lightly damped)."""
+    from scipy.linalg import eig
+
+    from plant.hulls.container import ContainerShip
+    from plant.hulls.linearize import lateral_model, roll_mode
+    from plant.hulls.template import LinearHull
+
+    vessel = {"naval": NavalVessel, "container": ContainerShip, "template": LinearHull}[hull]()
+    rudder = vessel.default_rudder()
+    wn, zeta = roll_mode(vessel, rudder, speed)
+    assert 0 < zeta < 1
+    lam = wn * complex(-zeta, math.sqrt(1 - zeta * zeta))
+    values, vectors = eig(lateral_model(vessel, rudder, speed)[0][:4, :4])
+    k = int(np.argmin(np.abs(values - lam)))
+    assert abs(values[k] - lam) <= 1e-9 * abs(lam)
+    share = np.abs(vectors[3]) / np.linalg.norm(vectors, axis=0)
+    assert share[k] == share.max()
+    if hull == "naval":
+        assert 5.4 < 2 * math.pi / wn < 5.6 and zeta < 0.2
+
+
 @pytest.mark.parametrize("name", ["Kp", "Kpp", "Kup", "Nrr", "Xuu"])
 def test_a_damping_derivative_that_feeds_energy_in_is_refused_and_zero_is_taken(name):
     """A damping derivative must be <= 0: the smallest positive value is refused, naming it; 0 is taken."""

@@ -451,9 +451,9 @@ class ForceRAO:
         flat = wc.ravel()
         out = np.array([np.interp(flat, self.omegas, p.real) + 1j * np.interp(flat, self.omegas, p.imag)
                         for p in plane]).reshape((len(idx),) + w.shape)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            taper = np.where(w < self.omegas[0], w / self.omegas[0],
-                             np.where(w > self.omegas[-1], (self.omegas[-1] / np.maximum(w, 1e-300)) ** 2, 1.0))
+        # The max keeps the upper taper at 1 inside the table and never divides by w = 0.
+        taper = np.where(w < self.omegas[0], w / self.omegas[0],
+                         (self.omegas[-1] / np.maximum(w, self.omegas[-1])) ** 2)
         signs = np.array([_MIRROR_SIGN[d] if mirror < 0 else 1.0 for d in dofs])
         return out * taper * signs.reshape((-1,) + (1,) * w.ndim)
 
