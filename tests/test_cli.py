@@ -684,3 +684,39 @@ def test_the_roll_spectra_figure_integrates_to_the_rolls_variance(tmp_path, monk
     (line,) = shown[0].axes[0].get_lines()
     w, S = line.get_xdata(), line.get_ydata()
     assert np.trapezoid(S, w) == pytest.approx(8.0, rel=0.03)
+
+
+def test_a_time_series_csv_holds_each_quantity_in_its_headers_unit(tmp_path, capsys):
+    """``--timeseries``: a run's roll, roll rate, yaw, command and rudder angle in rad (rad/s) are written in
+    deg (deg/s) beside the time in s, numpy's degrees of each to the file's 6 significant digits, the command
+    held over each control period (two rows of a 0.125 s grid at 0.25 s)."""
+    from types import SimpleNamespace
+
+    from rhc.studies.cli.output import _write_timeseries
+
+    t = 0.125 * np.arange(9)
+    res = SimpleNamespace(t=t, t_ctrl=t[::2][:-1], command=np.array([0.1, -0.2, 0.05, 0.3]),
+                          roll=0.05 * np.sin(t), roll_rate=0.05 * np.cos(t), yaw=0.01 * t,
+                          delta=0.02 * np.sin(2 * t))
+    _write_timeseries(str(tmp_path), {"results": {("A", 0): {"rhc": res}}})
+    assert "1 time series (CSV) in" in capsys.readouterr().out
+    data = np.loadtxt(tmp_path / "A_r0_rhc.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(data[:, 0], t, rtol=1e-6)
+    for col, rad in ((1, res.roll), (2, res.roll_rate), (3, res.yaw), (5, res.delta)):
+        np.testing.assert_allclose(data[:, col], np.degrees(rad), rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(data[:, 4], np.degrees([0.1, 0.1, -0.2, -0.2, 0.05, 0.05, 0.3, 0.3, 0.3]), rtol=1e-5)
+
+
+@pytest.mark.parametrize("realisations, warned", [(1, True), (2, True), (3, False), (10, False)])
+def test_a_study_of_fewer_than_three_realisations_a_cell_is_warned_of(capsys, realisations, warned):
+    """``rrs horizon-study`` and ``rrs operability`` warn on stderr below 3 realisations a cell (a mean of one
+    or two is noise-dominated), naming the count and the remedy."""
+    from rhc.studies.cli.output import _warn_few
+
+    _warn_few(realisations)
+    err = capsys.readouterr().err
+    if warned:
+        assert err == (f"rrs: warning: {realisations} realisation(s) per cell: a cell's mean is noise-dominated "
+                       "(the RHC can look worse than the open loop); give --realisations 3 or more\n")
+    else:
+        assert err == ""
