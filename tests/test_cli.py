@@ -169,11 +169,19 @@ def test_any_sea_on_the_command_line(tmp_path, capsys):
 
 
 def test_rrs_operability_writes_cells_and_operability(tmp_path, capsys):
+    """Six cells of the polar with the criteria given on the command line (each a different number, so that
+    one taken for another shows): the criteria printed by name, and each cell operable exactly when its roll,
+    lateral acceleration and MII meet them, recomputed here."""
     js = tmp_path / "op.json"
     assert main(["operability", "--speeds", "12", "--headings", "0:180:90", "--hs", "2.5", "--controllers",
                  "open,rhc", "--realisations", "1", "--duration", "30", "--identification", "60",
+                 "--roll-limit", "3", "--lateral-acc-limit", "0.05", "--mii-limit", "2",
                  "--scheduler", "none", "--json", str(js), "--out", str(tmp_path)]) == 0
+    assert ("Criteria (NATO STANAG 4154, general): roll 3 deg RMS, lateral acceleration 0.05 g RMS, MII 2/min"
+            in capsys.readouterr().out)
     data = json.loads(js.read_text())
+    for c in data["cells"]:
+        assert c["operable"] == (c["roll_rms_deg"] <= 3 and c["lateral_acc_rms_g"] <= 0.05 and c["mii_per_min"] <= 2)
     assert data["engine"] == "serial" and data["failures"] == []
     assert len(data["cells"]) == 6
     keys = {"speed_kn", "heading_deg", "hs_m", "period_s", "controller", "roll_rms_deg", "mii_per_min",
