@@ -728,3 +728,25 @@ def test_a_study_of_fewer_than_three_realisations_a_cell_is_warned_of(capsys, re
                        "(the RHC can look worse than the open loop); give --realisations 3 or more\n")
     else:
         assert err == ""
+
+
+def test_rrs_horizon_study_states_n10_against_n1_from_its_own_summary(tmp_path, capsys):
+    """One realisation of case A at N = 1 and 10: the JSON's ``n10_vs_n1`` block is the summary's two roll
+    reductions, their difference in points and that difference over the N = 1 reduction in percent, recomputed
+    here from the summary; the printed line says the same."""
+    js = tmp_path / "h.json"
+    assert main(["horizon-study", "--scenarios", "A", "--horizons", "1,10", "--realisations", "1",
+                 "--duration", "30", "--identification", "60", "--workers", "1", "--json", str(js),
+                 "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    data = json.loads(js.read_text())
+    rhc = data["summary"]["A"]["rhc"]["load"]
+    r1, r10 = rhc["1"]["roll_rms_reduction_pct"], rhc["10"]["roll_rms_reduction_pct"]
+    assert r1 > 0 and r10 != r1
+    block = data["n10_vs_n1"]["A"]["load"]
+    assert block["n1_pct"] == r1 and block["n10_pct"] == r10
+    assert block["n10_minus_n1_points"] == pytest.approx(r10 - r1, abs=1e-12)
+    assert block["n10_over_n1_relative_pct"] == pytest.approx(100 * (r10 - r1) / r1, rel=1e-12)
+    assert (f"load model, N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points "
+            f"({100 * (r10 - r1) / r1:+.1f} % relative); slides: about +10 %") in out
+    assert (tmp_path / "horizon_study.png").exists()
