@@ -458,3 +458,29 @@ def test_a_hull_class_that_takes_star_args_or_keywords_is_built_with_none():
     assert _build("p.py:Passes", "Passes", Passes).args == () and _build("k.py:Keywords", "Keywords", Keywords).kw == {}
     with pytest.raises(ValueError, match=r"Needs\(\) needs arguments \(length\)"):
         _build("n.py:Needs", "Needs", Needs)
+
+
+@pytest.mark.parametrize("hull", ["template", "naval"])
+def test_the_rudder_area_check_is_the_area_over_length_times_draught(hull):
+    """``check_vessel`` refuses a rudder area above a quarter of L T (the ratio named with its value, area /
+    (L T) recomputed here), and its message does not name the area at a quarter exactly (another check may
+    still refuse so large a rudder): on the template's hull (beam / draught 3.3) and the naval vessel's."""
+    from plant import NavalVessel, Rudder
+    from plant.hulls import LinearHull, TemplateRudder
+
+    def built(area):
+        if hull == "template":
+            v = LinearHull(name="t", rudder=TemplateRudder(area))
+            return v, v.rudder
+        return NavalVessel(), Rudder(area=area)
+
+    v, _ = built(1.0)
+    assert v.beam / v.draught > 2
+    quarter = 0.25 * v.length * v.draught
+    with pytest.raises(ValueError, match=rf"rudder area / \(L T\) is {1.001 * quarter / (v.length * v.draught):g}, "
+                                         r"expected at most 0.25"):
+        check_vessel(*built(1.001 * quarter), 6.0)
+    try:
+        check_vessel(*built(quarter), 6.0)
+    except ValueError as exc:
+        assert "rudder area" not in str(exc)
