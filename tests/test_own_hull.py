@@ -310,3 +310,22 @@ def test_the_machinery_limits_are_accepted_up_to_their_documented_tops_and_refus
 
     with pytest.raises(ValueError, match=rf"machinery\(\)\['{key}'\].* a larger value looks like degrees"):
         check_vessel(Beyond(name="beyond"))
+
+
+def test_rrs_vessels_check_states_the_hulls_particulars_in_the_terminals_units():
+    """The speed range in m/s and kn (1852 / 3600 m/s a knot) with its Froude numbers U / sqrt(g L), the
+    steering machinery in deg and deg/s (limits that are not whole degrees keep their fraction), and the
+    settings derived at the speed (``hull_settings``)."""
+    from rhc.settings import hull_settings
+    from rhc.studies.cli.vessels import _particulars
+
+    hull = LinearHull(name="t", max_angle=math.radians(27.5), max_rate=math.radians(6.5), speed_range=(2.0, 8.0))
+    text = _particulars(hull, hull.rudder, 6.0)
+    kn = 1852 / 3600
+    froude = [u / math.sqrt(9.81 * hull.length) for u in (2.0, 8.0)]
+    assert (f"  speed range 2-8 m/s ({2 / kn:.3g}-{8 / kn:.3g} kn), Froude number {froude[0]:.2f}-{froude[1]:.2f} "
+            f"at L = {hull.length:g} m\n") in text
+    assert f"  steering machinery 27.5 deg, 6.5 deg/s, servo {hull.machinery()['time_constant']:g} s;" in text
+    s = hull_settings(hull, hull.rudder, 6.0)
+    assert (f"derived at this speed: roll period {s.roll_period:.3g} s, horizon N = {s.horizon}, load model "
+            f"AR({s.load_order}), identification {s.identification_time:g} s") in text

@@ -120,8 +120,9 @@ def test_a_log_in_degrees_or_without_commands_is_refused(real, tmp_path):
         _write(path, y, real.ident.command if column is not None else real.ident.command * scale)
         with pytest.raises(ValueError, match=rf"log.csv: {name} reaches [0-9.]+: angles beyond"):
             read_record(str(path), 0.25, 30.0)
+    # A missing command names the first line without one (the header is line 1).
     u = real.ident.command.copy()
-    u[5] = np.nan
+    u[[5, 9]] = np.nan
     _write(path, real.ident.y, u)
     with pytest.raises(ValueError, match="line 7: the rudder command u must be given on every row"):
         read_record(str(path), 0.25, 30.0)
