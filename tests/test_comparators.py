@@ -18,6 +18,7 @@ from rhc.comparators import (
     mirrored_plant,
     sensitivity,
     single_notch,
+    thesis_design,
 )
 
 G = thesis_rudder_to_roll()
@@ -314,3 +315,13 @@ def test_the_cheap_design_carried_to_a_hull_k_times_faster_is_the_naval_design_k
     assert (w1, wk) == (pytest.approx(np.pi / 4), pytest.approx(k * np.pi / 4))
     for w in (0.02, 0.1, 0.4, 1.0, 3.0):
         assert complex(Ck(1j * w * k)) == pytest.approx(complex(C1(1j * w)), rel=1e-9)
+
+
+def test_the_comparators_and_the_autopilot_refuse_a_bad_design_by_name():
+    plant = control.tf([-0.1, 0.05], [1.0, 0.3, 1.3])
+    with pytest.raises(ValueError, match=r"CourseAutopilot.kp must be finite"):
+        CourseAutopilot(kp=math.nan, kd=1.0)
+    with pytest.raises(ValueError, match=r"damping must be < 1 for a notch, got 1.0"):
+        double_notch(plant, 0.6, 1.4, 1.0, 3.0)
+    with pytest.raises(ValueError, match=r"frequency_scale must be positive"):
+        thesis_design("notch", plant, frequency_scale=0.0)

@@ -113,3 +113,8 @@ def test_a_cluster_engine_maps_only_once_started_and_counts_at_least_one_worker(
     engine = Engine("local", workers=2)
     engine._client = NoWorkersYet()
     assert engine.n_workers == 1
+
+
+def test_a_scheduler_given_as_a_bare_port_is_refused():
+    with pytest.raises(ValueError, match=r"scheduler must be 'none', 'local' or tcp://HOST:PORT, got 8786"):
+        check_scheduler(8786)

@@ -450,3 +450,28 @@ def test_the_gate_opens_on_the_sample_after_reinit_after_samples(start):
         kf.update(outlier)
         assert kf.rejections["gated"] == gated, (start, k)
         assert (np.array_equal(kf.x, before) if gated else not np.allclose(kf.x, before)), (start, k)
+
+
+def _kf(**given):
+    i2 = np.eye(2)
+    return AugmentedKalmanFilter(np.eye(2) * 0.9, np.ones((2, 1)), np.eye(2), i2 * 1e-3, i2 * 1e-2, **given)
+
+
+@pytest.mark.parametrize("call, error, message", [
+    (lambda: _kf(gate=0.0), ValueError, r"gate must be a positive chi-square threshold, got 0.0"),
+    (lambda: _kf(gate=True), ValueError, r"gate must be a positive chi-square threshold, got True"),
+    (lambda: _kf(reinit_after=0), ValueError, r"reinit_after must be an integer >= 1 \(samples\), got 0"),
+    (lambda: _kf(reinit_after=2.0), ValueError, r"reinit_after must be an integer >= 1"),
+    (lambda: _kf(initial_state=np.zeros(2)), TypeError, r"initial_state must be callable"),
+    (lambda: AugmentedKalmanFilter(np.eye(2), np.ones((2, 1)), np.eye(2), np.array([[1.0, 0.1], [0.0, 1.0]]),
+                                   np.eye(2)), ValueError, r"Q must be symmetric"),
+    (lambda: ShapingFilterEstimator(random_walk=-1e-9), ValueError, r"random_walk must be a finite number >= 0"),
+])
+def test_the_filters_refuse_a_bad_argument_with_its_name_and_reason(call, error, message):
+    with pytest.raises(error, match=message):
+        call()
+
+
+@pytest.mark.parametrize("call", [lambda: _kf(reinit_after=1), lambda: ShapingFilterEstimator(random_walk=0.0)])
+def test_the_filters_accept_the_values_on_their_documented_boundaries(call):
+    call()

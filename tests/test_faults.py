@@ -330,3 +330,10 @@ def test_each_fault_kind_spoils_the_measurement_as_documented():
     # Early in a record the delayed and duplicated samples are the first one.
     np.testing.assert_array_equal(corrupt(history[1], "delayed", history[:2], good), history[0])
     np.testing.assert_array_equal(corrupt(history[0], "duplicated", history[:1], good), history[0])
+
+
+def test_a_fault_of_an_unknown_kind_is_refused_by_name():
+    from plant.sensors.motion import FaultySensors
+
+    with pytest.raises(ValueError, match=r"unknown fault kinds \['melted'\]"):
+        FaultySensors({3: "stuck", 7: "melted"})

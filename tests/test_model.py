@@ -136,3 +136,12 @@ def test_the_roll_spectrum_refuses_a_noise_covariance_of_the_wrong_size_by_its_s
 
     with pytest.raises(ValueError, match="Qd must be the 3x3 disturbance noise covariance"):
         roll_spectrum(_load_model(3), np.eye(2), [0.5])
+
+
+def test_the_models_refuse_an_unknown_disturbance_and_a_period_that_is_not_positive():
+    from rhc.model import check_disturbance, discretize
+
+    with pytest.raises(ValueError, match=r"disturbance must be one of"):
+        check_disturbance("wind")
+    with pytest.raises(ValueError, match=r"Ts must be positive, got 0.0"):
+        discretize(np.eye(2), np.ones(2), 0.0)

@@ -9,6 +9,7 @@ from rhc.studies.experiment import ExperimentConfig
 from rhc.studies.operability import (
     Criteria,
     cell_seed,
+    check_grid,
     check_heading_weights,
     lateral_acceleration,
     run_operability,
@@ -136,3 +137,17 @@ def test_a_cells_seed_is_its_seedsequence_child_and_the_criteria_hold_at_their_l
     assert Criteria().holds(at)
     for field in at:
         assert not Criteria().holds({**at, field: at[field] * (1 + 1e-9)})
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: check_grid([], [90.0], [2.5], 7.5), r"speeds, headings and hs must each name at least one"),
+    (lambda: run_operability([15.0], [90.0], [2.5], 7.5, controllers=("open", "lqg")),
+     r"controllers must be a list of"),
+    (lambda: run_operability([15.0], [90.0], [2.5], 7.5, realisations=0),
+     r"realisations must be a whole number >= 1, got 0"),
+    (lambda: run_operability([15.0], [90.0], [2.5], 7.5, realisations=True),
+     r"realisations must be a whole number >= 1, got True"),
+])
+def test_a_polar_refuses_an_empty_grid_an_unknown_controller_and_no_realisation(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()

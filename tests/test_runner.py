@@ -42,3 +42,12 @@ def test_summaries_average_every_measure_of_the_records():
     for j, f in enumerate(numeric):
         assert entry[f] == pytest.approx(j + 1.0), f
         assert entry[f + "_std"] == pytest.approx(1.0), f
+
+
+def test_a_study_refuses_no_realisation_and_an_unknown_keep_results():
+    from rhc.studies.runner import run_study
+
+    with pytest.raises(ValueError, match=r"realisations must be >= 1, got 0"):
+        run_study(("A",), ("open",), realisations=0)
+    with pytest.raises(ValueError, match=r"keep_results must be 'none', 'first'"):
+        run_study(("A",), ("open",), keep_results="some")

@@ -170,3 +170,10 @@ def test_the_shaping_filter_fit_recovers_the_filter_that_made_the_spectrum():
     assert np.min(np.abs(w - w0)) > 0.01
     fw0, flam, _ = sk.fit_shaping_filter(w, s)
     assert fw0 == pytest.approx(w0, rel=1e-4) and flam == pytest.approx(lam, rel=1e-4)
+
+
+def test_the_seakeeping_formulas_refuse_what_is_not_a_spectrum_or_a_design():
+    with pytest.raises(ValueError, match=r"spectrum must have positive variance"):
+        sk.fit_shaping_filter([0.5, 1.0], [0.0, 0.0])
+    with pytest.raises(ValueError, match=r"q, w0 and lam must be positive"):
+        sk.cheap_control_variance_ratio(-0.5, 1.0, 0.2)

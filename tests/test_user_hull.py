@@ -463,8 +463,8 @@ def test_a_hull_class_that_takes_star_args_or_keywords_is_built_with_none():
 @pytest.mark.parametrize("hull", ["template", "naval"])
 def test_the_rudder_area_check_is_the_area_over_length_times_draught(hull):
     """``check_vessel`` refuses a rudder area above a quarter of L T (the ratio named with its value, area /
-    (L T) recomputed here), and its message does not name the area at a quarter exactly (another check may
-    still refuse so large a rudder): on the template's hull (beam / draught 3.3) and the naval vessel's."""
+    (L T) recomputed here); at a quarter exactly the template's hull (beam / draught 3.3) passes every check,
+    and the naval vessel's message does not name the area (its trim-speed check refuses so large a rudder)."""
     from plant import NavalVessel, Rudder
     from plant.hulls import LinearHull, TemplateRudder
 
@@ -480,7 +480,44 @@ def test_the_rudder_area_check_is_the_area_over_length_times_draught(hull):
     with pytest.raises(ValueError, match=rf"rudder area / \(L T\) is {1.001 * quarter / (v.length * v.draught):g}, "
                                          r"expected at most 0.25"):
         check_vessel(*built(1.001 * quarter), 6.0)
+    if hull == "template":  # accepted whole
+        check_vessel(*built(quarter), 6.0)
+        return
     try:
         check_vessel(*built(quarter), 6.0)
     except ValueError as exc:
         assert "rudder area" not in str(exc)
+
+
+def _machinery_checked(**machinery):
+    """``check_vessel`` of the template's hull whose steering machinery, given as a user's own class may
+    report it, is ``machinery`` over the template's."""
+    from plant.hulls import LinearHull
+
+    @dataclasses.dataclass(frozen=True)
+    class Machinery(LinearHull):
+        """The template's hull with its steering machinery given."""
+
+        name: str = "machinery"
+
+        def machinery(self) -> dict:
+            return {**super().machinery(), **machinery}
+
+    hull = Machinery()
+    return check_vessel(hull, hull.rudder, 6.0)
+
+
+@pytest.mark.parametrize("given, message", [
+    ({"time_constant": 10.0 + 1e-9}, r"in \[0, 10\] s: steering servos answer"),
+    ({"time_constant": -1e-9}, r"in \[0, 10\] s"),
+    ({"max_rate": 1.0 + 1e-9}, r"in \(0, 1\] rad/s: a larger value looks like degrees"),
+    ({"max_angle": math.pi / 2 + 1e-9}, r"in \(0, 1.5708\] rad"),
+])
+def test_check_vessel_refuses_a_machinery_beyond_its_documented_ranges(given, message):
+    with pytest.raises(ValueError, match=message):
+        _machinery_checked(**given)
+
+
+@pytest.mark.parametrize("given", [{"time_constant": 0.0}, {"time_constant": 10.0}, {"max_rate": 1.0}])
+def test_check_vessel_accepts_a_machinery_on_its_documented_boundaries(given):
+    _machinery_checked(**given)

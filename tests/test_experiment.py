@@ -1,0 +1,68 @@
+"""The experiment's configuration (rhc.studies.experiment.ExperimentConfig): each refusal at its boundary, with
+the message naming the argument and the reason, and each value on a documented boundary accepted."""
+
+import math
+from dataclasses import replace
+
+import pytest
+
+from plant.hulls.container import ContainerRudder
+from plant.scenarios import scenario
+from rhc.studies.experiment import ExperimentConfig
+
+B_AT_A = scenario("B")
+
+
+def _config(**given):
+    return replace(ExperimentConfig(), **given)
+
+
+@pytest.mark.parametrize("call, error, message", [
+    (lambda: ExperimentConfig(scenario="A"), TypeError, r"scenario must be a plant.scenarios.Scenario"),
+    (lambda: _config(rudder=ContainerRudder()), ValueError, r"rudder is a ContainerRudder, not a rudder of the naval"),
+    (lambda: _config(rudder_limits=(0.4,)), ValueError, r"rudder_limits must be \(max angle rad, max rate rad/s\)"),
+    (lambda: _config(rudder_limits=(math.pi / 2, 0.3)), ValueError, r"rudder_limits\[0\] = 1.57\d* rad is not below"),
+    (lambda: _config(model_servo="yes"), ValueError, r"model_servo must be True, False or 'auto', got 'yes'"),
+    (lambda: _config(servo=-0.1), ValueError, r"servo must be a time constant >= 0 in s, got -0.1"),
+    (lambda: _config(heading_limit=0.0), ValueError, r"heading_limit must be in \(0, pi/2\] rad, got 0.0"),
+    (lambda: _config(heading_limit=math.pi / 2 + 1e-9), ValueError, r"heading_limit must be in \(0, pi/2\] rad"),
+    (lambda: _config(comparator_plant="model"), ValueError, r"comparator_plant must be 'hull' or 'thesis'"),
+    (lambda: _config(change_to=B_AT_A), ValueError, r"change_to and change_at go together"),
+    (lambda: _config(change_to="B", change_at=100.0), TypeError, r"change_to must be a Scenario, got str"),
+    (lambda: _config(change_to=replace(B_AT_A, speed=5.0), change_at=100.0), ValueError,
+     r"a sea change keeps the ship's speed"),
+    (lambda: _config(change_to=B_AT_A, change_at=0.0), ValueError, r"change_at must be a whole multiple of Ts inside"),
+    (lambda: _config(change_to=B_AT_A, change_at=300.0), ValueError, r"inside the evaluation window \(0, 300\) s"),
+    (lambda: _config(change_to=B_AT_A, change_at=100.1), ValueError, r"change_at must be a whole multiple of Ts"),
+    (lambda: _config(change_to=B_AT_A, change_at=100.0, wave_input="motion"), ValueError,
+     r"a sea change is simulated with wave_input='force' only"),
+    (lambda: _config(yaw_load="maybe"), ValueError, r"yaw_load must be True, False or 'auto', got 'maybe'"),
+    (lambda: _config(reidentify=True, disturbance="slides"), ValueError, r"reidentify needs the load-disturbance"),
+    (lambda: _config(command_delay=True), ValueError, r"command_delay must be 0 or 1 \(periods\), got True"),
+    (lambda: _config(command_delay=2), ValueError, r"command_delay must be 0 or 1 \(periods\), got 2"),
+    (lambda: _config(command_delay=1, preview="surrogate"), ValueError, r"a wave preview's leads count from the"),
+    (lambda: _config(preview="sonar"), ValueError, r"preview must be one of"),
+    (lambda: _config(preview="surrogate", disturbance="slides"), ValueError, r"a wave preview needs the load"),
+    (lambda: _config(preview="radar", change_to=B_AT_A, change_at=100.0), ValueError,
+     r"the radar preview reads one sea realisation"),
+    (lambda: _config(preview="surrogate", preview_correlation=0.0), ValueError, r"preview_correlation must be in"),
+    (lambda: _config(preview="surrogate", preview_correlation=1.0 + 1e-12), ValueError, r"preview_correlation must"),
+    (lambda: _config(preview="radar", preview_range=(200.0, 100.0)), ValueError, r"preview_range must be \(nearest"),
+    (lambda: _config(preview="radar", preview_range=(-1.0, 100.0)), ValueError, r"0 <= nearest < farthest"),
+])
+def test_a_bad_argument_is_refused_with_its_name_and_reason(call, error, message):
+    with pytest.raises(error, match=message):
+        call()
+
+
+@pytest.mark.parametrize("call", [
+    lambda: _config(servo=0.0),                                           # >= 0
+    lambda: _config(heading_limit=math.pi / 2),                           # (0, pi/2]
+    lambda: _config(change_to=B_AT_A, change_at=0.25),                    # one period into the window
+    lambda: _config(change_to=B_AT_A, change_at=299.75),                  # the window's last period
+    lambda: _config(command_delay=1),
+    lambda: _config(preview="surrogate", preview_correlation=1.0),        # (0, 1]
+    lambda: _config(preview="radar", preview_range=(0.0, 100.0)),         # 0 <= nearest
+])
+def test_a_value_on_a_documented_boundary_is_accepted(call):
+    call()
