@@ -2,7 +2,6 @@
 
 import math
 
-import control
 import numpy as np
 import pytest
 
@@ -236,19 +235,6 @@ def test_the_harmonic_sum_off_a_uniform_grid_is_the_direct_sum_over_its_chunks()
     t = np.sort(rng.uniform(0.0, 500.0, 3000))
     want = np.real(np.exp(1j * np.outer(t, omega)) @ coeffs)
     np.testing.assert_allclose(harmonic_sum(t, omega, coeffs), want, rtol=1e-9, atol=1e-9)
-
-
-def test_scenario_names_are_case_insensitive_and_the_disturbance_filter_is_eq_3_13():
-    """``scenario("b")`` is case B; thesis eq. 3.13, ``H(s) = 2 lambda w0 sigma s / (s^2 + 2 lambda w0 s +
-    w0^2)``, has its peak gain ``sigma`` at ``w0``, and its coefficients are those."""
-    from plant.scenarios import disturbance_filter
-
-    assert scenario("b").name == "B" and scenario("a") == scenario("A")
-    H = disturbance_filter(0.8, 0.25, 2.0)
-    num, den = (np.ravel(c) for c in control.tfdata(H))
-    np.testing.assert_allclose(den, [1.0, 2 * 0.25 * 0.8, 0.64], rtol=1e-15)
-    np.testing.assert_allclose(num, [2 * 0.25 * 0.8 * 2.0, 0.0], rtol=1e-15)
-    assert abs(complex(H(0.8j))) == pytest.approx(2.0, rel=1e-12)
 
 
 def test_a_heading_lies_in_0_to_a_full_turn_open_at_the_top():

@@ -136,8 +136,9 @@ def test_every_grid_point_records_the_hull_derivative_under_the_wave_loads_of_it
 
 def test_motion_superposition_keeps_the_roll_acceleration_the_derivative_of_the_roll_rate():
     """With ``wave_input="motion"`` the superposed roll rate's central difference is the recorded roll
-    acceleration (the wave response's ``p_w'`` added to the roll row, not to the yaw's), to the difference's
-    error ``(w dt)^2 / 6`` (below 1 % here); the yaw acceleration stays the hull's, zero in calm water."""
+    acceleration (the wave response's ``p_w'`` added to the roll row, not to the yaw's; ``roll_acceleration``
+    is that row), to the difference's error ``(w dt)^2 / 6`` (below 1 % here), and the roll's is the roll rate;
+    the yaw acceleration stays the hull's, zero in calm water."""
     sc = scenario("A")
     sim = ShipSimulator(speed=sc.speed, loads=WaveLoads.from_realisation(WaveRealisation.sample(sc.sea, sc.speed, 9)),
                         wave_input="motion")
@@ -146,6 +147,11 @@ def test_motion_superposition_keeps_the_roll_acceleration_the_derivative_of_the_
     scale = np.abs(res.accel[:, 1]).max()
     assert scale > 0.01
     np.testing.assert_allclose(res.accel[1:-1, 1], dp, atol=0.01 * scale)
+    # The result's named motions are these columns: the roll acceleration the measures take (roll_acc_rms)
+    # and the roll whose central difference is the roll rate.
+    np.testing.assert_allclose(res.roll_acceleration[1:-1], dp, atol=0.01 * scale)
+    dphi = (res.roll[2:] - res.roll[:-2]) / (2 * sim.dt)
+    np.testing.assert_allclose(res.roll_rate[1:-1], dphi, atol=0.01 * np.abs(res.roll_rate).max())
     np.testing.assert_allclose(res.accel[:, 2], 0.0, atol=1e-12)
 
 
