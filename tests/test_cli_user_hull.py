@@ -164,6 +164,8 @@ def test_vessels_speaks_knots(hull, capsys):
     code, _, err = rrs(["vessels", "--check", hull(), "--speed", "25"], capsys)
     assert code == 2 and err == ("rrs: error: --speed 25 kn lies outside the patrol model's speed range 3.89-19.4 kn "
                                  "(2-10 m/s)")
+    code, _, err = rrs(["vessels", "--check", hull(), "--speed", "3"], capsys)  # below the range too
+    assert code == 2 and err.startswith("rrs: error: --speed 3 kn lies outside the patrol model's speed range")
     code, _, err = rrs(["vessels", "--check", hull("degrees")], capsys)
     assert code == 2 and "machinery()['max_angle'] (rad) is 33, expected in (0, 1.5708] rad" in err
 

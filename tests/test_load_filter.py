@@ -230,21 +230,6 @@ def test_the_forecast_helpers_refuse_records_that_do_not_fit():
         filtered_states(kf, np.zeros((3, 2)), np.zeros(4))
 
 
-def test_the_models_roll_period_and_hull_size_are_the_hulls():
-    """``roll_period`` is 2 pi / w_n of ``roll_mode`` (the ZOH hull block's eigenvalues are exp(s Ts)), with and
-    without the servo state; the hull block has 5 states, 6 with the servo."""
-    import math
-
-    from plant.hulls.linearize import roll_mode
-    from rhc.model import AugmentedModel
-
-    want = 2 * math.pi / roll_mode(NavalVessel(), Rudder(), 7.717)[0]
-    for servo, size in ((0.0, 5), (0.3, 6)):
-        m = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion([0.9, -0.2]), servo=servo)
-        assert m.hull_size == size
-        assert m.roll_period == pytest.approx(want, rel=1e-6)
-
-
 def test_build_load_takes_a_flat_load_column_and_refuses_a_misshapen_one():
     """Ec may be given as the 5 entries of its one column (the same model as the 5x1 column); a 3x2 array is no
     load input of a 5-state hull."""

@@ -145,3 +145,41 @@ def test_the_models_refuse_an_unknown_disturbance_and_a_period_that_is_not_posit
         check_disturbance("wind")
     with pytest.raises(ValueError, match=r"Ts must be positive, got 0.0"):
         discretize(np.eye(2), np.ones(2), 0.0)
+
+
+def test_the_models_roll_period_and_hull_size_are_the_hulls():
+    """``roll_period`` is 2 pi / w_n of ``roll_mode`` (the ZOH hull block's eigenvalues are exp(s Ts)), with and
+    without the servo state; the hull block has 5 states, 6 with the servo."""
+    import math
+
+    from estimation import ar_companion
+    from plant import NavalVessel, Rudder
+    from plant.hulls.linearize import roll_mode
+    from rhc.model import AugmentedModel
+
+    want = 2 * math.pi / roll_mode(NavalVessel(), Rudder(), 7.717)[0]
+    for servo, size in ((0.0, 5), (0.3, 6)):
+        m = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion([0.9, -0.2]), servo=servo)
+        assert m.hull_size == size
+        assert m.roll_period == pytest.approx(want, rel=1e-6)
+
+
+@pytest.mark.parametrize("roll, other", [(1.2, 0.3), (0.3, 1.2)])
+def test_the_roll_period_is_the_mode_that_moves_the_roll_whichever_comes_first(roll, other):
+    """A hull block (the ZOH of a continuous one, scipy's ``expm``) with two lightly damped pairs, one in
+    sway-yaw and one in roll, the sway-yaw pair listed first by numpy's ``eig``: ``roll_period`` is the roll
+    pair's ``2 pi / w_n`` to 1e-9, the faster or the slower of the two."""
+    from scipy.linalg import expm
+
+    from rhc.model import AugmentedModel
+
+    def pair(w):
+        return np.array([[0.0, 1.0], [-w * w, -0.1 * w]])
+
+    Ac = np.zeros((5, 5))
+    Ac[np.ix_([0, 2], [0, 2])] = pair(other)  # v, r
+    Ac[np.ix_([3, 1], [3, 1])] = pair(roll)   # phi, p (phi' = p); psi left out, which puts the pair first
+    lam, vec = np.linalg.eig(expm(0.25 * Ac))
+    assert abs(vec[3, [k for k in range(5) if lam[k].imag > 0][0]]) < 1e-12  # eig lists the sway-yaw pair first
+    m = AugmentedModel.build_load(expm(0.25 * Ac), np.ones((5, 1)), np.eye(5)[:, 1:2], np.array([[0.5]]), 0.25)
+    assert m.roll_period == pytest.approx(2 * np.pi / roll, rel=1e-9)
