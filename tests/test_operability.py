@@ -53,6 +53,25 @@ def test_lateral_acceleration_of_a_still_heeled_ship_is_g_sin_phi():
     assert lateral == pytest.approx(9.81 * np.sin(np.radians(10.0)), rel=1e-3)
 
 
+def test_lateral_acceleration_is_what_the_deck_point_feels_without_a_persons_height():
+    """``g sin phi - a_y`` at ``r = (x, 0, z)`` on a moving ship, ``a_y`` the rigid-body acceleration's
+    lateral part ``v' + u r + (w' x r)_y + (w x (w x r))_y`` with ``w = (p, 0, r)`` (numpy's cross products):
+    the point's own force, not the tipping ratio's, which adds a person's ``-(h/3) p'``."""
+    rng = np.random.default_rng(4)
+    state = rng.normal(scale=[1.0, 0.5, 0.2, 0.1, 0.2, 0.3], size=(15, 6))
+    state[:, 0] += 8.0
+    accel = rng.normal(scale=[0.5, 0.3, 0.1], size=(15, 3))
+    point = (-3.38, -5.0)
+    lateral = lateral_acceleration(state, accel, point)
+    r_vec = np.array([point[0], 0.0, point[1]])
+    for k in range(15):
+        u, v, p, r, phi = state[k, :5]
+        vd, pd, rd = accel[k]
+        w, wd = np.array([p, 0.0, r]), np.array([pd, 0.0, rd])
+        a_y = vd + u * r + np.cross(wd, r_vec)[1] + np.cross(w, np.cross(w, r_vec))[1]
+        assert lateral[k] == pytest.approx(9.81 * np.sin(phi) - a_y, rel=1e-12, abs=1e-12)
+
+
 @pytest.fixture(scope="module")
 def polar():
     kw = dict(speeds_kn=[10, 17], headings_deg=[0, 45, 90, 135, 180], hs=[2.5], period=7.5,
