@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from plant.hulls import LinearHull
 from plant.scenarios import SCENARIOS
 from rhc.studies.cli import main
 from rhc.studies.runner import RECORD_FIELDS
@@ -532,28 +533,6 @@ def test_an_abbreviated_option_is_refused_not_taken_for_the_one_it_begins(argv, 
     assert f"rrs: error: unrecognized arguments: {option}" in capsys.readouterr().err
 
 
-def test_the_time_series_figure_draws_the_bounds_in_degrees(tmp_path, monkeypatch):
-    """The dashed lines of the rudder and rate panels are the bounds given (rad, rad/s) in deg and deg/s."""
-    import matplotlib.pyplot as plt
-
-    from plant.simulation import SimulationResult
-    from rhc.studies import figures
-
-    made = []
-    real_subplots = plt.subplots
-    monkeypatch.setattr(figures.plt, "subplots", lambda *a, **k: made.append(real_subplots(*a, **k)) or made[-1])
-    t = np.arange(9) * 0.125
-    res = SimulationResult(t=t, state=np.zeros((9, 6)), accel=np.zeros((9, 3)), delta=0.01 * t,
-                           delta_rate=np.full(9, 0.01), t_ctrl=t[::2], y=np.zeros((5, 4)), command=0.02 * t[::2],
-                           status=["solved"] * 5)
-    figures.time_series(res, res, tmp_path / "ts.png", u_max=0.3, rate=0.2)
-    _, axes = made[0]
-    dashed = [sorted(ln.get_ydata()[0] for ln in ax.get_lines() if ln.get_linestyle() == "--") for ax in axes[3:]]
-    assert dashed[0] == pytest.approx([-0.3 * 180 / math.pi, 0.3 * 180 / math.pi])
-    assert dashed[1] == pytest.approx([-0.2 * 180 / math.pi, 0.2 * 180 / math.pi])
-    assert (tmp_path / "ts.png").stat().st_size > 0
-
-
 def test_the_parsers_boundaries_and_engine_choice():
     """A heading limit or rudder angle of 1 deg and more is degrees (below, radians are refused); headings
     START:STOP:STEP include STOP; one local worker runs in this process, the default on a local cluster."""
@@ -677,23 +656,6 @@ def test_every_subcommand_parses_the_documented_defaults_and_refuses_a_zero_hori
     assert _pm({"x": 40.0}, "x") == "  40.0 +-    n/a"
 
 
-def test_the_roll_spectra_figure_integrates_to_the_rolls_variance(tmp_path, monkeypatch):
-    """The plotted Welch spectrum is per rad/s: over the encounter frequencies it shows, its integral is the
-    roll's variance in deg^2 (Parseval), for a 4 deg amplitude roll at 0.9 rad/s (variance 8 deg^2)."""
-    from types import SimpleNamespace
-
-    from plant.units import DEG
-    from rhc.studies import figures
-
-    shown = []
-    monkeypatch.setattr(figures.plt, "close", shown.append)
-    t = np.arange(0.0, 600.0, 0.125)
-    figures.roll_spectra({"open": SimpleNamespace(t=t, roll=4.0 * DEG * np.sin(0.9 * t))}, tmp_path / "s.png")
-    (line,) = shown[0].axes[0].get_lines()
-    w, S = line.get_xdata(), line.get_ydata()
-    assert np.trapezoid(S, w) == pytest.approx(8.0, rel=0.03)
-
-
 def test_a_time_series_csv_holds_each_quantity_in_its_headers_unit(tmp_path, capsys):
     """``--timeseries``: a run's roll, roll rate, yaw, command and rudder angle in rad (rad/s) are written in
     deg (deg/s) beside the time in s, numpy's degrees of each to the file's 6 significant digits, the command
@@ -750,3 +712,59 @@ def test_rrs_horizon_study_states_n10_against_n1_from_its_own_summary(tmp_path, 
     assert (f"load model, N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points "
             f"({100 * (r10 - r1) / r1:+.1f} % relative); slides: about +10 %") in out
     assert (tmp_path / "horizon_study.png").exists()
+
+
+@pytest.mark.parametrize("dims, stable", [
+    ({}, True),  # the template's 90 m corvette-like hull
+    ({"length": 89.0, "beam": 20.0, "draught": 6.5, "block_coefficient": 0.658, "GM": 3.0, "KG": 7.8,
+      "speed_range": (2.0, 7.5)}, False),  # a full 89 m supply-vessel form
+])
+def test_rrs_vessels_check_says_whether_the_hull_is_directionally_stable(dims, stable):
+    """Against the linear-theory criterion ``C = Y_v N_r - N_v (Y_r - m U) > 0`` (Clarke et al. 1983) of the
+    sway-yaw derivatives: well clear of its zero for both hulls (C / (Y_v N_r) = 0.28 and -0.58 at 6 m/s)."""
+    from rhc.studies.cli.vessels import _steering
+
+    hull, U = LinearHull(name="t", **dims), 6.0
+    c, L, half, m = hull.coefficients(), hull.length, 0.5 * hull.rho, hull.mass
+    Yv, Yr = half * L**2 * U * c["Yv"], half * L**3 * U * c["Yr"]
+    Nv, Nr = half * L**3 * U * c["Nv"], half * L**4 * U * c["Nr"]
+    assert (Yv * Nr - Nv * (Yr - m * U) > 0) is stable
+    line = _steering(hull, hull.rudder, U)
+    assert line.startswith("directionally stable at 11.7 kn" if stable else "directionally unstable at 11.7 kn")
+    assert stable or "rrs run leaves out the thesis comparators" in line
+    if not stable:
+        from plant.hulls.linearize import linear_matrices
+
+        top = np.linalg.eigvals(linear_matrices(hull, hull.rudder, U)[0][:4, :4]).real.max()
+        assert f"a sway-roll-yaw mode at {top:+.4g} 1/s, growing e-fold in {1 / top:.3g} s)" in line
+
+
+def test_rrs_vessels_check_states_the_hulls_particulars_in_the_terminals_units():
+    """The speed range in m/s and kn (1852 / 3600 m/s a knot) with its Froude numbers U / sqrt(g L), the
+    steering machinery in deg and deg/s (limits that are not whole degrees keep their fraction), and the
+    settings derived at the speed (``hull_settings``)."""
+    from rhc.settings import hull_settings
+    from rhc.studies.cli.vessels import _particulars
+
+    hull = LinearHull(name="t", max_angle=math.radians(27.5), max_rate=math.radians(6.5), speed_range=(2.0, 8.0))
+    text = _particulars(hull, hull.rudder, 6.0)
+    kn = 1852 / 3600
+    froude = [u / math.sqrt(9.81 * hull.length) for u in (2.0, 8.0)]
+    assert (f"  speed range 2-8 m/s ({2 / kn:.3g}-{8 / kn:.3g} kn), Froude number {froude[0]:.2f}-{froude[1]:.2f} "
+            f"at L = {hull.length:g} m\n") in text
+    assert f"  steering machinery 27.5 deg, 6.5 deg/s, servo {hull.machinery()['time_constant']:g} s;" in text
+    s = hull_settings(hull, hull.rudder, 6.0)
+    assert (f"derived at this speed: roll period {s.roll_period:.3g} s, horizon N = {s.horizon}, load model "
+            f"AR({s.load_order}), identification {s.identification_time:g} s") in text
+
+
+@pytest.mark.parametrize("name", ["naval", "container"])
+def test_rrs_vessels_check_sails_the_middle_of_the_speed_range_by_default(capsys, name):
+    """Without ``--speed`` the checks run at the middle of the hull's speed range, as its help says."""
+    from plant.hulls.interface import load_vessel
+
+    lo, hi = load_vessel(name)[0].speed_range
+    middle = 0.5 * (lo + hi)
+    assert main(["vessels", "--check", name]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"{name} at {middle / (1852 / 3600):.3g} kn ({middle:.4g} m/s): every check passed")

@@ -170,3 +170,17 @@ def test_a_cells_seed_is_its_seedsequence_child_and_the_criteria_hold_at_their_l
 def test_a_polar_refuses_an_empty_grid_an_unknown_controller_and_no_realisation(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+@pytest.mark.parametrize("weights, refused", [
+    ([-1, 2], True), ([1, float("nan")], True), ([0, 0], True), ([1, 2, 3], True),
+    ([0, 1], False), ([2, 6], False), (None, False)])
+def test_heading_weights_are_one_non_negative_number_a_heading_with_a_positive_sum(weights, refused):
+    """Each refusal alone (a negative weight with a positive sum, a NaN, a zero sum, one too many), and the
+    weights normalised to sum 1 where accepted, a zero weight included (None: uniform)."""
+    if refused:
+        with pytest.raises(ValueError, match=r"heading weights must be 2 non-negative numbers \(one per heading\)"):
+            check_heading_weights(weights, [0, 90])
+    else:
+        want = [0.5, 0.5] if weights is None else np.asarray(weights) / np.sum(weights)
+        np.testing.assert_allclose(check_heading_weights(weights, [0, 90]), want, rtol=1e-15)

@@ -271,31 +271,6 @@ def test_the_templates_model_is_clarke_83_dimensioned_as_mss_does_with_the_docum
     assert "default 30 deg,\n        10 deg/s and 0.4 s" in LinearHull.__doc__ and "default 1025" in LinearHull.__doc__
 
 
-@pytest.mark.parametrize("dims, stable", [
-    ({}, True),  # the template's 90 m corvette-like hull
-    ({"length": 89.0, "beam": 20.0, "draught": 6.5, "block_coefficient": 0.658, "GM": 3.0, "KG": 7.8,
-      "speed_range": (2.0, 7.5)}, False),  # a full 89 m supply-vessel form
-])
-def test_rrs_vessels_check_says_whether_the_hull_is_directionally_stable(dims, stable):
-    """Against the linear-theory criterion ``C = Y_v N_r - N_v (Y_r - m U) > 0`` (Clarke et al. 1983) of the
-    sway-yaw derivatives: well clear of its zero for both hulls (C / (Y_v N_r) = 0.28 and -0.58 at 6 m/s)."""
-    from rhc.studies.cli.vessels import _steering
-
-    hull, U = LinearHull(name="t", **dims), 6.0
-    c, L, half, m = hull.coefficients(), hull.length, 0.5 * hull.rho, hull.mass
-    Yv, Yr = half * L**2 * U * c["Yv"], half * L**3 * U * c["Yr"]
-    Nv, Nr = half * L**3 * U * c["Nv"], half * L**4 * U * c["Nr"]
-    assert (Yv * Nr - Nv * (Yr - m * U) > 0) is stable
-    line = _steering(hull, hull.rudder, U)
-    assert line.startswith("directionally stable at 11.7 kn" if stable else "directionally unstable at 11.7 kn")
-    assert stable or "rrs run leaves out the thesis comparators" in line
-    if not stable:
-        from plant.hulls.linearize import linear_matrices
-
-        top = np.linalg.eigvals(linear_matrices(hull, hull.rudder, U)[0][:4, :4]).real.max()
-        assert f"a sway-roll-yaw mode at {top:+.4g} 1/s, growing e-fold in {1 / top:.3g} s)" in line
-
-
 @pytest.mark.parametrize("key, most", [("max_angle", math.pi / 2), ("max_rate", 1.0)])
 def test_the_machinery_limits_are_accepted_up_to_their_documented_tops_and_refused_a_hair_beyond(key, most):
     """Check 0: ``max_angle`` in (0, pi/2] rad and ``max_rate`` in (0, 1] rad/s, closed at the top, in the
@@ -310,22 +285,3 @@ def test_the_machinery_limits_are_accepted_up_to_their_documented_tops_and_refus
 
     with pytest.raises(ValueError, match=rf"machinery\(\)\['{key}'\].* a larger value looks like degrees"):
         check_vessel(Beyond(name="beyond"))
-
-
-def test_rrs_vessels_check_states_the_hulls_particulars_in_the_terminals_units():
-    """The speed range in m/s and kn (1852 / 3600 m/s a knot) with its Froude numbers U / sqrt(g L), the
-    steering machinery in deg and deg/s (limits that are not whole degrees keep their fraction), and the
-    settings derived at the speed (``hull_settings``)."""
-    from rhc.settings import hull_settings
-    from rhc.studies.cli.vessels import _particulars
-
-    hull = LinearHull(name="t", max_angle=math.radians(27.5), max_rate=math.radians(6.5), speed_range=(2.0, 8.0))
-    text = _particulars(hull, hull.rudder, 6.0)
-    kn = 1852 / 3600
-    froude = [u / math.sqrt(9.81 * hull.length) for u in (2.0, 8.0)]
-    assert (f"  speed range 2-8 m/s ({2 / kn:.3g}-{8 / kn:.3g} kn), Froude number {froude[0]:.2f}-{froude[1]:.2f} "
-            f"at L = {hull.length:g} m\n") in text
-    assert f"  steering machinery 27.5 deg, 6.5 deg/s, servo {hull.machinery()['time_constant']:g} s;" in text
-    s = hull_settings(hull, hull.rudder, 6.0)
-    assert (f"derived at this speed: roll period {s.roll_period:.3g} s, horizon N = {s.horizon}, load model "
-            f"AR({s.load_order}), identification {s.identification_time:g} s") in text
