@@ -464,3 +464,28 @@ def test_the_radar_forecasts_only_inside_its_zone_and_span(sea_a):
     assert from_obs.min() >= lo - 1e-9 and from_obs.max() <= min(hi, r.span) + 1e-9
     # ... up to its end: the last lead on the 0.125 s grid at or before it.
     assert from_obs.max() == pytest.approx(np.floor(min(hi, r.span) / 0.125 + 1e-9) * 0.125)
+
+
+@pytest.mark.parametrize("hs", [1.0, 2.5, 6.0])
+def test_the_radars_band_is_where_the_spectrum_holds_two_percent_of_its_peak_whatever_the_height(hs):
+    """The reconstruction's band ``_basis_band``: the ITTC spectrum ``172.75 Hs^2 / (T1^4 w^5) exp(-691 / (T1^4
+    w^4))`` at 2 % of its peak, both edges found by scipy's brentq on that formula; the height scales the
+    spectrum, not its shape, so the band is case A's at every Hs (to the 2000-point grid's step)."""
+    from scipy.optimize import brentq
+
+    from plant.sea.seaway import SeaState
+    from plant.sensors.wave_radar import BAND_FLOOR, _basis_band
+
+    assert BAND_FLOOR == 0.02
+    t1 = 7.5
+    B = 691.0 / t1**4
+    wp = (4 * B / 5) ** 0.25
+
+    def shape(w):
+        return w**-5 * np.exp(-B / w**4) / (wp**-5 * np.exp(-B / wp**4)) - 0.02
+
+    lo, hi = brentq(shape, 0.2, wp), brentq(shape, wp, 10.0)
+    sea = SeaState(hs, t1, math.pi / 2)
+    got = _basis_band(sea)
+    step = (sea.band()[1] - sea.band()[0]) / 1999
+    assert got[0] == pytest.approx(lo, abs=step) and got[1] == pytest.approx(hi, abs=step)
