@@ -47,11 +47,12 @@ RATE_RATIO_MAX = 3.0
 # ratio can be as low as a degree's.
 ROLL_RATE_RATIO_MIN = 0.05
 # A rate moves with its angle's change per period (p = dphi/dt, r = dpsi/dt to first order): their correlation
-# (about zero) is 0.8-0.99 for the roll in a sea that rolls the ship, within the noise of zero in one that does
-# not (head and following seas, where the record is the sensors' noise), and for the heading 0.01-0.9. Columns
-# p and phi swapped put it at -0.3 to -0.95 (phi's change is then p's second derivative, -w^2 p at the roll
-# frequency), and so does a rate whose sign is the opposite of its angle's. A correlation below minus the larger
-# of this floor and CORRELATION_NOISE_SDS standard deviations of a correlation of noise (1 / sqrt(n)) is refused.
+# (about zero) is 0.77-0.99 for the roll in a sea that rolls the ship, within the noise of zero in one that does
+# not (head and following seas, where the record is the sensors' noise), and for the heading -0.07 to 0.9.
+# Columns p and phi swapped put it at -0.27 to -0.94 (phi's change is then p's second derivative, -w^2 p at the
+# roll frequency), and a rate whose sign is the opposite of its angle's at minus the right sign's. A correlation
+# below minus the larger of this floor and CORRELATION_NOISE_SDS standard deviations of a correlation of noise
+# (1 / sqrt(n)) is refused.
 CORRELATION_FLOOR = 0.15
 CORRELATION_NOISE_SDS = 4.0
 
@@ -131,8 +132,9 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
     for rate, angle in ((0, 2), (1, 3)):
         change = np.diff(data[:, angle]) / Ts
         both = np.isfinite(change) & np.isfinite(data[1:, rate])
-        if both.sum() >= 2 and np.any(change[both] != 0):
-            ratio = math.sqrt(np.mean(data[1:, rate][both] ** 2) / np.mean(change[both] ** 2))
+        x, d = data[1:, rate][both], change[both]
+        if x.size >= 2 and np.any(d != 0):
+            ratio = math.sqrt(np.mean(x**2) / np.mean(d**2))
             if ratio > RATE_RATIO_MAX:
                 name = COLUMNS[rate]
                 raise ValueError(f"{path}: the RMS of {name} is {ratio:.3g} times that of {COLUMNS[angle]}'s change "
@@ -143,13 +145,12 @@ def read_record(path: str, Ts: float = 0.25, least: float = IDENTIFICATION_MIN) 
                                  f"{Ts:g} s (at least {ROLL_RATE_RATIO_MIN:g} for a roll in rad beside a roll "
                                  f"rate in rad/s, 57 times less for a roll in degrees): phi looks like degrees "
                                  f"(or p is not the roll rate); give rad")
-            along = float(np.sum(data[1:, rate][both] * change[both]) / math.sqrt(
-                np.sum(data[1:, rate][both] ** 2) * np.sum(change[both] ** 2))) if ratio > 0 else 0.0
-            least_along = -max(CORRELATION_FLOOR, CORRELATION_NOISE_SDS / math.sqrt(both.sum()))
+            along = float(x @ d / math.sqrt((x @ x) * (d @ d))) if ratio > 0 else 0.0
+            least_along = -max(CORRELATION_FLOOR, CORRELATION_NOISE_SDS / math.sqrt(x.size))
             if along < least_along:
                 name = COLUMNS[rate]
                 raise ValueError(f"{path}: {name} moves against {COLUMNS[angle]}'s change per row (correlation "
-                                 f"{along:.3g}, at least {least_along:.3g} over {both.sum()} rows): the columns "
+                                 f"{along:.3g}, at least {least_along:.3g} over {x.size} rows): the columns "
                                  f"{name} and {COLUMNS[angle]} look swapped, or {name}'s sign is the opposite of "
                                  f"{COLUMNS[angle]}'s; give {name} = d{COLUMNS[angle]}/dt in the column {name}")
     return OpenLoopRecord(data[:, :4], data[:, 4])
