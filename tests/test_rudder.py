@@ -108,29 +108,21 @@ def test_the_machinery_resets_amidships_by_default():
     assert m.delta == 0.0
 
 
-def _rudder_refusals():
-    from plant.rudder import Rudder, RudderMachinery
-
-    refused = [
-        (lambda: Rudder(stall="fall"), ValueError, r"Rudder.stall must be 'hold' or 'drop', got 'fall'"),
-        (lambda: Rudder().forces(math.nan, 7.7), ValueError, r"Rudder.forces: delta and u must be finite"),
-        (lambda: RudderMachinery(max_angle=0.0), ValueError, r"max_angle must be positive, got 0.0"),
-        (lambda: RudderMachinery(time_constant=-0.1), ValueError, r"time_constant must be >= 0, got -0.1"),
-        (lambda: RudderMachinery(delta=0.5), ValueError, r"delta must lie within \+-max_angle, got 0.5"),
-    ]
-    accepted = [
-        lambda: RudderMachinery(time_constant=0.0),
-        lambda: RudderMachinery(delta=RudderMachinery().max_angle),       # within +-max_angle, the ends included
-    ]
-    return refused, accepted
-
-
-@pytest.mark.parametrize("call, error, message", _rudder_refusals()[0])
+@pytest.mark.parametrize("call, error, message", [
+    (lambda: Rudder(stall="fall"), ValueError, r"Rudder.stall must be 'hold' or 'drop', got 'fall'"),
+    (lambda: Rudder().forces(math.nan, 7.7), ValueError, r"Rudder.forces: delta and u must be finite"),
+    (lambda: RudderMachinery(max_angle=0.0), ValueError, r"max_angle must be positive, got 0.0"),
+    (lambda: RudderMachinery(time_constant=-0.1), ValueError, r"time_constant must be >= 0, got -0.1"),
+    (lambda: RudderMachinery(delta=0.5), ValueError, r"delta must lie within \+-max_angle, got 0.5"),
+])
 def test_the_rudder_refuses_a_bad_argument_with_its_name_and_reason(call, error, message):
     with pytest.raises(error, match=message):
         call()
 
 
-@pytest.mark.parametrize("call", _rudder_refusals()[1])
+@pytest.mark.parametrize("call", [
+    lambda: RudderMachinery(time_constant=0.0),
+    lambda: RudderMachinery(delta=RudderMachinery().max_angle),           # within +-max_angle, the ends included
+])
 def test_the_rudder_accepts_the_values_on_its_documented_boundaries(call):
     call()

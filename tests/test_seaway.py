@@ -251,33 +251,23 @@ def test_a_heading_lies_in_0_to_a_full_turn_open_at_the_top():
         SeaState(hs=3.0, t1=8.0, heading=2 * math.pi)
 
 
-def _sea_refusals():
-    from plant.scenarios import scenario
-    from plant.sea.seaway import SeaState, WaveRealisation
-    from plant.sea.spectra import jonswap_spectrum
-
-    a = scenario("A")
-    refused = [
-        (lambda: SeaState(2.5, 7.5, 0.0, "bretschneider"), ValueError, r"spectrum must be one of"),
-        (lambda: SeaState(2.5, 7.5, 0.0, "jonswap", tp=0.0), ValueError, r"tp must be positive, got 0.0"),
-        (lambda: WaveRealisation.sample("A", 7.7), ValueError, r"sea must be a SeaState"),
-        (lambda: WaveRealisation.sample(a.sea, -0.1), ValueError, r"speed must be >= 0 and finite, got -0.1"),
-        (lambda: WaveRealisation.sample(a.sea, 7.7, 0, n_components=0), ValueError, r"n_components must be >= 1"),
-        (lambda: jonswap_spectrum([0.5], 2.5, 8.0, gamma=0.99), ValueError, r"gamma must be >= 1, got 0.99"),
-    ]
-    accepted = [
-        lambda: jonswap_spectrum([0.5], 2.5, 8.0, gamma=1.0),              # >= 1: the Pierson-Moskowitz shape
-        lambda: WaveRealisation.sample(a.sea, 0.0, 0, n_components=1),     # speed >= 0, one component
-    ]
-    return refused, accepted
-
-
-@pytest.mark.parametrize("call, error, message", _sea_refusals()[0])
+@pytest.mark.parametrize("call, error, message", [
+    (lambda: SeaState(2.5, 7.5, 0.0, "bretschneider"), ValueError, r"spectrum must be one of"),
+    (lambda: SeaState(2.5, 7.5, 0.0, "jonswap", tp=0.0), ValueError, r"tp must be positive, got 0.0"),
+    (lambda: WaveRealisation.sample("A", 7.7), ValueError, r"sea must be a SeaState"),
+    (lambda: WaveRealisation.sample(scenario("A").sea, -0.1), ValueError, r"speed must be >= 0 and finite, got -0.1"),
+    (lambda: WaveRealisation.sample(scenario("A").sea, 7.7, 0, n_components=0), ValueError,
+     r"n_components must be >= 1"),
+    (lambda: jonswap_spectrum([0.5], 2.5, 8.0, gamma=0.99), ValueError, r"gamma must be >= 1, got 0.99"),
+])
 def test_a_sea_refuses_a_bad_argument_with_its_name_and_reason(call, error, message):
     with pytest.raises(error, match=message):
         call()
 
 
-@pytest.mark.parametrize("call", _sea_refusals()[1])
+@pytest.mark.parametrize("call", [
+    lambda: jonswap_spectrum([0.5], 2.5, 8.0, gamma=1.0),                  # >= 1: the Pierson-Moskowitz shape
+    lambda: WaveRealisation.sample(scenario("A").sea, 0.0, 0, n_components=1),  # speed >= 0, one component
+])
 def test_a_sea_accepts_the_values_on_its_documented_boundaries(call):
     call()
