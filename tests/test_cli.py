@@ -341,6 +341,18 @@ def test_export_says_what_building_an_fmu_lacks_before_any_work(tmp_path, capsys
     assert not (tmp_path / "x.fmu").exists()
 
 
+@pytest.mark.parametrize("platform, maxsize", [("darwin", 2**63 - 1), ("win32", 2**63 - 1), ("linux", 2**31 - 1)])
+def test_an_fmu_is_built_on_64_bit_linux_only(monkeypatch, platform, maxsize):
+    """``check_fmu_tools``: another system on 64 bits, or Linux on 32, is refused (the FMU's one binary is
+    linux64), before fmpy or a compiler is looked for."""
+    from rhc.export import fmu
+
+    monkeypatch.setattr(fmu.sys, "platform", platform)
+    monkeypatch.setattr(fmu.sys, "maxsize", maxsize)
+    with pytest.raises(RuntimeError, match="rhc.export builds the FMU's linux64 binary only"):
+        fmu.check_fmu_tools()
+
+
 def test_an_mii_reduction_on_a_handful_of_open_loop_interruptions_is_flagged():
     """1 interruption a minute over 2 x 150 s is 5 of them (flagged, fewer than 10); 4 a minute is 20 (not);
     no MII measured, no note."""
@@ -712,6 +724,22 @@ def test_rrs_horizon_study_states_n10_against_n1_from_its_own_summary(tmp_path, 
     assert (f"load model, N = 10 vs N = 1: {r1:.1f} % -> {r10:.1f} %, {r10 - r1:+.1f} points "
             f"({100 * (r10 - r1) / r1:+.1f} % relative); slides: about +10 %") in out
     assert (tmp_path / "horizon_study.png").exists()
+
+
+@pytest.mark.parametrize("name", ["naval", "container"])
+def test_the_built_in_hulls_are_directionally_stable_at_their_first_scenarios_speed(name):
+    """Every eigenvalue of the sway-roll-yaw block of the linearisation (numpy) has a negative real part, the
+    container ship's slowest within 0.01 1/s of zero: ``rrs vessels --check`` calls each stable."""
+    from plant.hulls.interface import load_vessel
+    from plant.hulls.linearize import lateral_model
+    from plant.scenarios import default_scenario, scenario
+    from rhc.studies.cli.vessels import _steering
+
+    vessel, rudder = load_vessel(name)
+    speed = scenario(default_scenario(name)).speed
+    top = np.linalg.eigvals(lateral_model(vessel, rudder, speed)[0][:4, :4]).real.max()
+    assert top < 0 and (name != "container" or top > -0.01)
+    assert _steering(vessel, rudder, speed).startswith(f"directionally stable at {speed / (1852 / 3600):.3g} kn")
 
 
 @pytest.mark.parametrize("dims, stable", [

@@ -287,6 +287,7 @@ def test_a_calm_seas_roll_logged_in_degrees_is_refused_by_its_rate(tmp_path):
     read_record(str(path), 0.25, 30.0)
     deg = y.copy()
     deg[:, 2] = np.degrees(deg[:, 2])
+    deg[5, 2] = deg[4, 2]  # a sample repeated: one period with no change does not switch the checks off
     assert np.nanmax(np.abs(deg[:, 2])) < 2 * np.pi and ratio(deg, 0, 2) < 0.0175
     _write(path, deg, u)
     with pytest.raises(ValueError, match=rf"log.csv: the RMS of p is {ratio(deg, 0, 2):.3g} times that of phi's "
