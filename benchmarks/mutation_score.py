@@ -116,6 +116,12 @@ MODULES = {
     "plant/seakeeping.py": ("test_seakeeping", "test_faults", "test_limits"),
     "plant/sensors/motion.py": ("test_faults", "test_estimation"),
     "plant/simulation.py": ("test_simulation", "test_library"),
+    "plant/scenarios.py": ("test_scenarios", "test_seakeeping"),
+    "plant/units.py": ("test_units", "test_rudder", "test_seaway"),
+    "plant/sea/wave_response.py": ("test_seaway", "test_estimation"),
+    "rhc/studies/operability.py": ("test_operability",),
+    "rhc/studies/preview_feed.py": ("test_preview_feed",),
+    "rhc/studies/runner.py": ("test_runner", "test_simulation", "test_limits"),
 }
 QUICK_MODULE = "rhc/cost.py"
 QUICK_SAMPLE = 3

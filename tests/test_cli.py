@@ -796,3 +796,25 @@ def test_rrs_vessels_check_sails_the_middle_of_the_speed_range_by_default(capsys
     assert main(["vessels", "--check", name]) == 0
     out = capsys.readouterr().out
     assert out.startswith(f"{name} at {middle / (1852 / 3600):.3g} kn ({middle:.4g} m/s): every check passed")
+
+
+@pytest.mark.parametrize("name", ["naval", "container"])
+def test_rrs_vessels_check_takes_both_ends_of_the_speed_range_and_refuses_a_hundredth_of_a_knot_beyond(capsys, name):
+    """The speed range is closed: ``--speed`` at its bottom and its top (in kn, each round-tripping to the range's
+    m/s exactly) passes the checks; 0.01 kn below or above is refused, naming the option and the range."""
+    from plant.hulls.interface import load_vessel
+
+    kn = 1852 / 3600
+    lo, hi = load_vessel(name)[0].speed_range
+    for speed in (lo, hi):
+        assert main(["vessels", "--check", name, "--speed", repr(speed / kn)]) == 0
+        out = capsys.readouterr().out
+        assert out.startswith(f"{name} at {speed / kn:.3g} kn ({speed:.4g} m/s): every check passed")
+    for beyond in (lo / kn - 0.01, hi / kn + 0.01):
+        try:
+            code = main(["vessels", "--check", name, "--speed", repr(beyond)])
+        except SystemExit as exc:
+            code = exc.code
+        err = capsys.readouterr().err
+        assert code == 2 and err.startswith(f"rrs: error: --speed {beyond:g} kn lies outside the {name} model's speed "
+                                            f"range {lo / kn:.3g}-{hi / kn:.3g} kn")

@@ -42,24 +42,33 @@ def test_scenario_names_are_case_insensitive_and_the_disturbance_filter_is_eq_3_
     np.testing.assert_allclose(den, [1.0, 2 * 0.25 * 0.8, 0.64], rtol=1e-15)
     np.testing.assert_allclose(num, [2 * 0.25 * 0.8 * 2.0, 0.0], rtol=1e-15)
     assert abs(complex(H(0.8j))) == pytest.approx(2.0, rel=1e-12)
+    assert abs(complex(disturbance_filter(0.8, 0.25)(0.8j))) == pytest.approx(1.0, rel=1e-12)  # sigma 1 by default
     w = np.linspace(0.1, 3.0, 2901)
     mag = np.abs(H(1j * w))
     assert w[np.argmax(mag)] == pytest.approx(0.8, abs=1e-3) and mag.max() == pytest.approx(2.0, rel=1e-6)
 
 
 def test_each_hull_has_its_first_scenario():
+    """By name, whether the name is a literal or built at run time (as ``sys.argv``'s strings are)."""
     assert default_scenario("naval") == "A" and default_scenario("container") == "S1"
     assert default_scenario("my_ship") == "A"
+    assert default_scenario("".join(["contain", "er"])) == "S1"
     assert set(SCENARIOS) == {"A", "B", "C", "M", "S1", "S2"}
 
 
 def test_the_thesis_grid_is_its_twelve_cells_at_8_m_s_with_their_encounter_frequencies():
     """Periods 6, 8, 10 s by quartering, beam, bow and head seas at 8 m/s (tables 5.1-6.6); each cell's filter
-    is eq. 3.13 at its encounter frequency (eq. 3.19) with lambda 0.25 and peak gain 1."""
+    is eq. 3.13 at its encounter frequency (eq. 3.19) with lambda 0.25 and peak gain 1; thesis tables 5.1-5.3
+    print four of those frequencies to three decimals."""
     grid = thesis_grid()
     assert [(c.period, c.heading_name) for c in grid] == [
         (p, h) for p in (6.0, 8.0, 10.0) for h in ("quartering", "beam", "bow", "head")]
+    degrees = {"quartering": 45, "beam": 90, "bow": 135, "head": 180}
+    printed = {(6.0, "quartering"): 0.415, (6.0, "bow"): 1.679, (8.0, "head"): 1.288, (10.0, "bow"): 0.856}
     for c in grid:
+        assert c.heading == pytest.approx(math.radians(degrees[c.heading_name]), rel=1e-15)
+        if (c.period, c.heading_name) in printed:
+            assert c.omega_e == pytest.approx(printed[(c.period, c.heading_name)], abs=2e-3)
         w = 2 * math.pi / c.period
         assert c.omega_e == pytest.approx(float(encounter_frequency(w, 8.0, c.heading)), rel=1e-15)
         assert c.omega_e == pytest.approx(w - w * w * 8.0 * math.cos(c.heading) / 9.81, rel=1e-12)

@@ -21,7 +21,6 @@ from plant import (
     roll_variance,
     scenario,
     spectral_moment,
-    thesis_grid,
 )
 from plant.sea.spectra import ITTC_TP_OVER_T1
 from plant.units import DEG
@@ -66,11 +65,6 @@ def test_encounter_frequency_mapping():
     sc = scenario("B")
     grid, s = encounter_roll_spectrum(NavalVessel(), Rudder(), sc.speed, sc.sea, np.linspace(0.01, 2.0, 400))
     assert grid[np.argmax(s)] == pytest.approx(0.41, abs=0.04)
-    # Thesis tables 5.1-5.3 list these encounter frequencies at 8 m/s.
-    printed = {(6.0, "quartering"): 0.415, (6.0, "bow"): 1.679, (8.0, "head"): 1.288, (10.0, "bow"): 0.856}
-    for case in thesis_grid():
-        if (case.period, case.heading_name) in printed:
-            assert case.omega_e == pytest.approx(printed[(case.period, case.heading_name)], abs=2e-3)
 
 
 def test_realisation_variance_over_seeds():
@@ -271,3 +265,33 @@ def test_a_sea_refuses_a_bad_argument_with_its_name_and_reason(call, error, mess
 ])
 def test_a_sea_accepts_the_values_on_its_documented_boundaries(call):
     call()
+
+
+@pytest.mark.parametrize("name", ["A", "C"])
+def test_the_encounter_roll_spectrum_holds_the_roll_variance_on_its_default_grid(name):
+    """Every bin's mass is ``S(w) |RO(w)|^2 dw`` summed over the ``w`` that fall in it, so the density times the
+    bins' widths sums to ``int S(w) |RO(w)|^2 dw`` (here by scipy's adaptive ``quad``, 1e-3); the default grid is
+    301 points from 0 to the larger of 3 rad/s and the band's highest encounter frequency (a calm sea's band is
+    0.1-3 rad/s: beam on, its grid ends at 3 rad/s)."""
+    from scipy.integrate import quad
+
+    from plant import roll_response_operator
+
+    sc = scenario(name)
+    vessel, rudder = NavalVessel(), Rudder()
+    grid, s = encounter_roll_spectrum(vessel, rudder, sc.speed, sc.sea)
+    lo, hi = sc.sea.band(1e-7)
+    top = max(3.0, float(np.abs(encounter_frequency(np.linspace(lo, hi, 20000), sc.speed, sc.sea.heading)).max()))
+    assert len(grid) == 301 and grid[0] == 0.0 and grid[-1] == pytest.approx(top, rel=1e-12)
+    edges = np.concatenate(([grid[0]], 0.5 * (grid[1:] + grid[:-1]), [grid[-1]]))
+
+    def density(w):
+        ro = roll_response_operator(vessel, rudder, sc.speed, sc.sea.heading, np.array([w]))
+        return float(sc.sea.density(np.array([w]))[0] * ro[0] ** 2)
+
+    want, err, *_ = quad(density, lo, hi, limit=2000, epsabs=0.0, epsrel=1e-6, full_output=1)
+    assert err < 1e-5 * want
+    assert float(np.sum(s * np.diff(edges))) == pytest.approx(want, rel=1e-3)
+    calm = SeaState(0.0, 7.5, math.pi / 2)
+    grid, s = encounter_roll_spectrum(vessel, rudder, sc.speed, calm)
+    assert len(grid) == 301 and grid[-1] == 3.0 and not np.any(s)

@@ -66,7 +66,8 @@ def encounter_roll_spectrum(vessel: Vessel, rudder, speed: float, sea: SeaState,
 
     The roll variance density ``S(w) |RO(w)|^2 dw`` is accumulated into bins of ``|we|``, which is the
     Jacobian-weighted sum over every ``w`` mapping to the same ``|we|`` without dividing by a vanishing
-    ``d we / d w``. The integral over the grid equals ``roll_variance`` up to binning.
+    ``d we / d w``. The integral over the grid equals ``roll_variance`` up to binning. ``omega_e_grid``
+    defaults to 301 points from 0 to the larger of 3 rad/s and the highest ``|we|`` of the sea's band.
     """
     lo, hi = sea.band(1e-7)
     w = np.linspace(lo, hi, n)
