@@ -1,6 +1,8 @@
 """Operability study: seeding, serial == Dask LocalCluster cells, the criteria, and the physics' sanity (its engine:
 tests/test_engine.py)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -34,6 +36,25 @@ def test_bad_conditions_are_refused():
     assert check_heading_weights([1, 3], [0, 90]).tolist() == [0.25, 0.75]
     with pytest.raises(ValueError, match="roll_rms_deg"):
         Criteria(roll_rms_deg=0)
+
+
+def test_a_sailing_condition_takes_the_ends_of_its_documented_ranges_and_refuses_just_beyond():
+    """Speed within the hull's range (the naval vessel's 1.5-8.7456 m/s, in kn), heading in [0, 180] deg, hs in
+    (0, 20] m and T1 in [2, 30] s, each end as documented; beyond each, the refusal names the range."""
+    kn = 1852 / 3600
+    lo, hi = 1.5 / kn, 17.0
+    for args in ((lo, 0, 20.0, 2.0), (hi, 180, 1e-3, 30.0)):
+        cell = sailing_condition(*args)
+        assert (cell.speed, cell.sea.heading) == (pytest.approx(args[0] * kn, rel=1e-15), math.radians(args[1]))
+        assert (cell.sea.hs, cell.sea.t1) == (args[2], args[3])
+    for args, says in (((lo - 0.01, 90, 2.5, 7.5), r"speed range 2.92-17 kn \(1.5-8.74556 m/s\), got 2.90577 kn"),
+                       ((hi + 0.01, 90, 2.5, 7.5), "got 17.01 kn"),
+                       ((10, 180.01, 2.5, 7.5), r"heading must be in \[0, 180\] deg"),
+                       ((10, 90, 20.01, 7.5), r"hs must be a significant wave height in \(0, 20\] m, got 20.01 m"),
+                       ((10, 90, 2.5, 1.99), r"period must be a mean wave period T1 in \[2, 30\] s, got 1.99 s"),
+                       ((10, 90, 2.5, 30.01), "got 30.01 s")):
+        with pytest.raises(ValueError, match=says):
+            sailing_condition(*args)
 
 
 def test_a_sailing_condition_is_the_named_scenario_of_the_same_sea_speed_and_heading():

@@ -137,3 +137,34 @@ def test_only_a_radar_has_a_coverage_to_state():
     """``radar_coverage`` is None for every other preview setting."""
     for kind in ("none", "exact", "surrogate"):
         assert radar_coverage(replace(ExperimentConfig(), preview=kind)) is None
+
+
+@pytest.mark.parametrize("horizon", [10, 12])
+def test_a_radars_coverage_is_stated_over_the_rhc_horizon_in_seconds(horizon):
+    """``radar_coverage`` is ``RadarPreview.coverage`` over ``N Ts`` seconds (2.5 s and 3 s at 0.25 s) of the
+    configured radar on a seed-0 realisation of 200 components (built here); in case B's quartering sea the
+    radar forecasts no lead within the horizon, and the sentence says so up to that horizon."""
+    config = replace(ExperimentConfig(), preview="radar", scenario=scenario("B"), horizon=horizon,
+                     preview_range=(150.0, 900.0), preview_noise=0.1, preview_window=25.0)
+    sc = config.scenario
+    radar = RadarPreview(WaveRealisation.sample(sc.sea, sc.speed, 0, n_components=200), config.vessel,
+                         config.rudder, 0, range_min=150.0, range_max=900.0, noise=0.1, window=25.0)
+    text = radar_coverage(config)
+    assert text == radar.coverage(horizon * 0.25)
+    assert text.startswith(f"forecasts no lead from 0 to {horizon * 0.25:g} s")
+
+
+def test_a_preview_setting_built_at_run_time_builds_its_sensor(loads):
+    """The setting is compared by value: a "surrogate" built at run time (as ``sys.argv``'s strings are) is the
+    surrogate sensor."""
+    kind = "".join(["surro", "gate"])
+    sensor = make_preview_sensor(replace(ExperimentConfig(), preview=kind), loads, 0)
+    assert isinstance(sensor, SurrogatePreview)
+
+
+def test_a_forecast_of_two_leads_is_interpolated_at_the_correlation_leads():
+    """Two leads are the fewest a line through them needs: 0 and 10 s with roll 0 and 1 give the leads / 10."""
+    sensor = SimpleNamespace(preview=lambda t: SimpleNamespace(lead=np.array([0.0, 10.0]), roll=np.array([0.0, 1.0])))
+    feed = PreviewFeed(_Recorder(), sensor, 0.0, 0.25)
+    feed.step(None)
+    np.testing.assert_allclose(feed.forecasts[0], np.array(CORRELATION_LEADS) / 10.0, rtol=1e-15)

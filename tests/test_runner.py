@@ -3,6 +3,8 @@ summaries' means, deviations and sums."""
 
 import math
 
+import control
+import numpy as np
 import pytest
 
 
@@ -51,3 +53,103 @@ def test_a_study_refuses_no_realisation_and_an_unknown_keep_results():
         run_study(("A",), ("open",), realisations=0)
     with pytest.raises(ValueError, match=r"keep_results must be 'none', 'first'"):
         run_study(("A",), ("open",), keep_results="some")
+
+
+# Thesis tables 5.1-6.6 [Macovez2008] as printed: "heading w_e RMS RSR" per wave period, one line per table.
+_PRINTED = {
+    ("cheap", 6): "Quartering 0.415 12 21 Beam 1.047 65 88 Bow 1.679 26 45 Head 1.941 14 25",
+    ("cheap", 8): "Quartering 0.429 18 33 Beam 0.785 66 88 Bow 1.141 63 86 Head 1.288 57 81",
+    ("cheap", 10): "Quartering 0.407 10 18 Beam 0.628 57 81 Bow 0.856 68 90 Head 0.950 67 89",
+    ("notch", 6): "Quartering 0.415 21 37 Beam 1.047 60 84 Bow 1.679 36 54 Head 1.941 21 38",
+    ("notch", 8): "Quartering 0.429 25 44 Beam 0.785 61 84 Bow 1.141 57 82 Head 1.288 53 78",
+    ("notch", 10): "Quartering 0.407 19 35 Beam 0.628 56 81 Bow 0.856 62 85 Head 0.950 61 85",
+    ("double-notch", 6): "Quartering 0.415 34 56 Beam 1.047 56 81 Bow 1.679 43 68 Head 1.941 33 56",
+    ("double-notch", 8): "Quartering 0.429 36 59 Beam 0.785 55 80 Bow 1.141 55 80 Head 1.288 54 79",
+    ("double-notch", 10): "Quartering 0.407 32 54 Beam 0.628 52 76 Bow 0.856 55 80 Head 0.950 56 81",
+}
+
+
+def _printed_cells():
+    for (design, period), line in _PRINTED.items():
+        words = line.split()
+        for i in range(0, len(words), 4):
+            yield design, period, words[i].lower(), float(words[i + 1]), int(words[i + 2]), int(words[i + 3])
+
+
+def test_the_thesis_tables_are_as_printed():
+    """``THESIS_TABLES`` holds tables 5.1-6.6's (RMS, RSR) per design, period and heading, as printed."""
+    from rhc.studies.runner import THESIS_TABLES
+
+    cells = list(_printed_cells())
+    assert len(cells) == 36
+    for design, period, heading, _, rms, rsr in cells:
+        assert THESIS_TABLES[design][(period, heading)] == (rms, rsr), (design, period, heading)
+    assert sum(len(t) for t in THESIS_TABLES.values()) == 36
+
+
+def test_the_thesis_grid_table_is_each_designs_variance_ratio_by_a_frequency_integral():
+    """Each cell of ``thesis_grid_table``: the variance reduction ``1 - int |S H|^2 dw / int |H|^2 dw`` with
+    ``S = 1 / (1 + C G)`` formed here from the design's and the plant's frequency responses and integrated by
+    scipy's ``quad`` (the table uses Lyapunov equations), through eq. 2.13 and through the naval vessel's
+    linearisation at 15 kn; the RMS reduction from the same ratio, the narrowband limit ``1 - |S(j w0)|``, the
+    printed figures of the cell and its encounter frequency (eq. 3.19) as printed, to 1e-3 rad/s."""
+    from scipy.integrate import quad
+
+    from plant import NavalVessel, rudder_to_roll, thesis_rudder_to_roll
+    from plant.scenarios import SERVICE_SPEED
+    from rhc.comparators import thesis_design
+    from rhc.studies.runner import thesis_grid_table
+
+    def response(tf, w):
+        num, den = (np.ravel(c) for c in control.tfdata(tf))
+        return np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+
+    G = thesis_rudder_to_roll()
+    vessel = NavalVessel()
+    hull = rudder_to_roll(vessel, vessel.default_rudder(), SERVICE_SPEED)
+    designs = {name: thesis_design(name, G)[0] for name in ("cheap", "notch", "double-notch")}
+    rows = {(int(r["period_s"]), r["heading"]): r for r in thesis_grid_table()}
+    assert len(rows) == 12
+    for design, period, heading, we, rms, rsr in _printed_cells():
+        row = rows[(period, heading)]
+        # The 10 s quartering sea is printed 0.407 rad/s; eq. 3.19 at 8 m/s gives 0.4007 (the others agree to 1e-3).
+        assert row["omega_e"] == pytest.approx(0.4007 if (period, heading) == (10, "quartering") else we, abs=1e-3)
+        w0, lam = row["omega_e"], 0.25
+        H = control.tf([2 * lam * w0, 0.0], [1.0, 2 * lam * w0, w0 * w0])
+
+        def power(w, plant=None):
+            h = response(H, w)
+            if plant is not None:
+                h = h / (1.0 + response(designs[design], w) * response(plant, w))
+            return float(abs(h) ** 2)
+
+        kw = dict(points=[w0], limit=500, epsabs=0.0, epsrel=1e-10)
+        off = quad(power, 0.0, 50 * w0, **kw)[0] + quad(power, 50 * w0, np.inf, limit=500)[0]
+        ratio = {}
+        for key, plant in (("var_pct", G), ("hull_var_pct", hull)):
+            on = quad(power, 0.0, 50 * w0, args=(plant,), **kw)[0] + quad(power, 50 * w0, np.inf, args=(plant,),
+                                                                         limit=500)[0]
+            ratio[key] = on / off
+        cell = row[design]
+        assert cell["var_pct"] == pytest.approx(100 * (1 - ratio["var_pct"]), abs=1e-6)
+        assert cell["hull_var_pct"] == pytest.approx(100 * (1 - ratio["hull_var_pct"]), abs=1e-6)
+        assert cell["rms_pct"] == pytest.approx(100 * (1 - math.sqrt(ratio["var_pct"])), abs=1e-6)
+        narrow = 100 * (1 - abs(1 / (1 + response(designs[design], w0) * response(G, w0))))
+        assert cell["narrowband_rms_pct"] == pytest.approx(narrow, abs=1e-9)
+        assert (cell["thesis_rms_pct"], cell["thesis_var_pct"]) == (rms, rsr)
+
+
+def test_the_slides_figures_and_the_studys_documented_defaults():
+    """The slides [DeDona2004] report roll RMS reductions of 55-60 % and MII reductions of 80-90 % for case A
+    (over 20 realisations), and N = 10 improving the roll reduction by 10 % over N = 1; ``run_study`` runs
+    five realisations of case A with every controller and seed 0 unless told otherwise."""
+    import inspect
+
+    from rhc.studies.experiment import CONTROLLERS
+    from rhc.studies.runner import SLIDES_CASE_A, run_study
+
+    assert SLIDES_CASE_A == {"roll_rms_reduction_pct": (55.0, 60.0), "mii_reduction_pct": (80.0, 90.0),
+                             "n10_over_n1_pct": 10.0}
+    p = inspect.signature(run_study).parameters
+    assert (p["scenarios"].default, p["controllers"].default) == (("A",), CONTROLLERS)
+    assert (p["realisations"].default, p["seed"].default, p["horizons"].default) == (5, 0, None)

@@ -46,7 +46,7 @@ def radar_coverage(config) -> str | None:
     """``RadarPreview.coverage`` of ``config``'s radar (None for another preview) over the RHC's horizon: which
     leads it forecasts in the sea and at the speed ``config`` sails, and, where none within the horizon, why.
     The zone depends on the sea's spectrum, the speed and heading and the radar's geometry, not on the
-    realisation (a seed-0 one is drawn)."""
+    realisation (a seed-0 one of 200 components is drawn)."""
     if config.preview != "radar":
         return None
     from plant.sea.seaway import WaveRealisation

@@ -185,7 +185,8 @@ def run_study(scenarios=("A",), controllers=CONTROLLERS, horizons=None, realisat
               workers: int | None = None, base: ExperimentConfig | None = None, rudder_area: float | None = None,
               keep_results: str = "none", progress=None, disturbances=None, bound: bool = False,
               scheduler: str = "local", engine: Engine | None = None, on_realisation=None) -> dict:
-    """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations.
+    """Run ``controllers`` (RHC at each horizon and disturbance model) on ``realisations`` realisations (5 by
+    default) of each of ``scenarios`` (case A by default).
 
     ``disturbances`` defaults to the base config's model and ``horizons`` to its ``rhc_horizon``; summary keys
     are tuples ``(scenario, controller, disturbance, horizon)`` (``None`` for the last two of a comparator).
