@@ -117,10 +117,10 @@ def test_the_thesis_grid_table_is_each_designs_variance_ratio_by_a_frequency_int
         w0, lam = row["omega_e"], 0.25
         H = control.tf([2 * lam * w0, 0.0], [1.0, 2 * lam * w0, w0 * w0])
 
-        def power(w, plant=None):
+        def power(w, plant=None, H=H, C=designs[design]):
             h = response(H, w)
             if plant is not None:
-                h = h / (1.0 + response(designs[design], w) * response(plant, w))
+                h = h / (1.0 + response(C, w) * response(plant, w))
             return float(abs(h) ** 2)
 
         kw = dict(points=[w0], limit=500, epsabs=0.0, epsrel=1e-10)
