@@ -101,7 +101,7 @@ MODULES = {
     "estimation/forecast.py": ("test_load_filter", "test_estimation"),
     "estimation/load_filter.py": ("test_load_filter", "test_adaptive", "test_preview"),
     "estimation/shaping_filter.py": ("test_estimation",),
-    "plant/hulls/interface.py": ("test_user_hull", "test_own_hull", "test_settings"),
+    "plant/hulls/interface.py": ("test_hull_interface", "test_user_hull", "test_own_hull", "test_settings"),
     "plant/hulls/linearize.py": ("test_vessel", "test_container", "test_comparators", "test_settings", "test_limits"),
     "plant/hulls/checks.py": ("test_user_hull", "test_own_hull", "test_settings"),
     "plant/hulls/template.py": ("test_settings", "test_own_hull"),

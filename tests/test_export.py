@@ -7,6 +7,7 @@ the same (q, l, u, warm start), the filter on the same measurements and commands
 measurements.
 """
 
+import ctypes
 import json
 import math
 import os
@@ -359,7 +360,7 @@ def test_what_the_c_step_does_not_cover_is_refused(noise):
 
 def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     """The FMU (rhc.export.fmu) in fmpy: valid, the Python commands on the same inputs, the period the only
-    step, one instance per process."""
+    step, one instance at a time per process (a freed one makes room for the next)."""
     if find_compiler() is None:
         _unavailable("no C compiler found (cc, gcc or clang; or CC)")
     try:
@@ -398,6 +399,9 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
 
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="rrs")
+    library = Path(fmu.unzipDirectory) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    # Held open here, the library stays loaded when fmpy closes it, as in a master that keeps it between runs.
+    kept = ctypes.CDLL(str(library))
     fmu.instantiate()
     try:
         second = FMU2Slave(guid=md.guid, unzipDirectory=fmu.unzipDirectory,
@@ -443,6 +447,12 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     finally:
         fmu.terminate()
         fmu.freeInstance()
+    # One instance at a time, not one per load: a freed instance makes room for the next.
+    again = FMU2Slave(guid=md.guid, unzipDirectory=fmu.unzipDirectory, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="again")
+    again.instantiate()
+    again.freeInstance()
+    del kept
     # libcosim (the OSP master) runs the FMU on the same inputs, set by its override manipulator: the same commands.
     assert _libcosim_commands(path, desc.Ts, record, tmp_path) == commands
     # A host without Python (tests/data/fmu_host.c) loads the FMU's library and gives the same commands.
@@ -456,7 +466,6 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
                                          0.0 if u_prev is None else u_prev, int(psi_ref is not None),
                                          0.0 if psi_ref is None else psi_ref])))
     (tmp_path / "inputs.txt").write_text("\n".join(lines) + "\n")
-    library = Path(fmu.unzipDirectory) / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
     out = subprocess.run([str(host), str(library), md.guid, repr(desc.Ts), str(tmp_path / "inputs.txt")],
                          capture_output=True, text=True, check=True).stdout
     assert [float(v) for v in out.split()] == commands

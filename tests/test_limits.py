@@ -17,8 +17,11 @@ def short_realisation():
     return Realisation(replace(ExperimentConfig(), duration=10.0, identification_time=60.0), 3)
 
 
-def test_linear_plan_equals_an_independent_dense_qp(short_realisation):
-    real = short_realisation
+@pytest.mark.parametrize("seed, first_move", [(3, -1.0), (11, 1.0)])
+def test_linear_plan_equals_an_independent_dense_qp(short_realisation, seed, first_move):
+    """The bound's plan is the dense QP's (quadprog), whose first move from the hand-over command ``c_prev``
+    binds at the rate limit: downward in realisation 3, upward in realisation 11 (from -1.65 deg)."""
+    real = short_realisation if seed == 3 else Realisation(short_realisation.config, seed)
     cfg = real.config
     bound = ClairvoyantBound(real)
     plan = bound.solve(iterations=0).commands
@@ -50,6 +53,8 @@ def test_linear_plan_equals_an_independent_dense_qp(short_realisation):
     cost = lambda c: 0.5 * c @ P @ c + q @ c  # noqa: E731
     assert cost(plan) == pytest.approx(cost(ref), rel=1e-6)
     assert np.sum(np.abs(np.diff(np.concatenate(([c_prev], ref)))) > cfg.rate * cfg.Ts - 1e-9) > 0  # rate binds
+    assert (ref[0] - c_prev) / (cfg.rate * cfg.Ts) == pytest.approx(first_move, abs=1e-6)
+    assert abs(c_prev) > 1e-3 and (plan[0] - c_prev) / (cfg.rate * cfg.Ts) == pytest.approx(first_move, abs=1e-6)
 
 
 @pytest.mark.parametrize("seed", [0, 1])

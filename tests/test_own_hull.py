@@ -107,58 +107,6 @@ def test_rrs_runs_the_user_s_hull(tmp_path, capsys):
     assert "cannot import" in capsys.readouterr().err
 
 
-def test_the_deck_point_of_the_measures_is_the_hull_s_own():
-    """The MII and the lateral force are measured where the hull says (its ``deck_point``), at the documented
-    centreline point 5 m above the origin when it says nothing, and at the naval vessel's CG station (3.38 m
-    aft of its origin) on the naval vessel; a malformed point is refused naming the member."""
-    from dataclasses import replace
-
-    from plant import NavalVessel
-    from plant.hulls.interface import DECK_POINT, deck_point
-
-    assert DECK_POINT == (0.0, -5.0)
-    hull = LinearHull()
-    sc = Scenario("own", SeaState(2.5, 8.0, math.radians(90.0)), 6.0)
-    assert ExperimentConfig(vessel=hull, scenario=sc).deck_point == (0.0, -5.0)
-    assert ExperimentConfig(vessel=NavalVessel()).deck_point == (-3.38, -5.0)
-
-    assert ExperimentConfig(vessel=LinearHull(deck_point=(12.0, -9.5)), scenario=sc).deck_point == (12.0, -9.5)
-    assert replace(ExperimentConfig(vessel=hull, scenario=sc), deck_point=(1, -2)).deck_point == (1.0, -2.0)
-
-    class Bare:  # a protocol-only hull without the optional member, and one whose member is malformed
-        pass
-
-    assert deck_point(Bare()) == DECK_POINT
-    bad = Bare()
-    bad.deck_point = "bridge"
-    with pytest.raises(ValueError, match=r"Bare.deck_point must be \(x, z\) in m, got 'bridge'"):
-        deck_point(bad)
-    for point in ((float("nan"), -5.0), (0.0, float("inf"))):
-        bad.deck_point = point
-        with pytest.raises(ValueError, match=r"Bare.deck_point must be finite \(x, z\) in m"):
-            deck_point(bad)
-
-
-def test_another_hull_s_rudder_is_refused_by_name_and_none_is_the_hull_s_own():
-    """The naval vessel's ``Rudder()`` given to a ``LinearHull`` (whose methods read a ``TemplateRudder``) is
-    refused where the package first meets it - the linearisation, the simulator, the wave loads - naming both
-    kinds; None takes the hull's own, the same model as passing it."""
-    from plant import Rudder, ShipSimulator
-    from plant.hulls.interface import wave_gain
-    from rhc.model import ship_load_model
-
-    hull = LinearHull()
-    want = r"rudder is a Rudder, not the template's kind \(TemplateRudder\): pass the rudder load_vessel returned"
-    for call in (lambda r: ship_load_model(hull, r, 6.0, yaw=True), lambda r: ShipSimulator(hull, r, 6.0),
-                 lambda r: wave_gain(hull, r, 6.0, 1.5, np.array([0.5]))):
-        with pytest.raises(ValueError, match=want):
-            call(Rudder())
-        call(None)
-    own = ship_load_model(hull, hull.default_rudder(), 6.0, yaw=True)
-    for a, b in zip(ship_load_model(hull, None, 6.0, yaw=True), own, strict=True):
-        np.testing.assert_array_equal(a, b)
-
-
 def test_a_subclass_that_is_not_a_dataclass_or_keeps_the_template_name_is_refused():
     """The two silent slips of a hull file: values on a plain subclass (the dataclass __init__ would write the
     template's over them, GM 1.1 for the 2.5 written) and the template's name carried into tables."""
@@ -269,6 +217,27 @@ def test_the_templates_model_is_clarke_83_dimensioned_as_mss_does_with_the_docum
                                 "max_rate": pytest.approx(10 * DEG, rel=1e-15), "time_constant": 0.4}
     assert (hull.rho, hull.g) == (1025.0, 9.81)
     assert "default 30 deg,\n        10 deg/s and 0.4 s" in LinearHull.__doc__ and "default 1025" in LinearHull.__doc__
+
+
+def test_the_templates_wave_moment_is_the_long_wave_roll_moment_by_hand():
+    """``LinearHull.wave_gain``: no sway force or yaw moment, and the roll moment per metre of wave amplitude
+    ``j r_e rho g nabla GM k sin(chi) sin(x) / x`` with ``x = k L cos(chi) / 2`` and ``k = omega^2 / g`` (the
+    module docstring), by hand with ``math.sin`` at headings and frequencies where ``x`` passes pi (the moment's
+    sign turns) and where it is 0 (beam seas: no cancellation along the hull)."""
+    hull = LinearHull(name="psv", length=89.0, beam=20.0, draught=6.5, block_coefficient=0.658, GM=3.0, KG=7.8,
+                      speed_range=(2.0, 7.5), effective_slope=0.7)
+    w = np.array([0.3, 0.6, 0.9, 1.2, 1.5])
+    for chi in (math.pi / 2, math.pi / 3, 3 * math.pi / 4, 0.2):
+        got = hull.wave_gain(hull.rudder, 6.0, chi, w)
+        assert got.shape == (3, 5) and not np.any(got[[0, 2]])
+        for i, wi in enumerate(w):
+            k = wi * wi / 9.81
+            x = 0.5 * k * 89.0 * math.cos(chi)
+            sinc = 1.0 if x == 0.0 else math.sin(x) / x
+            want = 0.7 * 1025.0 * 9.81 * hull.displacement * 3.0 * k * math.sin(chi) * sinc
+            assert got[1, i] == pytest.approx(1j * want, rel=1e-12, abs=1e-9 * abs(want) + 1e-12)
+    x_top = 0.5 * 1.5**2 / 9.81 * 89.0 * math.cos(0.2)
+    assert x_top > math.pi and hull.wave_gain(hull.rudder, 6.0, 0.2, np.array([1.5]))[1, 0].imag < 0
 
 
 @pytest.mark.parametrize("key, most", [("max_angle", math.pi / 2), ("max_rate", 1.0)])

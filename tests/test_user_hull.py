@@ -217,43 +217,6 @@ def test_a_rudder_rate_between_1_and_pi_over_2_rad_s_is_refused_too(tmp_path, cl
         check_vessel(vessel, rudder, 6.0)
 
 
-def test_wave_gains_of_the_wrong_shape_or_values_are_named_as_such():
-    """Through ``plant.hulls.interface.wave_gain``: a (2, n) array is a shape error, NaN and text are bad values;
-    a (3, n) finite real array is taken, as complex."""
-    from plant.hulls import LinearHull
-    from plant.hulls.interface import wave_gain
-
-    w = np.array([0.3, 0.6, 0.9])
-    for bad, got in ((np.ones((2, 3)), "got shape (2, 3)"), (np.full((3, 3), np.nan), "got non-finite or "
-                     "non-numeric values"), (np.full((3, 3), "x"), "got non-finite or non-numeric values")):
-        class Bad(LinearHull):
-            def wave_gain(self, rudder, speed, heading, omega, bad=bad):
-                return bad
-
-        with pytest.raises(ValueError) as exc:
-            wave_gain(Bad(name="bad"), None, 6.0, 1.5, w)
-        assert str(exc.value).endswith(got), str(exc.value)
-
-    class Real(LinearHull):
-        def wave_gain(self, rudder, speed, heading, omega):
-            return np.ones((3, np.size(omega)))
-
-    g = wave_gain(Real(name="real"), None, 6.0, 1.5, w)
-    assert g.dtype == complex and np.all(g == 1.0)
-
-
-def test_check_speed_takes_the_range_s_ends_and_nothing_beyond():
-    from plant import NavalVessel
-    from plant.hulls.interface import check_speed
-
-    naval = NavalVessel()
-    lo, hi = naval.speed_range
-    assert (check_speed(naval, lo), check_speed(naval, hi)) == (lo, hi)
-    for speed in (lo - 1e-9, hi + 1e-9, float("nan"), "fast"):
-        with pytest.raises(ValueError, match=r"lies outside the naval model's validity range \[1.5, 8.74556\] m/s"):
-            check_speed(naval, speed)
-
-
 def test_a_module_that_fails_its_own_import_is_told_apart_from_one_not_found(tmp_path, monkeypatch,
                                                                             clean_modules):
     """A hull module on the path that imports a missing package reports that import, not "cannot import";
@@ -414,13 +377,6 @@ def test_a_hull_class_that_raises_when_built_is_one_line_with_its_place(tmp_path
     with pytest.raises(ValueError, match=r"vessel '.*hull_raises.py:Broken': Broken\(\) raised RuntimeError: GM not "
                                          r"set yet \(.*hull_raises.py, line 3"):
         load_vessel(f"{tmp_path / 'hull_raises.py'}:Broken")
-
-
-def test_the_vessel_protocol_can_be_checked_at_run_time():
-    """``Vessel`` is a runtime-checkable protocol: ``isinstance`` tells a hull from what is not one."""
-    from plant import NavalVessel
-
-    assert isinstance(NavalVessel(), Vessel) and not isinstance(object(), Vessel)
 
 
 ZERO_GAIN = np.zeros(3)
