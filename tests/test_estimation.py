@@ -428,6 +428,37 @@ def test_clear_counters_zeroes_the_counts_and_keeps_the_estimate_and_the_screeni
     assert kf._nu_var == nu_var and kf._since_reset == since == 39
 
 
+def test_a_reset_restarts_the_estimate_and_every_count_each_time():
+    """``reset()`` (as its docstring says): the estimate zero with the steady-state prior covariance, the
+    counters and the rejected channels from zero, the samples since the reset from zero; and so after every
+    faulty record, not only the first (here two, each with a skipped update, a dropout and an out-of-range
+    value); ``reset(x0, P0)`` starts from those."""
+    rng = np.random.default_rng(4)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    prior = kf.P.copy()
+    for _ in range(2):
+        for k in range(30):
+            y = None if k == 5 else rng.normal(scale=0.05, size=4)
+            if k == 12:
+                y[1] = np.nan
+            if k == 29:
+                y[2] = 3.0
+            kf.update(y)
+            kf.predict(float(rng.normal(scale=0.01)))
+        assert (kf.skipped_updates, kf.rejections["nonfinite"], kf.rejections["out_of_range"]) == (1, 1, 1)
+        assert kf.last_rejected[2] and kf._since_reset == 29
+        kf.reset()
+        assert kf.skipped_updates == kf.partial_updates == 0 and set(kf.rejections.values()) == {0}
+        assert not kf.last_rejected.any() and kf._since_reset == 0
+        np.testing.assert_array_equal(kf.x, np.zeros(model.A.shape[0]))
+        np.testing.assert_array_equal(kf.P, prior)
+    x0, P0 = np.full(model.A.shape[0], 0.01), 2.0 * prior
+    kf.reset(x0, P0)
+    np.testing.assert_array_equal(kf.x, x0)
+    np.testing.assert_array_equal(kf.P, P0)
+
+
 @pytest.mark.parametrize("start", ["stationary", "inflated"])
 def test_the_gate_opens_on_the_sample_after_reinit_after_samples(start):
     """``REINIT_AFTER`` = 8: after a reset, a 20-sigma outlier is let in as the 8th sample and gated (the whole
