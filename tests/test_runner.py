@@ -153,3 +153,31 @@ def test_the_slides_figures_and_the_studys_documented_defaults():
     p = inspect.signature(run_study).parameters
     assert (p["scenarios"].default, p["controllers"].default) == (("A",), CONTROLLERS)
     assert (p["realisations"].default, p["seed"].default, p["horizons"].default) == (5, 0, None)
+
+
+def test_a_study_keeps_the_time_series_it_is_told_to_and_the_model_of_realisation_0():
+    """``keep_results``: "first" keeps realisation 0's time series only, "all" every realisation's, "none" (the
+    default) none; ``models`` holds realisation 0's identified roll spectrum on 300 points of 0.05-3 rad/s,
+    the one computed here from a realisation of the same seed."""
+    from dataclasses import replace
+
+    from rhc.model import roll_spectrum
+    from rhc.studies.experiment import ExperimentConfig, Realisation
+    from rhc.studies.runner import run_study
+
+    base = replace(ExperimentConfig(), duration=10.0, identification_time=60.0)
+    first = run_study(("A",), ("open", "rhc"), realisations=2, seed=5, workers=1, base=base, keep_results="first")
+    assert set(first["results"]) == {("A", 0), ("A", 1)}
+    assert first["results"][("A", 0)] and first["results"][("A", 1)] == {}
+    every = run_study(("A",), ("open",), realisations=2, seed=5, workers=1, base=base, keep_results="all")
+    assert all(every["results"][("A", i)] for i in (0, 1)) and every["models"] == {}
+    none = run_study(("A",), ("open",), realisations=2, seed=5, workers=1, base=base)
+    assert none["results"] == {("A", 0): {}, ("A", 1): {}}
+    real = Realisation(base, 5)
+    real.evaluate("rhc")
+    omega = np.linspace(0.05, 3.0, 300)
+    want = roll_spectrum(real.controller("rhc").model, real.estimator("load").process_noise_covariance(), omega)
+    model = first["models"]["A"]
+    assert model["disturbance"] == "load"
+    np.testing.assert_array_equal(model["omega"], omega)
+    np.testing.assert_allclose(model["roll_psd"], want, rtol=1e-12)

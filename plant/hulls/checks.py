@@ -58,7 +58,7 @@ def _fail(quantity: str, value: float, expected: str, vessel: Vessel, speed: flo
 def check_vessel(vessel: Vessel, rudder=None, speed: float | None = None) -> dict:
     """Check that ``vessel`` behaves as a ship at ``speed`` (m/s; default mid-range), or raise ``ValueError``.
 
-    The checks are those of the module docstring, shown below.
+    The checks are those of the module docstring (``help(plant.hulls.checks)``; on the API page it follows).
 
     Returns
     -------
