@@ -36,7 +36,18 @@ SERVICE_SPEED = knots_to_ms(15.0)
 
 @dataclass(frozen=True)
 class Scenario:
-    """A sea state met at a ship speed; ``vessel`` names the hull it was chosen for (any hull can sail it)."""
+    """A sea state met at a ship speed; ``vessel`` names the hull it was chosen for (any hull can sail it).
+
+    Attributes
+    ----------
+    name : str
+    sea : SeaState
+        Hs (m), T1 (s), heading (rad: 0 following, pi / 2 beam, pi head seas) and spectrum.
+    speed : float
+        Ship speed (m/s; ``rrs --speed`` is in knots: ``plant.units.knots_to_ms``).
+    vessel : str
+        The hull the scenario was chosen for (``"naval"``, ``"container"``).
+    """
 
     name: str
     sea: SeaState

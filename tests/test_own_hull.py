@@ -137,11 +137,16 @@ def test_a_subclass_that_is_not_a_dataclass_or_keeps_the_template_name_is_refuse
 def test_a_speed_range_that_looks_like_knots_is_warned_of_by_its_froude_number():
     """Top speed 20 "m/s" on 120 m is Froude number 20 / sqrt(9.81 * 120) = 0.583 (> 0.45); the template's own
     11 m/s on 90 m is 0.370 and passes quietly. The warning quotes the number to 3 digits, so one just past 0.45
-    does not read as 0.45 (15.6 m/s on 120 m: 0.455)."""
+    does not read as 0.45 (15.6 m/s on 120 m: 0.455), and says the top speed in knots (1852 / 3600 m/s a knot) and,
+    were it given in knots, in m/s: a fast hull given right tells itself from one given in knots."""
     import warnings
 
-    with pytest.warns(UserWarning, match=r"Froude number 0\.583 on 120 m"):
+    with pytest.warns(UserWarning) as caught:
         LinearHull(length=120.0, speed_range=(8.0, 20.0))
+    text = str(caught[0].message)
+    assert text.startswith(f"LinearHull.speed_range tops out at 20 m/s ({20 / (1852 / 3600):.3g} kn), Froude number "
+                           "0.583 on 120 m: beyond 0.45")
+    assert text.endswith(f"if 20 is the top speed in kn, give {20 * 1852 / 3600:.4g} m/s") and "38.9 kn" in text
     with pytest.warns(UserWarning, match=r"Froude number 0\.455 on 120 m: beyond 0\.45 "):
         LinearHull(length=120.0, speed_range=(8.0, 15.6))
     with warnings.catch_warnings():

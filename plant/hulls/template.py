@@ -60,6 +60,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from plant.units import KNOT
+
 _DEG = math.pi / 180.0
 # A Froude number U / sqrt(g L) beyond which the top of a speed range is warned of: displacement hulls sail below
 # about 0.4; a range typed in knots lands around 0.5-0.6 (a 120 m hull at 20 "m/s": 0.58).
@@ -230,9 +232,10 @@ class LinearHull:
                              f"{self.speed_range!r}")
         froude = hi / math.sqrt(self.g * self.length)
         if froude > FROUDE_WARNING:
-            warnings.warn(f"{cls}.speed_range tops out at {hi:g} m/s, Froude number {froude:.3g} on {self.length:g} m: "
-                          f"beyond {FROUDE_WARNING:g} a displacement hull's regressions (Clarke et al. 1983) are "
-                          "stretched; speed_range is in m/s (1 kn = 0.5144 m/s)", UserWarning, stacklevel=3)
+            warnings.warn(f"{cls}.speed_range tops out at {hi:g} m/s ({hi / KNOT:.3g} kn), Froude number {froude:.3g} "
+                          f"on {self.length:g} m: beyond {FROUDE_WARNING:g} a displacement hull's regressions (Clarke "
+                          f"et al. 1983) are stretched; if {hi:g} is the top speed in kn, give {hi * KNOT:.4g} m/s",
+                          UserWarning, stacklevel=3)
         if not self.block_coefficient <= 1.0:
             raise ValueError(f"{type(self).__name__}.block_coefficient must be in (0, 1], got "
                              f"{self.block_coefficient}")
