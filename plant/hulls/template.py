@@ -60,9 +60,9 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from plant.units import KNOT
-
+# plant.units' DEG and KNOT restated: the template imports nothing of the package, so that it can be copied alone.
 _DEG = math.pi / 180.0
+_KNOT = 1852.0 / 3600.0
 # A Froude number U / sqrt(g L) beyond which the top of a speed range is warned of: displacement hulls sail below
 # about 0.4; a range typed in knots lands around 0.5-0.6 (a 120 m hull at 20 "m/s": 0.58).
 FROUDE_WARNING = 0.45
@@ -232,9 +232,9 @@ class LinearHull:
                              f"{self.speed_range!r}")
         froude = hi / math.sqrt(self.g * self.length)
         if froude > FROUDE_WARNING:
-            warnings.warn(f"{cls}.speed_range tops out at {hi:g} m/s ({hi / KNOT:.3g} kn), Froude number {froude:.3g} "
+            warnings.warn(f"{cls}.speed_range tops out at {hi:g} m/s ({hi / _KNOT:.3g} kn), Froude number {froude:.3g} "
                           f"on {self.length:g} m: beyond {FROUDE_WARNING:g} a displacement hull's regressions (Clarke "
-                          f"et al. 1983) are stretched; if {hi:g} is the top speed in kn, give {hi * KNOT:.4g} m/s",
+                          f"et al. 1983) are stretched; if {hi:g} is the top speed in kn, give {hi * _KNOT:.4g} m/s",
                           UserWarning, stacklevel=3)
         if not self.block_coefficient <= 1.0:
             raise ValueError(f"{type(self).__name__}.block_coefficient must be in (0, 1], got "
