@@ -87,14 +87,20 @@ def roll_spectra(runs: dict, path, model: dict | None = None, title: str = "") -
 
 
 def reductions_bar(summary: dict, path, title: str = "") -> None:
-    """Bar chart of roll RMS and MII reductions (mean, error bar 1 SD over realisations) per controller."""
+    """Bar chart of roll RMS and MII reductions (mean, error bar 1 SD over realisations, cut at 100 %) per
+    controller, and the clairvoyant bound's mean roll RMS reduction where the summary holds it."""
     names = list(summary)
     x = np.arange(len(names))
     fig, ax = plt.subplots(figsize=(8, 4))
     for k, (field, label) in enumerate((("roll_rms_reduction_pct", "Roll RMS"), ("mii_reduction_pct", "MII"))):
-        vals = [summary[n][field] if summary[n][field] is not None else np.nan for n in names]
-        errs = [summary[n].get(field + "_std") or 0.0 for n in names]
-        ax.bar(x + (k - 0.5) * 0.38, vals, 0.38, yerr=errs, label=label, capsize=3)
+        vals = np.array([summary[n][field] if summary[n][field] is not None else np.nan for n in names], float)
+        errs = np.array([summary[n].get(field + "_std") or 0.0 for n in names], float)
+        # A reduction cannot pass 100 %: the bar's upper arm stops there.
+        upper = np.minimum(errs, np.maximum(100.0 - np.nan_to_num(vals), 0.0))
+        ax.bar(x + (k - 0.5) * 0.38, vals, 0.38, yerr=np.vstack([errs, upper]), label=label, capsize=3)
+    bounds = [summary[n].get("bound_roll_rms_reduction_pct") for n in names]
+    if bounds and all(b is not None for b in bounds):
+        ax.axhline(float(np.mean(bounds)), color="k", ls=":", lw=1.2, label="clairvoyant bound (roll RMS)")
     ax.set_xticks(x, names)
     ax.set_ylabel("reduction [%] (error bar: 1 SD)")
     ax.axhline(0, color="k", lw=0.6)
@@ -151,7 +157,7 @@ def thesis_grid(grid: list[dict], path) -> None:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("ours through our hull, 1 - var_closed/var_open [%]")
     axes[0].legend(fontsize=8)
-    fig.suptitle("Thesis grid (periods 6/8/10 s): ours through eq. 2.13 against the printed tables")
+    fig.suptitle("Thesis grid (periods 6/8/10 s): the thesis designs through our hull against the printed tables")
     fig.tight_layout()
     fig.savefig(path, dpi=110, pil_kwargs=PNG)
     plt.close(fig)
