@@ -172,15 +172,20 @@ def test_any_sea_on_the_command_line(tmp_path, capsys):
 def test_rrs_operability_writes_cells_and_operability(tmp_path, capsys):
     """Six cells of the polar with the criteria given on the command line (each a different number, so that
     one taken for another shows): the criteria printed by name, and each cell operable exactly when its roll,
-    lateral acceleration and MII meet them, recomputed here."""
+    lateral acceleration and MII meet them, recomputed here. The RHC's bound violations are its cells' alone
+    (the cheap-control comparator's clipped commands, which it has here, are not the RHC's)."""
     js = tmp_path / "op.json"
     assert main(["operability", "--speeds", "12", "--headings", "0:180:90", "--hs", "2.5", "--controllers",
-                 "open,rhc", "--realisations", "1", "--duration", "30", "--identification", "60",
+                 "open,rhc,cheap", "--realisations", "1", "--duration", "30", "--identification", "60",
                  "--roll-limit", "3", "--lateral-acc-limit", "0.05", "--mii-limit", "2",
                  "--scheduler", "none", "--json", str(js), "--out", str(tmp_path)]) == 0
-    assert ("Criteria (NATO STANAG 4154, general): roll 3 deg RMS, lateral acceleration 0.05 g RMS, MII 2/min"
-            in capsys.readouterr().out)
+    out = capsys.readouterr().out
+    assert "Criteria (NATO STANAG 4154, general): roll 3 deg RMS, lateral acceleration 0.05 g RMS, MII 2/min" in out
     data = json.loads(js.read_text())
+    violations = {name: sum(c["bound_violations"] for c in data["cells"] if c["controller"] == name)
+                  for name in ("rhc", "cheap")}
+    assert violations["cheap"] > 0 and f"RHC bound violations over all cells: {violations['rhc']}\n" in out
+    data["cells"] = [c for c in data["cells"] if c["controller"] != "cheap"]
     for c in data["cells"]:
         assert c["operable"] == (c["roll_rms_deg"] <= 3 and c["lateral_acc_rms_g"] <= 0.05 and c["mii_per_min"] <= 2)
     assert data["engine"] == "serial" and data["failures"] == []
@@ -818,3 +823,28 @@ def test_rrs_vessels_check_takes_both_ends_of_the_speed_range_and_refuses_a_hund
         err = capsys.readouterr().err
         assert code == 2 and err.startswith(f"rrs: error: --speed {beyond:g} kn lies outside the {name} model's speed "
                                             f"range {lo / kn:.3g}-{hi / kn:.3g} kn")
+
+
+def test_rrs_compare_prints_the_thesis_grid_its_json_holds_and_the_largest_gaps(tmp_path, capsys):
+    """On the naval vessel ``rrs compare`` prints one row per thesis cell - each design's variance reduction
+    through eq. 2.13, through our hull and the thesis figure, to the percent - the same as its JSON's
+    ``thesis_grid``, and under them the largest absolute gap of each against the thesis, recomputed here from
+    the JSON (a design above the thesis in one cell and below it in another counts by the larger)."""
+    js = tmp_path / "c.json"
+    assert main(["compare", "--scenarios", "A", "--realisations", "1", "--duration", "30", "--identification", "60",
+                 "--scheduler", "none", "--json", str(js), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    grid = json.loads(js.read_text())["thesis_grid"]
+    assert len(grid) == 12
+    designs = ("cheap", "notch", "double-notch")
+    for row in grid:
+        cells = " | ".join(f"{row[d]['var_pct']:4.0f} {row[d]['hull_var_pct']:4.0f} {row[d]['thesis_rms_pct']:4.0f}"
+                           .ljust(14) for d in designs)
+        assert f"{row['period_s']:5.0f} {row['heading']:<10} {row['omega_e']:5.3f} | {cells}" in out
+    for key, what in (("var_pct", "eq. 2.13"), ("hull_var_pct", "our hull")):
+        gaps = [max(abs(r[d][key] - r[d]["thesis_rms_pct"]) for r in grid) for d in designs]
+        signed = [max(r[d][key] - r[d]["thesis_rms_pct"] for r in grid) for d in designs]
+        assert f"  largest |ours through {what} - thesis|: cheap {gaps[0]:.0f}, notch {gaps[1]:.0f}, " \
+               f"double-notch {gaps[2]:.0f} points" in out
+        assert key != "var_pct" or signed != gaps  # the notch's largest gap is below the thesis
+    assert (tmp_path / "thesis_grid.png").stat().st_size > 10_000

@@ -318,6 +318,37 @@ def test_a_reset_controller_repeats_its_run(exported):
         c.reset()
         runs.append([c.step(meas, u_prev=u_prev, psi_ref=psi_ref) for meas, u_prev, psi_ref, *_ in record])
     assert runs[0] == runs[1]
+    # A reset forgets the heading reference too: after a step towards 0.3 rad, the first step after the reset
+    # is a new controller's, in C as in Python.
+    py, y = build(), np.array([0.01, 0.0, 0.02, 0.0])
+    first = build().step(y)
+    for target in (py, c):
+        target.step(y, u_prev=0.0, psi_ref=0.3)
+        target.reset()
+    assert py.step(y) == first and abs(c.step(y) - first) <= TOLERANCE
+
+
+def test_the_c_daqp_step_stops_at_the_iteration_budget_as_pythons(noise, tmp_path):
+    """With a heading limit (DAQP) and a budget of one iteration, the C step falls back on the same steps as the
+    Python one: DAQP's own iteration limit is replaced by the controller's budget."""
+    if find_compiler() is None:
+        _unavailable("no C compiler found (cc, gcc or clang; or CC)")
+
+    def build() -> RHCController:
+        return RHCController(_model("slides"), *noise, horizon=10, heading_limit=5 * DEG, iteration_budget=1)
+
+    try:
+        desc = export_c(build(), tmp_path)
+    except RuntimeError as exc:
+        _unavailable(f"DAQP's C sources could not be had: {exc}")
+    assert desc.solver == "daqp"
+    record = _closed_loop(build(), steps=40)
+    c = CController(build_shared(tmp_path), desc)
+    fallbacks = []
+    for meas, u_prev, psi_ref, _, fb_py, *_ in record:
+        c.step(meas, u_prev=u_prev, psi_ref=psi_ref)
+        fallbacks.append((c.last_used_fallback, fb_py))
+    assert sum(py for _, py in fallbacks) >= 10 and all(c_fb == py for c_fb, py in fallbacks)
 
 
 def test_a_non_finite_heading_reference_is_refused_as_in_python(exported):
@@ -390,6 +421,10 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     md = read_model_description(str(path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     units = {v.name: v.unit or (v.declaredType.unit if v.declaredType else None) for v in md.modelVariables}
+    # The hand-over state's elements are named as the structured naming convention counts them, from 1.
+    n = build().model.n
+    assert [v.name for v in md.modelVariables if v.name.startswith("x_hand_over")] == [
+        f"x_hand_over[{i}]" for i in range(1, n + 1)]
     assert units["p"] == "rad/s" and units["phi"] == "rad" and units["rudder_command"] == "rad"
     assert float(md.defaultExperiment.stepSize) == desc.Ts
     # A roll 11 deg off at the first step is gated; a heading 10 model sigmas off at the third passes the gate

@@ -205,3 +205,20 @@ def test_heading_weights_are_one_non_negative_number_a_heading_with_a_positive_s
     else:
         want = [0.5, 0.5] if weights is None else np.asarray(weights) / np.sum(weights)
         np.testing.assert_allclose(check_heading_weights(weights, [0, 90]), want, rtol=1e-15)
+
+
+def test_a_cell_whose_every_task_failed_is_left_out_of_the_weighted_share():
+    """A failed task is listed; a cell with no task left is left out of the cells and of the weights' total
+    (its heading's weight 3 of 4 here), so operability is over the cells that sailed (the docstring)."""
+    from rhc.studies.engine import TaskFailure
+
+    class FailBeamSeas:
+        def map(self, fn, tasks, progress=None):
+            return [TaskFailure(i, "boom") if t[2] == 90.0 else fn(t) for i, t in enumerate(tasks)]
+
+    out = run_operability([10.0], [0.0, 90.0], [2.5], 7.5, controllers=("open",), realisations=1, seed=3,
+                          base=SHORT, heading_weights=[1.0, 3.0], engine=FailBeamSeas())
+    assert [f["heading_deg"] for f in out["failures"]] == [90.0] and out["failures"][0]["error"] == "boom"
+    (cell,) = out["cells"]
+    assert cell["heading_deg"] == 0.0 and cell["operable"]
+    assert out["operability_pct"] == {"open": 100.0}

@@ -181,3 +181,16 @@ def test_a_study_keeps_the_time_series_it_is_told_to_and_the_model_of_realisatio
     assert model["disturbance"] == "load"
     np.testing.assert_array_equal(model["omega"], omega)
     np.testing.assert_allclose(model["roll_psd"], want, rtol=1e-12)
+
+
+def test_the_scenario_bound_is_the_cheap_control_variance_ratio_read_as_an_rms_reduction():
+    """``scenario_bound``: ``100 (1 - sqrt(ratio))`` of the variance ratio of thesis eq. 5.8 (an RMS reduction,
+    not ``100 (1 - ratio)``), on the named scenario's default configuration and on a scenario given itself."""
+    from plant.scenarios import scenario
+    from rhc.studies.experiment import ExperimentConfig, cheap_control_bound
+    from rhc.studies.runner import scenario_bound
+
+    ratio = cheap_control_bound(ExperimentConfig(scenario=scenario("A")))
+    assert 0.0 < ratio < 1.0
+    assert scenario_bound("A") == pytest.approx(100.0 * (1.0 - math.sqrt(ratio)), rel=1e-12)
+    assert scenario_bound(scenario("A")) == scenario_bound("A")
