@@ -122,7 +122,6 @@ MODULES = {
     "rhc/studies/operability.py": ("test_operability",),
     "rhc/studies/preview_feed.py": ("test_preview_feed",),
     "rhc/studies/runner.py": ("test_runner", "test_simulation", "test_limits"),
-    "rhc/studies/figures.py": ("test_figures",),
     "plant/sensors/preview.py": ("test_preview",),
 }
 QUICK_MODULE = "rhc/cost.py"

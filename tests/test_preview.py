@@ -489,3 +489,15 @@ def test_the_radars_band_is_where_the_spectrum_holds_two_percent_of_its_peak_wha
     got = _basis_band(sea)
     step = (sea.band()[1] - sea.band()[0]) / 1999
     assert got[0] == pytest.approx(lo, abs=step) and got[1] == pytest.approx(hi, abs=step)
+
+
+def test_a_preview_is_frozen_and_its_documented_defaults_are_a_fresh_forecast_each_period():
+    """``Preview(lead, roll)``: no yaw and no error variances, age 0, latency 0 and a forecast every 0.25 s (its
+    docstring); a preview cannot be changed once made."""
+    import dataclasses
+
+    p = Preview(np.array([0.0, 1.0]), np.array([0.1, 0.2]))
+    assert (p.yaw, p.roll_variance, p.yaw_variance) == (None, None, None)
+    assert (p.age, p.latency, p.update_period) == (0.0, 0.0, 0.25)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.age = 1.0

@@ -40,11 +40,12 @@ class Preview:
     roll_variance, yaw_variance : ndarray (m,) or None
         Error variance of each (rad^2); None: the sensor does not know it.
     age : float
-        Seconds from the newest observation behind the forecast to the present sample.
+        Seconds from the newest observation behind the forecast to the present sample (default 0).
     latency : float
-        The sensor's stated latency (s): a forecast is at least this old when it arrives.
+        The sensor's stated latency (s, default 0): a forecast is at least this old when it arrives.
     update_period : float
-        Seconds between the sensor's forecasts. A preview older than ``latency + update_period`` is late.
+        Seconds between the sensor's forecasts (default 0.25 s, the control period). A preview older than
+        ``latency + update_period`` is late. A preview is immutable (frozen).
     """
 
     lead: np.ndarray
