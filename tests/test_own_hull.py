@@ -221,6 +221,7 @@ def test_the_templates_model_is_clarke_83_dimensioned_as_mss_does_with_the_docum
     assert hull.machinery() == {"max_angle": pytest.approx(30 * DEG, rel=1e-15),
                                 "max_rate": pytest.approx(10 * DEG, rel=1e-15), "time_constant": 0.4}
     assert (hull.rho, hull.g) == (1025.0, 9.81)
+    assert hull.deck_point == (0.0, -5.0)  # the docstring's centreline point 5 m above G (z down)
     assert "default 30 deg,\n        10 deg/s and 0.4 s" in LinearHull.__doc__ and "default 1025" in LinearHull.__doc__
 
 
