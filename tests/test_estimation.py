@@ -259,13 +259,20 @@ def test_a_channel_rejected_reinit_after_times_in_a_row_restarts_the_filter_infl
     rng = np.random.default_rng(2)
     model, Q, R = random_augmented(rng)
     kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    for y in (None, np.array([0.01, 0.01, 0.02, 0.03])):  # a skipped update, which the restart carries over
+        kf.update(y)
+        kf.predict(0.0)
     counts = []
     for _ in range(10):
         kf.update(np.array([5.0, 0.01, 0.02, 0.03]))  # channel 0 beyond its 1.0 limit
         counts.append(kf.rejections["reinitialised"])
         kf.predict(0.0)
     assert counts.index(1) == REINIT_AFTER - 1
+    kept = (kf.skipped_updates, kf.partial_updates, dict(kf.rejections))
+    assert kept[0] == 1 and kept[1] == 10
     kf.reinitialise(np.array([0.01, 0.02, 0.03, 0.04]))
+    assert (kf.skipped_updates, kf.partial_updates) == kept[:2]
+    assert kf.rejections == {**kept[2], "reinitialised": kept[2]["reinitialised"] + 1}
     from scipy import linalg
 
     prior = linalg.solve_discrete_are(model.A.T, model.C.T, Q, R)  # the steady-state prior, from scipy

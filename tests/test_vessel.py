@@ -206,3 +206,19 @@ def test_a_size_or_constant_that_is_not_positive_is_refused(name):
         dataclasses.replace(NavalVessel(), **{name: 0.0})
     with pytest.raises(ValueError, match=rf"NavalVessel.{name} must be finite, got nan"):
         dataclasses.replace(NavalVessel(), **{name: float("nan")})
+
+
+def test_a_linearisation_handed_out_is_the_callers_own_copy():
+    """``lateral_model`` caches each hull's linearisation; what it returns is a copy, so a caller that scales or
+    edits it (as a study of a modified hull might) leaves every later linearisation, and the roll mode read from
+    it, as they were."""
+    from plant.hulls.linearize import lateral_model, roll_mode
+
+    vessel, rudder = NavalVessel(), Rudder()
+    before = [m.copy() for m in lateral_model(vessel, rudder, 7.717)]
+    mode = roll_mode(vessel, rudder, 7.717)
+    for m in lateral_model(vessel, rudder, 7.717):
+        m *= 2.0
+    for m, want in zip(lateral_model(vessel, rudder, 7.717), before, strict=True):
+        np.testing.assert_array_equal(m, want)
+    assert roll_mode(vessel, rudder, 7.717) == mode
