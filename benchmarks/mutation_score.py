@@ -80,7 +80,7 @@ MODULES = {
     "rhc/controller.py": ("test_controller", "test_heading", "test_faults", "test_library", "test_preview"),
     "rhc/backends.py": ("test_controller", "test_faults"),
     "rhc/qp.py": ("test_qp", "test_heading", "test_controller", "test_preview"),
-    "rhc/cost.py": ("test_qp", "test_library"),
+    "rhc/cost.py": ("test_cost", "test_qp", "test_library"),
     "rhc/settings.py": ("test_settings",),
     "rhc/model.py": ("test_model", "test_qp", "test_controller", "test_faults", "test_limits", "test_load_filter",
                      "test_preview"),
@@ -126,7 +126,7 @@ MODULES = {
 }
 QUICK_MODULE = "rhc/cost.py"
 QUICK_SAMPLE = 3
-QUICK_TESTS = ("test_qp",)  # the quick run's test file (its module's fastest covering file)
+QUICK_TESTS = ("test_cost",)  # the quick run's test file (its module's own, and the fastest covering it)
 SAMPLE = 40
 SEED = 33
 OUTCOMES = ("killed", "survived", "timeout", "equivalent")
@@ -194,9 +194,9 @@ HAND_MUTATIONS = (
     ("cross-term-half", "rhc/qp.py", "H2 = Tblk @ Gammabar + Gammabar.T @ Tblk.T", "H2 = Tblk @ Gammabar",
      ["test_qp"]),
     ("rate-row-sign", "rhc/qp.py", "    upper[N] += u_prev\n", "    upper[N] -= u_prev\n", ["test_qp"]),
-    ("stage-cross-term", "rhc/cost.py", "Tbar = B.T @ CSC @ AI", "Tbar = B.T @ CSC @ A", ["test_qp"]),
-    ("input-weight-plain", "rhc/cost.py", "Rbar = B.T @ CSC @ B + R", "Rbar = R", ["test_qp"]),
-    ("dare-no-cross-term", "rhc/cost.py", ", s=np.asarray(Tbar, float).T)", ")", ["test_qp"]),
+    ("stage-cross-term", "rhc/cost.py", "Tbar = B.T @ CSC @ AI", "Tbar = B.T @ CSC @ A", ["test_cost", "test_qp"]),
+    ("input-weight-plain", "rhc/cost.py", "Rbar = B.T @ CSC @ B + R", "Rbar = R", ["test_cost", "test_qp"]),
+    ("dare-no-cross-term", "rhc/cost.py", ", s=np.asarray(Tbar, float).T)", ")", ["test_cost", "test_qp"]),
     ("zoh-euler-input", "rhc/model.py", "    return E[:n, :n], E[:n, n:]\n", "    return E[:n, :n], B * Ts\n",
      ["test_qp", "test_controller"]),
     ("comparator-roll-rate", "rhc/comparators.py", "u = self.roll_command(y[2])", "u = self.roll_command(y[0])",

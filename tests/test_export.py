@@ -482,11 +482,19 @@ def test_the_fmu_validates_and_steps_as_the_python_controller(noise, tmp_path):
     finally:
         fmu.terminate()
         fmu.freeInstance()
-    # One instance at a time, not one per load: a freed instance makes room for the next.
-    again = FMU2Slave(guid=md.guid, unzipDirectory=fmu.unzipDirectory, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="again")
-    again.instantiate()
-    again.freeInstance()
+    # One instance at a time, not one per load: a freed instance makes room for the next. A hand-over command
+    # beyond the rudder's bound, on either side, is taken at the bound: the first output is never outside it.
+    for u_hand_over in (-1.0, 1.0):
+        again = FMU2Slave(guid=md.guid, unzipDirectory=fmu.unzipDirectory,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="again")
+        again.instantiate()
+        again.setupExperiment(startTime=0.0)
+        again.enterInitializationMode()
+        again.setReal([vr["u_hand_over"]], [u_hand_over])
+        again.exitInitializationMode()
+        assert again.getReal([vr["rudder_command"]])[0] == math.copysign(desc.u_max, u_hand_over)
+        again.terminate()
+        again.freeInstance()
     del kept
     # libcosim (the OSP master) runs the FMU on the same inputs, set by its override manipulator: the same commands.
     assert _libcosim_commands(path, desc.Ts, record, tmp_path) == commands

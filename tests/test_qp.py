@@ -1,11 +1,10 @@
-"""Condensed QP, terminal weight and constraint matrices against independent computations (RHC issue)."""
+"""Condensed QP and constraint matrices against independent computations (the cost: tests/test_cost.py)."""
 
-import dataclasses
 
 import numpy as np
 import pytest
 
-from rhc import RHCWeights, condense, constraints, lqr_gain, stage_weights, terminal_weight
+from rhc import condense, constraints, lqr_gain, stage_weights, terminal_weight
 
 
 def random_system(rng, n=5, m=1, p=3):
@@ -55,17 +54,6 @@ def test_condense_matches_brute_force_polarisation(seed, m):
                         - brute_cost(A, B, Qbar, Rbar, Tbar, P, zero_x, eu[i]))
     assert np.abs(H - Hb).max() / np.abs(Hb).max() < 1e-9
     assert np.abs(F - Fb).max() / np.abs(Fb).max() < 1e-9
-
-
-def test_stage_weights_reproduce_the_output_cost():
-    rng = np.random.default_rng(42)
-    A, B, C, Q, S, R = random_system(rng)
-    Qbar, Rbar, Tbar = stage_weights(A, B, C, Q, S, R)
-    for _ in range(5):
-        x, u = rng.normal(size=5), rng.normal(size=1)
-        y, y_next = C @ x, C @ (A @ x + B @ u)
-        direct = y @ Q @ y + (y_next - y) @ S @ (y_next - y) + u @ R @ u
-        assert x @ Qbar @ x + u @ Rbar @ u + 2 * u @ Tbar @ x == pytest.approx(direct, rel=1e-12)
 
 
 def finite_horizon_lq_first_move(A, B, Qbar, Rbar, Tbar, P, N, x0):
@@ -131,49 +119,6 @@ def test_constraints_reject_bad_input(kwargs, match):
 def test_non_integer_horizon_is_a_type_error():
     with pytest.raises(TypeError, match="horizon"):
         constraints(N=2.5, u_max=1, du_max=1, u_prev=0)
-
-
-def test_rhc_weights_defaults_are_the_tuned_ones_and_fill_equation_11():
-    """The defaults tuned in beam seas (``benchmarks/tune_weights.py``, case A) and the output weights of the
-    slides' equation (11), written out by hand: ``Q = diag(Qp, 0, Qphi, Qpsi)``, ``S = diag(Sp, 0, 0, 0)``."""
-    w = RHCWeights()
-    assert (w.Qp, w.Qphi, w.Qpsi, w.Sp, w.R) == (0.3, 10.0, 0.02, 20.0, 0.01)
-    w = RHCWeights(Qp=1.0, Qphi=2.0, Qpsi=3.0, Sp=4.0, R=5.0)
-    np.testing.assert_array_equal(w.Q, [[1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 2, 0], [0, 0, 0, 3]])
-    np.testing.assert_array_equal(w.S, [[4, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]])
-
-
-def test_rhc_weights_are_frozen_and_refuse_negative_or_zero_input_weight():
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        RHCWeights().R = 1.0
-    RHCWeights(Qp=0.0, Qphi=0.0, Qpsi=0.0, Sp=0.0)  # output weights may be zero
-    for name in ("Qp", "Qphi", "Qpsi", "Sp"):
-        with pytest.raises(ValueError, match=f"RHCWeights.{name} must be >= 0"):
-            RHCWeights(**{name: -1e-9})
-    for bad in (0.0, -1.0, float("nan")):
-        with pytest.raises(ValueError, match="RHCWeights.R must be > 0"):
-            RHCWeights(R=bad)
-
-
-def test_stage_weights_refuse_wrong_shapes_and_an_input_weight_not_positive_definite():
-    """The refusals of ``stage_weights``, each with a shape too small (a broadcast would hide it) or a weight at
-    and below the positive-definite boundary."""
-    rng = np.random.default_rng(3)
-    A, B, C, Q, S, R = random_system(rng, n=4, m=2, p=3)
-    stage_weights(A, B, C, Q, S, R)
-    with pytest.raises(ValueError, match="A must be square and C must have 4 columns"):
-        stage_weights(A[:, :3], B, C, Q, S, R)
-    with pytest.raises(ValueError, match="A must be square and C must have 4 columns"):
-        stage_weights(A, B, C[:, :3], Q, S, R)
-    with pytest.raises(ValueError, match="Q and S must be 3x3"):
-        stage_weights(A, B, C, Q[:2, :2], S, R)
-    with pytest.raises(ValueError, match="Q and S must be 3x3"):
-        stage_weights(A, B, C, Q, S[:2, :2], R)
-    with pytest.raises(ValueError, match="R must be 2x2"):
-        stage_weights(A, B, C, Q, S, R[:1, :1])
-    for bad in (np.zeros((2, 2)), -np.eye(2), np.diag([1.0, 0.0]), np.diag([1.0, -1e-3])):
-        with pytest.raises(ValueError, match="R must be symmetric positive definite"):
-            stage_weights(A, B, C, Q, S, bad)
 
 
 def test_rudder_bounds_refuse_a_zero_or_non_finite_limit_and_write_the_rate_rows_about_u_prev():
