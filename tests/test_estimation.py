@@ -410,6 +410,19 @@ def test_the_shaping_filters_residual_statistics_by_hand():
     assert ShapingFilterEstimator(Ts=0.5).Ts == 0.5
 
 
+def _faulty_record(kf, rng, n: int, out_of_range_at: int) -> None:
+    """``n`` samples of noise through ``kf``: sample 5 missing, channel 1 of sample 12 NaN, channel 2 of sample
+    ``out_of_range_at`` beyond its limit of 1."""
+    for k in range(n):
+        y = None if k == 5 else rng.normal(scale=0.05, size=4)
+        if k == 12:
+            y[1] = np.nan
+        if k == out_of_range_at:
+            y[2] = 3.0
+        kf.update(y)
+        kf.predict(float(rng.normal(scale=0.01)))
+
+
 def test_clear_counters_zeroes_the_counts_and_keeps_the_estimate_and_the_screening():
     """After a record with a skipped update, a dropout and an out-of-range value, ``clear_counters`` zeroes
     ``skipped_updates``, ``partial_updates`` and every kind of ``rejections``, and keeps the estimate, its
@@ -417,14 +430,7 @@ def test_clear_counters_zeroes_the_counts_and_keeps_the_estimate_and_the_screeni
     rng = np.random.default_rng(4)
     model, Q, R = random_augmented(rng)
     kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
-    for k in range(40):
-        y = None if k == 5 else rng.normal(scale=0.05, size=4)
-        if k == 12:
-            y[1] = np.nan
-        if k == 20:
-            y[2] = 3.0
-        kf.update(y)
-        kf.predict(float(rng.normal(scale=0.01)))
+    _faulty_record(kf, rng, 40, 20)
     assert kf.skipped_updates == 1 and kf.partial_updates > 0
     assert kf.rejections["nonfinite"] == 1 and kf.rejections["out_of_range"] == 1
     x, P, nu_var, since = kf.x, kf.P, list(kf._nu_var), kf._since_reset
@@ -445,14 +451,7 @@ def test_a_reset_restarts_the_estimate_and_every_count_each_time():
     kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
     prior = kf.P.copy()
     for _ in range(2):
-        for k in range(30):
-            y = None if k == 5 else rng.normal(scale=0.05, size=4)
-            if k == 12:
-                y[1] = np.nan
-            if k == 29:
-                y[2] = 3.0
-            kf.update(y)
-            kf.predict(float(rng.normal(scale=0.01)))
+        _faulty_record(kf, rng, 30, 29)
         assert (kf.skipped_updates, kf.rejections["nonfinite"], kf.rejections["out_of_range"]) == (1, 1, 1)
         assert kf.last_rejected[2] and kf._since_reset == 29
         kf.reset()
