@@ -85,7 +85,7 @@ MODULES = {
     "rhc/model.py": ("test_model", "test_qp", "test_controller", "test_faults", "test_limits", "test_load_filter",
                      "test_preview"),
     "rhc/adaptive.py": ("test_adaptive",),
-    "rhc/autopilot.py": ("test_comparators", "test_library", "test_simulation"),
+    "rhc/autopilot.py": ("test_autopilot", "test_comparators", "test_library", "test_simulation"),
     "rhc/comparators.py": ("test_comparators", "test_seakeeping", "test_library"),
     "rhc/studies/limits.py": ("test_limits", "test_own_hull"),
     "rhc/studies/engine.py": ("test_engine", "test_operability", "test_tls"),
@@ -207,7 +207,7 @@ HAND_MUTATIONS = (
     ("autopilot-damping-sign", "rhc/autopilot.py", "return self.kp * e + self.kd * r",
      "return self.kp * e - self.kd * r", ["test_library", "test_comparators"]),
     ("autopilot-time-constant", "rhc/autopilot.py", "T = 1.0 / float(np.min(np.abs(slow)))",
-     "T = 1.0 / float(np.max(np.abs(slow)))", ["test_vessel", "test_library", "test_comparators"]),
+     "T = 1.0 / float(np.max(np.abs(slow)))", ["test_autopilot", "test_library", "test_comparators"]),
 )
 
 

@@ -204,23 +204,6 @@ def test_comparator_steers_on_the_roll_angle_as_scipy_discretises_it(eq, prewarp
     np.testing.assert_allclose([dc.step(row) for row in y], expected, rtol=1e-7, atol=1e-8)
 
 
-@pytest.mark.parametrize("speed", [4.0, 7.717, 8.0])
-def test_course_autopilot_places_the_heading_poles_on_the_full_linear_hull(speed):
-    """The PD autopilot is designed on the Nomoto approximation (bandwidth 0.05 rad/s, damping 0.8); on the full
-    5-state linearised hull (thesis eq. 2.9) the closed loop's slow heading pair lands there: within 15 % in
-    frequency and 0.1 in damping, the roll pair staying damped."""
-    from plant import linear_matrices
-
-    ap = CourseAutopilot.design(NavalVessel(), Rudder(), speed)
-    A, B = linear_matrices(NavalVessel(), Rudder(), speed)
-    gain = np.zeros((1, 5))
-    gain[0, 2], gain[0, 4] = ap.kd, ap.kp  # delta = kp psi + kd r over [v, p, r, phi, psi]
-    ev = np.linalg.eigvals(A + B @ gain)
-    assert np.all(ev.real < 0)
-    slow = ev[np.argmin(np.abs(ev))]
-    assert abs(slow) == pytest.approx(0.05, rel=0.15) and -slow.real / abs(slow) == pytest.approx(0.8, abs=0.1)
-
-
 @pytest.mark.parametrize("k", [1.0, 0.5, 2.0, 0.6])
 def test_a_frequency_scale_moves_every_design_frequency_of_the_cheap_controller(k):
     """Eq. 5.29's parameters on a hull rolling ``k`` times as fast: the high-pass ``T s / (T1 s + 1)`` with

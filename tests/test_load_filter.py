@@ -168,7 +168,9 @@ def test_forecast_through_the_load_model_is_the_model_recursion():
     for j in range(5):
         x = model.A @ x + model.B[:, 0] * u[3 + j]
         np.testing.assert_allclose(F[3, j], x, rtol=1e-12, atol=1e-14)
+    kept = X.copy()
     Z = kstep_forecasts(model.A, model.B, X, u, 1, model.disturbance_slice)
+    np.testing.assert_array_equal(X, kept)  # the caller's filtered states are left as they were
     x0 = X[0].copy()
     x0[model.disturbance_slice] = 0.0
     np.testing.assert_allclose(Z[0, 0], model.A @ x0 + model.B[:, 0] * u[0], rtol=1e-12, atol=1e-14)
