@@ -91,7 +91,7 @@ def test_the_reductions_bars_are_the_means_with_their_sds_cut_at_100_and_the_bou
     summary = {"rhc": {"roll_rms_reduction_pct": 40.0, "roll_rms_reduction_pct_std": 5.0, "mii_reduction_pct": 97.0,
                        "mii_reduction_pct_std": 6.0, "bound_roll_rms_reduction_pct": 52.0},
                "notch": {"roll_rms_reduction_pct": 20.0, "roll_rms_reduction_pct_std": 2.0, "mii_reduction_pct": None,
-                         "bound_roll_rms_reduction_pct": 52.0}}
+                         "bound_roll_rms_reduction_pct": 48.0}}  # fewer realisations sailed: another mean
     figures.reductions_bar(summary, tmp_path / "r.png")
     ax = shown[0].axes[0]
     roll, mii = ax.containers[1], ax.containers[3]  # each bar call adds its error bars, then its bars
@@ -100,7 +100,7 @@ def test_the_reductions_bars_are_the_means_with_their_sds_cut_at_100_and_the_bou
     caps = {round(float(y), 9) for ln in ax.containers[2].lines[1] for y in ln.get_ydata()}
     assert {91.0, 100.0} <= caps  # 97 - 6 below, 100 above (not 103)
     dotted = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
-    assert len(dotted) == 1 and dotted[0].get_ydata()[0] == 52.0
+    assert len(dotted) == 1 and dotted[0].get_ydata()[0] == 50.0  # the mean of the controllers' bounds
     shown.clear()
     del summary["rhc"]["bound_roll_rms_reduction_pct"]
     figures.reductions_bar(summary, tmp_path / "r.png")
