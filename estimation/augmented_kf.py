@@ -263,12 +263,17 @@ class AugmentedKalmanFilter:
         self.rejections, self.skipped_updates, self.partial_updates = counts, skipped, partial
         self.rejections["reinitialised"] += 1
 
-    def _screen(self, y: np.ndarray) -> np.ndarray:
-        """Channels of ``y`` usable for the update (finite, in range, innovation inside the gate)."""
+    def _screen(self, y: np.ndarray, count: bool = True) -> np.ndarray:
+        """Channels of ``y`` usable for the update (finite, in range, innovation inside the gate).
+
+        ``count=False`` screens again a sample whose non-finite and out-of-range entries are already counted
+        (after the restart it triggered).
+        """
         finite = np.isfinite(y)
         in_range = finite & (np.abs(np.where(finite, y, 0.0)) <= self.limits)
-        self.rejections["nonfinite"] += int(np.sum(~finite))
-        self.rejections["out_of_range"] += int(np.sum(finite & ~in_range))
+        if count:
+            self.rejections["nonfinite"] += int(np.sum(~finite))
+            self.rejections["out_of_range"] += int(np.sum(finite & ~in_range))
         ok = in_range
         self._since_reset += 1
         # After a (re)start the prior is a guess: the gate waits until the filter has had reinit_after samples.
@@ -320,7 +325,7 @@ class AugmentedKalmanFilter:
         self._materialise()
         ok = self._screen(y)
         if self._persistent(y):
-            ok = self._screen(y)
+            ok = self._screen(y, count=False)
         if ok.all() and self.stationary:
             self._kf.update_steadystate(y.reshape(-1, 1))
             self._kf.P = self._P_post_ss

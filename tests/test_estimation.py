@@ -465,6 +465,27 @@ def test_a_reset_restarts_the_estimate_and_every_count_each_time():
     np.testing.assert_array_equal(kf.P, P0)
 
 
+def test_a_stuck_channel_counts_one_rejection_per_sample_across_its_restarts():
+    """A channel stuck beyond its limit for 20 samples: 20 out-of-range rejections, one per sample (the sample
+    that triggers a restart is screened again after it and not counted twice), and a restart once the channel
+    has been rejected ``reinit_after`` = 8 times in a row: at sample 8, and at sample 15 (the triggering sample
+    is the first of the next run)."""
+    rng = np.random.default_rng(4)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    restarts = []
+    for k in range(1, 21):
+        y = rng.normal(scale=0.05, size=4)
+        y[2] = 3.0
+        kf.update(y)
+        kf.predict(0.0)
+        assert kf.rejections["out_of_range"] == k
+        if kf.rejections["reinitialised"] > len(restarts):
+            restarts.append(k)
+    assert restarts == [8, 15]
+    assert kf.rejections["nonfinite"] == kf.rejections["gated"] == 0
+
+
 @pytest.mark.parametrize("start", ["stationary", "inflated"])
 def test_the_gate_opens_on_the_sample_after_reinit_after_samples(start):
     """``REINIT_AFTER`` = 8: after a reset, a 20-sigma outlier is let in as the 8th sample and gated (the whole

@@ -189,6 +189,25 @@ def test_the_filter_layer_agrees_to_1e_12_with_identical_counters_under_faults(e
     assert py.skipped_updates > 0 and py.partial_updates > 0
 
 
+def test_a_stuck_channel_counts_one_rejection_per_sample_in_c_as_in_python(exported):
+    """Roll stuck beyond its limit for 20 samples: 20 out-of-range rejections in both filters (the sample that
+    triggers a restart is not counted twice) and the same restarts."""
+    build, desc, lib = exported
+    ctrl = build()
+    kf = ctrl.kalman
+    py = AugmentedKalmanFilter(kf.A, kf.B, kf.C, kf.Q, kf.R, limits=kf.limits, initial_state=ctrl.model.initial_state)
+    c = CFilter(lib, desc)
+    rng = np.random.default_rng(2)
+    for k in range(1, 21):
+        y = rng.normal(scale=0.2, size=kf.C.shape[0]) * kf.limits
+        y[0] = 2.0 * kf.limits[0]
+        for f in (py, c):
+            f.update(y)
+            f.predict(0.0)
+        assert c.rejections == py.rejections and py.rejections["out_of_range"] == k
+    assert py.rejections["reinitialised"] == 2
+
+
 def test_the_c_filter_s_gate_opens_on_the_sample_pythons_does(exported):
     """After a reset, a 20-sigma roll outlier as the 8th sample goes in and as the 9th is gated, in C as in
     Python (``REINIT_AFTER`` = 8); the estimates agree."""

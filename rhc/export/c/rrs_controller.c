@@ -165,16 +165,16 @@ void rrs_filter_predict(rrs_filter *f, double u)
     guard(f, NULL);
 }
 
-/* _screen(y): the usable channels (finite, in range, inside the gate); updates the counters and the running
- * innovation variances. */
-static void screen(rrs_filter *f, const double *y, int *ok)
+/* _screen(y, count): the usable channels (finite, in range, inside the gate); updates the running innovation
+ * variances and the gate's counter, and (count != 0) the non-finite and out-of-range counters. */
+static void screen(rrs_filter *f, const double *y, int *ok, int count)
 {
     int any = 0;
     for (int i = 0; i < NY; i++) {
         int finite = isfinite(y[i]);
         ok[i] = finite && fabs(y[i]) <= rrs_limits[i];
-        if (!finite) f->rejections[RRS_REJ_NONFINITE] += 1;
-        else if (!ok[i]) f->rejections[RRS_REJ_OUT_OF_RANGE] += 1;
+        if (count && !finite) f->rejections[RRS_REJ_NONFINITE] += 1;
+        else if (count && !ok[i]) f->rejections[RRS_REJ_OUT_OF_RANGE] += 1;
         any |= ok[i];
     }
     f->since_reset += 1;
@@ -413,8 +413,8 @@ int rrs_filter_update(rrs_filter *f, const double *y)
     }
     if (fast_update(f, y)) return 0;
     materialise(f);
-    screen(f, y, ok);
-    if (persistent(f, y)) screen(f, y, ok);
+    screen(f, y, ok, 1);
+    if (persistent(f, y)) screen(f, y, ok, 0);
     for (int i = 0; i < NY; i++) {
         all &= ok[i];
         any |= ok[i];
