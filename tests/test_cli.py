@@ -848,3 +848,27 @@ def test_rrs_compare_prints_the_thesis_grid_its_json_holds_and_the_largest_gaps(
                f"double-notch {gaps[2]:.0f} points" in out
         assert key != "var_pct" or signed != gaps  # the notch's largest gap is below the thesis
     assert (tmp_path / "thesis_grid.png").stat().st_size > 10_000
+
+
+def test_a_list_default_is_shown_as_the_comma_list_that_parses_back_to_it():
+    """``--help`` shows a list default as one would type it (``1,2,5,10,15,20``, not ``[1, 2, ...]``), and typing
+    what it shows gives the default back, for every option of every command."""
+    import argparse
+
+    from rhc.studies.cli import build_parser
+
+    commands = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)).choices
+    shown = 0
+    for name, sub in commands.items():
+        text = "".join(sub.format_help().split())  # without the line breaks argparse puts anywhere in a long list
+        for action in sub._actions:
+            if not isinstance(action.default, list) or "default" in (action.help or ""):
+                continue
+            typed = ",".join(str(v) for v in action.default)
+            assert f"(default:{typed})" in text, (name, action.dest)
+            assert action.type(typed) == action.default, (name, action.dest)
+            shown += 1
+    assert shown >= 4
+    assert "(default: 1,2,5,10,15,20)" in " ".join(commands["horizon-study"].format_help().split())
+    headings = next(a for a in commands["operability"]._actions if a.dest == "headings")
+    assert "(default: 0:180:15)" in headings.help and headings.type("0:180:15") == headings.default

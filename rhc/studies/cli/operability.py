@@ -108,7 +108,8 @@ def add_parser(sub, own: dict) -> None:
                     help="comma list of speeds in kn, within the hull's speed range ('rrs vessels'); default 60, "
                          "70, 88 and 100 %% of the hull's top speed, to 0.5 kn (the naval vessel: 10,12,15,17)")
     op.add_argument("--headings", "--heading", type=_headings, default=_headings("0:180:15"),
-                    help="headings in deg from the stern: START:STOP:STEP (inclusive) or a comma list")
+                    help="headings in deg from the stern: START:STOP:STEP (inclusive) or a comma list "
+                         "(default: 0:180:15)")
     op.add_argument("--hs", type=_floats, default=[1.5, 2.5, 4.0], help="comma list of significant wave heights in m")
     op.add_argument("--period", type=_positive, default=7.5, help="mean wave period T1 in s")
     op.add_argument("--controllers", type=_choices_list(CONTROLLERS), default=["open", "rhc", "double-notch"],

@@ -61,11 +61,15 @@ class _Parser(argparse.ArgumentParser):
 
 class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
     """``(default: X)`` after each option's help, unless the help says its default itself or there is none
-    (an option whose absence means something states what in its help)."""
+    (an option whose absence means something states what in its help). A list default is shown as the comma
+    list one would type."""
 
     def _get_help_string(self, action):
         if action.default is None or "default" in (action.help or ""):
             return action.help
+        if isinstance(action.default, list | tuple):
+            typed = ",".join(str(v) for v in action.default).replace("%", "%%")
+            return f"{action.help} (default: {typed})"
         return super()._get_help_string(action)
 
 
