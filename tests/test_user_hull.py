@@ -77,6 +77,19 @@ def test_a_hull_that_cannot_be_found_says_where_it_was_looked_for(name, message,
     assert str(exc.value) == f"vessel {name!r}: " + message.format(here=tmp_path)
 
 
+def test_a_name_that_is_not_a_class_is_told_so(tmp_path, clean_modules):
+    """``module:NAME`` where NAME is a number (a constant of the hull's file, here the knot): said in one line,
+    not reported as an error raised by calling it."""
+    import plant.units
+
+    with pytest.raises(ValueError) as exc:
+        load_vessel("plant.units:KNOT")
+    assert str(exc.value) == f"vessel 'plant.units:KNOT': KNOT in {plant.units.__file__} is a float, not a class"
+    (tmp_path / "hull_const.py").write_text("GM = 1.2\n")
+    with pytest.raises(ValueError, match=r"hull_const.py:GM': GM in .*hull_const.py is a float, not a class$"):
+        load_vessel(f"{tmp_path}/hull_const.py:GM")
+
+
 def test_errors_inside_a_users_hull_are_one_line_with_its_file_and_line(tmp_path, clean_modules):
     path = write_hull(tmp_path, "hull_args", "constructor arguments")
     with pytest.raises(ValueError) as exc:

@@ -200,8 +200,8 @@ def load_vessel(name: str):
     ValueError
         One line for an unknown name; a module or file that cannot be found (and where it was looked for); an
         error while importing it or building the class (with the file and line of the user's code that raised
-        it); a class whose constructor needs arguments (they are named); a class that does not implement
-        ``Vessel`` (the missing members are named).
+        it); a name that is not a class; a class whose constructor needs arguments (they are named); a class that
+        does not implement ``Vessel`` (the missing members are named).
     """
     if not isinstance(name, str) or not name:
         raise ValueError(f"vessel must be a name: one of {sorted(BUILT_IN)} or 'module:Class', got {name!r}")
@@ -219,6 +219,9 @@ def load_vessel(name: str):
         classes = sorted(k for k, v in vars(mod).items() if isinstance(v, type) and v.__module__ == mod.__name__)
         raise ValueError(f"vessel {name!r}: {getattr(mod, '__file__', module)} has no {cls_name!r} (its classes: "
                          f"{', '.join(classes) or 'none'})")
+    if not callable(cls):
+        raise ValueError(f"vessel {name!r}: {cls_name} in {getattr(mod, '__file__', module)} is a "
+                         f"{type(cls).__name__}, not a class")
     vessel = _build(name, cls_name, cls)
     check_protocol(vessel)
     try:
