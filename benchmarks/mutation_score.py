@@ -98,7 +98,7 @@ MODULES = {
     "rhc/studies/experiment.py": ("test_experiment", "test_simulation", "test_record", "test_settings", "test_limits",
                                   "test_faults"),
     "estimation/augmented_kf.py": ("test_estimation", "test_faults"),
-    "estimation/forecast.py": ("test_load_filter", "test_estimation"),
+    "estimation/forecast.py": ("test_forecast", "test_load_filter", "test_estimation"),
     "estimation/load_filter.py": ("test_load_filter", "test_adaptive", "test_preview"),
     "estimation/shaping_filter.py": ("test_estimation",),
     "plant/hulls/interface.py": ("test_hull_interface", "test_user_hull", "test_own_hull", "test_settings"),
@@ -172,7 +172,7 @@ HAND_MUTATIONS = (
     ("shaping-transposed", "estimation/shaping_filter.py", "return self.theta.reshape(2, 2)",
      "return self.theta.reshape(2, 2).T", ["test_estimation"]),
     ("forecast-input-lag", "estimation/forecast.py", "Z = Z @ A.T + u[j:j + m, None] * B[None, :]",
-     "Z = Z @ A.T + u[j + 1:j + 1 + m, None] * B[None, :]", ["test_estimation", "test_load_filter"]),
+     "Z = Z @ A.T + u[j + 1:j + 1 + m, None] * B[None, :]", ["test_forecast", "test_estimation", "test_load_filter"]),
     # rhc
     ("heading-wrap-fmod", "rhc/controller.py", "d = (d + math.pi) % (2 * math.pi) - math.pi",
      "d = math.fmod(d + math.pi, 2 * math.pi) - math.pi", ["test_heading"]),

@@ -62,7 +62,11 @@ class CourseAutopilot:
         return cls(kp=-bandwidth**2 * T / K, kd=-(2 * damping * bandwidth * T - 1.0) / K)
 
     def command(self, y) -> float:
-        """Rudder command (rad) for a measurement ``y = [p, r, phi, psi]``; NaN entries count as zero."""
+        """Rudder command (rad) for a measurement ``y = [p, r, phi, psi]``: ``kp (psi - psi_ref) + kd r``.
+
+        A NaN yaw rate counts as zero, a NaN heading as no heading error (a lost compass does not steer the ship
+        towards heading 0).
+        """
         r, psi = float(y[1]), float(y[3])
         r = r if math.isfinite(r) else 0.0
         e = psi - self.psi_ref if math.isfinite(psi) else 0.0

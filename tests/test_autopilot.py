@@ -23,3 +23,13 @@ def test_course_autopilot_places_the_heading_poles_on_the_full_linear_hull(speed
     assert np.all(ev.real < 0)
     slow = ev[np.argmin(np.abs(ev))]
     assert abs(slow) == pytest.approx(0.05, rel=0.15) and -slow.real / abs(slow) == pytest.approx(0.8, abs=0.1)
+
+
+def test_a_lost_sensor_counts_as_no_error_not_as_heading_zero():
+    """``kp (psi - psi_ref) + kd r``, worked by hand: a NaN heading leaves the yaw-rate term only (not a turn
+    towards heading 0), a NaN yaw rate the heading term only."""
+    ap = CourseAutopilot(kp=1.5, kd=2.0, psi_ref=0.3)
+    assert ap.command([0.0, 0.1, 0.0, 0.5]) == pytest.approx(1.5 * 0.2 + 2.0 * 0.1, rel=1e-12)
+    assert ap.command([0.0, 0.1, 0.0, float("nan")]) == pytest.approx(2.0 * 0.1, rel=1e-12)
+    assert ap.command([0.0, float("nan"), 0.0, 0.5]) == pytest.approx(1.5 * 0.2, rel=1e-12)
+    assert ap.step([0.0, 0.1, 0.0, float("nan")], u_prev=0.2) == pytest.approx(0.2, rel=1e-12)

@@ -315,28 +315,6 @@ def test_run_refuses_a_record_whose_measurements_and_commands_do_not_pair_up(y_s
     assert kf._since_reset == 0 and not kf.x.any()
 
 
-def test_the_roll_forecast_error_of_a_record_the_model_made_itself_is_zero():
-    """A noiseless record of ``x+ = A x + B u``, ``y = C x``, the filter started on the true state: every
-    innovation is zero, every forecast ``C_phi x_{k+j|k}`` the measured ``phi_{k+j}``, the error 0 (and the
-    same record one sample shifted is not)."""
-    from estimation.forecast import roll_forecast_error
-
-    rng = np.random.default_rng(4)
-    model, Q, R = random_augmented(rng)
-    x = rng.normal(scale=0.1, size=7)
-    x0 = x.copy()
-    u = rng.normal(scale=0.05, size=300)
-    y = np.empty((300, 4))
-    for k in range(300):
-        y[k] = model.C @ x
-        x = model.A @ x + model.B[:, 0] * u[k]
-    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, x0=x0, gate=np.inf)
-    assert roll_forecast_error(kf, model.A, model.B, model.C, y, u, 12) < 1e-24
-    kf.reset(x0)
-    shifted = np.vstack([y[:1], y[:-1]])
-    assert roll_forecast_error(kf, model.A, model.B, model.C, shifted, u, 12) > 1e-8
-
-
 def test_a_dropout_starts_a_new_regressor_pair():
     """Ten samples with the 6th missing: pairs (0,1)..(3,4) and (6,7)..(8,9), 4 + 3 = 7, none across the gap."""
     est = ShapingFilterEstimator(Ts=0.25)

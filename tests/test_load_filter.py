@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from estimation import LoadFilterEstimator, ar_companion
-from estimation.forecast import kstep_forecasts
 from estimation.load_filter import forecast_errors
 from plant import NavalVessel, Rudder
 from plant.units import DEG
@@ -159,23 +158,6 @@ def test_a_high_order_fit_of_an_ar2_load_forecasts_as_the_process_does():
     assert np.max(np.abs(rms[0] - rms[1])) < 0.1 * np.std(d)
 
 
-def test_forecast_through_the_load_model_is_the_model_recursion():
-    model = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(A_TRUE))
-    rng = np.random.default_rng(1)
-    X, u = rng.normal(size=(30, model.n)), rng.normal(size=30) * 0.1
-    F = kstep_forecasts(model.A, model.B, X, u, 5)
-    x = X[3]
-    for j in range(5):
-        x = model.A @ x + model.B[:, 0] * u[3 + j]
-        np.testing.assert_allclose(F[3, j], x, rtol=1e-12, atol=1e-14)
-    kept = X.copy()
-    Z = kstep_forecasts(model.A, model.B, X, u, 1, model.disturbance_slice)
-    np.testing.assert_array_equal(X, kept)  # the caller's filtered states are left as they were
-    x0 = X[0].copy()
-    x0[model.disturbance_slice] = 0.0
-    np.testing.assert_allclose(Z[0, 0], model.A @ x0 + model.B[:, 0] * u[0], rtol=1e-12, atol=1e-14)
-
-
 def test_bad_arguments_name_the_argument():
     model, y, u, _ = synthetic_record(0, n=200)
     with pytest.raises(ValueError, match="order"):
@@ -209,27 +191,6 @@ def test_model_step_timing_benchmark_runs(tmp_path):
     # 0.25 s period (a tenth of it, on a shared machine).
     assert data["ratio"] == pytest.approx(best["load"] / best["slides"], rel=1e-12)
     assert 0 < best["slides"] < 0.025 and 0 < best["load"] < 0.025
-
-
-def test_the_forecast_helpers_refuse_records_that_do_not_fit():
-    """``kstep_forecasts`` needs at least one sample more than its steps (steps + 1 samples give one forecast,
-    worked here by hand: A x + B u applied twice); ``filtered_states`` a 2-D y of one row per input."""
-    from estimation import AugmentedKalmanFilter
-    from estimation.forecast import filtered_states
-
-    A, B = np.array([[0.5, 0.0], [0.0, 0.25]]), np.array([1.0, 2.0])
-    X, u = np.array([[1.0, 1.0], [0.0, 0.0], [9.0, 9.0]]), np.array([1.0, -1.0, 0.0])
-    out = kstep_forecasts(A, B, X, u, 2)
-    assert out.shape == (1, 2, 2)
-    first = A @ X[0] + B * u[0]
-    np.testing.assert_allclose(out[0], [first, A @ first + B * u[1]])
-    with pytest.raises(ValueError, match="record of 3 samples too short for 3 steps"):
-        kstep_forecasts(A, B, X, u, 3)
-    kf = AugmentedKalmanFilter(np.eye(2), np.ones(2), np.eye(2), np.eye(2), np.eye(2))
-    with pytest.raises(ValueError, match=r"y must be \(n, p\) and u \(n,\)"):
-        filtered_states(kf, np.zeros(3), np.zeros(3))
-    with pytest.raises(ValueError, match=r"y must be \(n, p\) and u \(n,\)"):
-        filtered_states(kf, np.zeros((3, 2)), np.zeros(4))
 
 
 def test_build_load_takes_a_flat_load_column_and_refuses_a_misshapen_one():

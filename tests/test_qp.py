@@ -147,3 +147,24 @@ def test_the_horizon_range_is_closed_at_both_ends():
     for bad in (0, 201):
         with pytest.raises(ValueError, match=rf"horizon N must be in 1..200 samples, got {bad}"):
             check_horizon(bad)
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.5, 1e-2])
+def test_the_soft_rows_bound_g_u_within_z_max_plus_scale_times_t(scale):
+    """``slack_rows``: over ``[U; t]``, ``-inf <= G U - scale t <= z_max`` and ``-z_max <= G U + scale t <= inf``,
+    i.e. ``|G U| <= z_max + scale t`` row by row, checked against the inequality itself at random points (one
+    ``z_max`` per row and a scalar); ``scale`` defaults to 1."""
+    from rhc.qp import slack_rows
+
+    rng = np.random.default_rng(5)
+    G, z_max = rng.normal(size=(4, 3)), np.array([0.1, 0.2, 0.3, 0.4])
+    A, lower, upper = slack_rows(G, z_max, scale)
+    assert A.shape == (8, 4)
+    for _ in range(200):
+        U, t = rng.normal(size=3), abs(rng.normal())
+        inside = np.all(lower - 1e-12 <= A @ np.append(U, t)) and np.all(A @ np.append(U, t) <= upper + 1e-12)
+        assert inside == bool(np.all(np.abs(G @ U) <= z_max + scale * t))
+    np.testing.assert_array_equal(A[:4, 3], np.full(4, -scale))
+    np.testing.assert_array_equal(A[4:, 3], np.full(4, scale))
+    np.testing.assert_array_equal(slack_rows(G, 0.2)[0], slack_rows(G, [0.2] * 4, 1.0)[0])
+    np.testing.assert_array_equal(slack_rows(G, 0.2)[2][:4], np.full(4, 0.2))
