@@ -33,3 +33,14 @@ def test_a_lost_sensor_counts_as_no_error_not_as_heading_zero():
     assert ap.command([0.0, 0.1, 0.0, float("nan")]) == pytest.approx(2.0 * 0.1, rel=1e-12)
     assert ap.command([0.0, float("nan"), 0.0, 0.5]) == pytest.approx(1.5 * 0.2, rel=1e-12)
     assert ap.step([0.0, 0.1, 0.0, float("nan")], u_prev=0.2) == pytest.approx(0.2, rel=1e-12)
+
+
+def test_an_autopilot_without_an_optimiser_reports_no_solve():
+    """``rhc.interface.Telemetry`` as documented for a controller without an optimiser: status ``"n/a"``, no
+    iterations, no solve time, no fallback, no faults."""
+    from rhc.interface import Telemetry
+
+    ap = CourseAutopilot(kp=1.0, kd=2.0)
+    ap.step([0.0, 0.1, 0.0, 0.2])
+    assert ap.telemetry == Telemetry("n/a", 0, 0.0, False, 0, {})
+    assert Telemetry().status == "n/a"

@@ -308,3 +308,13 @@ def test_the_comparators_and_the_autopilot_refuse_a_bad_design_by_name():
         double_notch(plant, 0.6, 1.4, 1.0, 3.0)
     with pytest.raises(ValueError, match=r"frequency_scale must be positive"):
         thesis_design("notch", plant, frequency_scale=0.0)
+
+
+def test_a_comparator_reports_no_solve():
+    """A comparator has no optimiser: its telemetry says ``"n/a"`` (``rhc.interface.Telemetry``), not a solve."""
+    from rhc.interface import Telemetry
+
+    C, w = thesis_design("notch", thesis_rudder_to_roll())
+    dc = DiscreteController(C, 0.25, prewarp=w)
+    dc.step(np.array([0.0, 0.0, 0.01, 0.0]))
+    assert dc.telemetry == Telemetry("n/a", 0, 0.0, False, 0, {})

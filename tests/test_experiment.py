@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import pytest
 
+from plant.hulls.checks import check_vessel
 from plant.hulls.container import ContainerRudder
 from plant.scenarios import scenario
 from rhc.studies.experiment import ExperimentConfig
@@ -66,3 +67,30 @@ def test_a_bad_argument_is_refused_with_its_name_and_reason(call, error, message
 ])
 def test_a_value_on_a_documented_boundary_is_accepted(call):
     call()
+
+
+def test_the_documented_edges_of_the_servo_model_the_window_and_the_weights_scaling():
+    """The servo is in the RHC's model from half a control period on (``SERVO_MODEL_MIN`` = 0.5: 0.125 s at
+    0.25 s is in, 0.12 s is not); a window of ``WINDOW_MAX`` = 1800 s is accepted and one sample more is not;
+    the container ship's weights are the naval vessel's with ``Qp / s^2``, ``Sp / s^4``, ``R a^2``, where
+    ``s`` is the ratio of the roll frequencies, here from the roll periods ``check_vessel`` measures."""
+    from plant.hulls.container import ContainerShip
+    from plant.hulls.linearize import rudder_authority
+    from plant.hulls.naval import NavalVessel
+    from rhc.cost import RHCWeights
+    from rhc.studies.experiment import SERVO_MODEL_MIN, WINDOW_MAX, hull_weights
+
+    assert SERVO_MODEL_MIN == 0.5 and WINDOW_MAX == 1800.0
+    assert ExperimentConfig(servo=0.125).model_servo_time_constant == 0.125
+    assert ExperimentConfig(servo=0.12).model_servo_time_constant == 0.0
+    assert ExperimentConfig(duration=1800.0).duration == 1800.0
+    with pytest.raises(ValueError, match="duration must be between"):
+        ExperimentConfig(duration=1800.25)
+    ship, naval = ContainerShip(), NavalVessel()
+    rudder, U = ship.default_rudder(), 7.0
+    s = check_vessel(naval, naval.default_rudder(), U)["roll_period"] / check_vessel(ship, rudder, U)["roll_period"]
+    a = rudder_authority(ship, rudder, U) / rudder_authority(naval, naval.default_rudder(), U)
+    base, w = RHCWeights(), hull_weights(ship, rudder, U)
+    assert s < 0.5  # a slow hull: every scaled weight moves
+    assert w.Qp == pytest.approx(base.Qp / s**2, rel=1e-9) and w.Sp == pytest.approx(base.Sp / s**4, rel=1e-9)
+    assert w.R == pytest.approx(base.R * a**2, rel=1e-12) and (w.Qphi, w.Qpsi) == (base.Qphi, base.Qpsi)

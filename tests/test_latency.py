@@ -53,6 +53,9 @@ def test_the_late_controller_returns_each_command_one_step_later_starting_from_t
     late.reset()
     assert [late.step(None) for _ in range(2)] == [0.02, 0.01]
     assert [OnePeriodLate(_Counter(), in_flight=0.1).step(None) for _ in range(1)] == [0.1]
+    # A rudder amidships in flight is a command like any other, not "none given": the hand-over's -0.05 is not used.
+    amidships = OnePeriodLate(_Counter(), in_flight=0.0)
+    assert [amidships.step(None) for _ in range(2)] == [0.0, 0.01]
 
 
 @pytest.fixture(scope="module")

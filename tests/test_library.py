@@ -1,4 +1,5 @@
-"""The controller library apart from the study application: lean imports and one controller interface."""
+"""The controller library apart from the study application: lean imports, one controller interface, and the
+labels the C library's wrapper (rhc.export.library) puts on the C step's codes."""
 
 import json
 import subprocess
@@ -88,3 +89,23 @@ def test_the_measures_are_the_records_statistics_by_hand():
     assert m.max_abs_rudder == np.max(np.abs(res.delta))
     assert m.max_abs_rudder_rate == np.max(np.abs(res.delta_rate))
     assert m.roll_acc_rms == pytest.approx(np.std(res.roll_acceleration), rel=1e-12)
+
+
+def test_the_c_wrappers_labels_are_the_c_headers_codes():
+    """``REJECTION_KINDS`` in the order of ``rrs_controller.h``'s ``RRS_REJ_*`` indices (the Python filter's
+    names, ``estimation.augmented_kf.REJECTION_KINDS``), and ``QP_OUTCOMES`` keyed by ``rrs_qp.h``'s
+    ``RRS_QP_*`` codes, read from the headers themselves."""
+    import re
+    from pathlib import Path
+
+    from estimation.augmented_kf import REJECTION_KINDS as PYTHON_KINDS
+    from rhc.export.library import QP_OUTCOMES, REJECTION_KINDS
+
+    c = Path(__file__).resolve().parents[1] / "rhc" / "export" / "c"
+    kinds = dict(re.findall(r"#define RRS_REJ_(\w+) (\d+)", (c / "rrs_controller.h").read_text()))
+    assert {int(i): k.lower() for k, i in kinds.items()} == dict(enumerate(REJECTION_KINDS))
+    assert REJECTION_KINDS == PYTHON_KINDS
+    codes = dict(re.findall(r"#define RRS_QP_(\w+) (\d+)", (c / "rrs_qp.h").read_text()))
+    label = {"SOLVED": "solved", "NOT_SOLVED": "not solved", "BUDGET": "budget exceeded", "ERROR": "error"}
+    assert set(codes) == set(label)
+    assert QP_OUTCOMES == {int(code): label[name] for name, code in codes.items()}
