@@ -511,3 +511,19 @@ def test_the_filters_refuse_a_bad_argument_with_its_name_and_reason(call, error,
 @pytest.mark.parametrize("call", [lambda: _kf(reinit_after=1), lambda: ShapingFilterEstimator(random_walk=0.0)])
 def test_the_filters_accept_the_values_on_their_documented_boundaries(call):
     call()
+
+
+def test_the_average_estimate_is_over_the_last_10_by_default():
+    """``theta_average()`` is the mean of the last 10 estimates (the slides' "Av last 10 est"), worked by hand
+    over a history of 30 that moves, and all of them when there are fewer."""
+    est = ShapingFilterEstimator()
+    rng = np.random.default_rng(8)
+    phi = np.cumsum(rng.normal(scale=0.01, size=32))
+    p = np.diff(np.concatenate([[0.0], phi])) / 0.25
+    for a, b in zip(p, phi, strict=True):
+        est.update(p=a, phi=b)
+    history = np.array(est.history)
+    assert len(history) >= 25 and np.ptp(history[-10:], axis=0).max() > 0
+    np.testing.assert_allclose(est.theta_average(), history[-10:].mean(axis=0), rtol=1e-12)
+    assert not np.allclose(est.theta_average(), history[-5:].mean(axis=0), rtol=1e-6)
+    np.testing.assert_allclose(est.theta_average(100), history.mean(axis=0), rtol=1e-12)

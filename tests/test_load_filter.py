@@ -260,3 +260,18 @@ def test_the_estimator_takes_a_flat_load_input_column_by_column():
     np.testing.assert_array_equal(LoadFilterEstimator(Ac, Bc, E.ravel(), R).Ec, E)
     with pytest.raises(ValueError, match="Ac, Bc, Ec must be"):
         LoadFilterEstimator(Ac, Bc, np.ones(7), R)
+
+
+def test_the_load_noise_is_the_residual_variance_with_the_fitted_coefficients_taken_off():
+    """``process_noise_covariance``: ``e^T e / (n - q)`` of the one-step residuals, the unbiased variance of a
+    least-squares fit of ``q`` coefficients to ``n`` residuals, in the first entry of the load's ``q x q``
+    block and zero elsewhere; an AR(2) fit's residuals are recomputed here from the loads and coefficients."""
+    model, y, u, _ = synthetic_record(0, n=1200)
+    est = LoadFilterEstimator(*model, R, (1e-10,) * 5, order=2).fit(y, u)
+    d, theta = est.loads, est.theta
+    e = d[2:] - theta[0] * d[1:-1] - theta[1] * d[:-2]
+    np.testing.assert_allclose(est.residuals(), e, rtol=1e-10, atol=1e-14)
+    Q = est.process_noise_covariance()
+    want = np.zeros((2, 2))
+    want[0, 0] = e @ e / (e.size - 2)
+    np.testing.assert_allclose(Q, want, rtol=1e-10, atol=0)

@@ -8,7 +8,7 @@ its linearisation is known exactly (``LinearHull.matrices``): the package's nume
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
@@ -282,3 +282,17 @@ def test_the_froude_check_reads_the_top_of_the_speed_range(top, refused):
             check_vessel(fast, fast.rudder, 6.0)
         except ValueError as exc:
             assert "Froude" not in str(exc)
+
+
+def test_without_a_kg_the_template_takes_the_wall_sided_km_minus_gm():
+    """``KG=None``: ``KG = KM - GM`` with the wall-sided ``KM = T/2 + B^2 / (12 C_B T)`` (the field's docstring:
+    ``KB`` half the draught, ``BM = I_T / nabla`` with ``I_T = L B^3 / 12`` and ``nabla = C_B L B T``), worked by
+    hand; and the roll lever ``z_H = KG - T/2`` follows it."""
+    L, B, T, Cb, GM = 89.0, 20.0, 6.5, 0.658, 3.0
+    hull = LinearHull(name="psv", length=L, beam=B, draught=T, block_coefficient=Cb, GM=GM, KG=None,
+                      speed_range=(2.0, 7.5))
+    km = T / 2 + (L * B**3 / 12) / (Cb * L * B * T)
+    assert hull.kg == pytest.approx(km - GM, rel=1e-12)
+    given = replace(hull, KG=km - GM)
+    np.testing.assert_allclose(hull.matrices(hull.rudder, 6.0)[0], given.matrices(given.rudder, 6.0)[0], rtol=1e-12)
+    assert replace(hull, KG=7.8).kg == 7.8
