@@ -527,3 +527,33 @@ def test_the_average_estimate_is_over_the_last_10_by_default():
     np.testing.assert_allclose(est.theta_average(), history[-10:].mean(axis=0), rtol=1e-12)
     assert not np.allclose(est.theta_average(), history[-5:].mean(axis=0), rtol=1e-6)
     np.testing.assert_allclose(est.theta_average(100), history.mean(axis=0), rtol=1e-12)
+
+
+def test_clean_stationary_frames_take_the_fast_path_and_a_fault_the_full_screening():
+    """Once stationary with its gate open, every clean frame is updated by the one-product fast path (the full
+    screening ``_screen`` is not called: 60 frames, 0 calls), with the estimate of filterpy's steady-state update;
+    a frame with an out-of-range channel goes through the screening, and so does the frame after a missing one."""
+    rng = np.random.default_rng(6)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    for _ in range(20):
+        kf.update(rng.normal(scale=0.01, size=4))
+        kf.predict(0.0)
+    assert kf.stationary
+    calls = []
+    screen = kf._screen
+    kf._screen = lambda y, count=True: calls.append(1) or screen(y, count)
+    for _ in range(60):
+        y = rng.normal(scale=0.01, size=4)
+        x_ss = kf._AB @ np.append(kf._kf.x[:, 0], 0.0) if kf._u_pending is not None else kf._kf.x[:, 0]
+        kf.update(y)
+        np.testing.assert_allclose(kf._kf.x[:, 0], x_ss + kf._K_ss @ (y - model.C @ x_ss), rtol=1e-10, atol=1e-14)
+        kf.predict(0.0)
+    assert calls == []
+    kf.update(np.array([0.0, 0.0, 3.0, 0.0]))
+    assert calls == [1]
+    kf.predict(0.0)
+    kf.update(None)
+    kf.predict(0.0)
+    kf.update(rng.normal(scale=0.01, size=4))
+    assert calls == [1, 1]

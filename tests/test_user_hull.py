@@ -252,6 +252,24 @@ def test_a_module_that_fails_its_own_import_is_told_apart_from_one_not_found(tmp
         load_vessel(f"{path}:Frigate")
 
 
+def test_two_hull_files_of_one_name_in_two_folders_each_load_their_own(tmp_path, clean_modules):
+    """``a/hull_same.py`` and ``b/hull_same.py`` (one stem, two folders, either order): each load gives the class
+    of the file named, not the module of that name imported before."""
+    import inspect
+
+    paths = {}
+    for folder, gm in (("b", 1.4), ("a", 1.3)):
+        (tmp_path / folder).mkdir()
+        paths[folder] = tmp_path / folder / "hull_same.py"
+        paths[folder].write_text(variant(None).replace("GM: float = 1.1", f"GM: float = {gm}"))
+    assert "GM: float = 1.4" in paths["b"].read_text()
+    for order in (("b", "a"), ("a", "b")):
+        for folder in order:
+            vessel, _ = load_vessel(f"{paths[folder]}:Patrol")
+            assert inspect.getfile(type(vessel)) == str(paths[folder])
+            assert vessel.GM == {"b": 1.4, "a": 1.3}[folder]
+
+
 def test_a_hull_class_whose_signature_cannot_be_read_is_built_by_calling_it():
     """``inspect.signature`` raises TypeError for a malformed ``__signature__``; the class is then simply
     called (and a LinearHull with no arguments builds)."""
