@@ -111,7 +111,7 @@ MODULES = {
     "plant/sea/seaway.py": ("test_seaway", "test_simulation", "test_estimation"),
     "plant/sea/spectra.py": ("test_seaway",),
     "plant/sea/wave_loads.py": ("test_wave_loads", "test_simulation", "test_adaptive", "test_preview"),
-    "plant/sensors/wave_radar.py": ("test_preview",),
+    "plant/sensors/wave_radar.py": ("test_wave_radar", "test_preview"),
     "plant/sensors/preview_sensors.py": ("test_preview",),
     "plant/seakeeping.py": ("test_seakeeping", "test_faults", "test_limits"),
     "plant/sensors/motion.py": ("test_faults", "test_estimation"),

@@ -565,3 +565,21 @@ def test_a_controller_is_not_copied_or_pickled_and_the_original_still_steps(beam
                                         r"same arguments and hand it over with warm_start\(y, u\) or reset\(\)"):
         how(ctrl)
     assert ctrl.step(y) == fresh.step(y)
+
+
+def test_the_heading_slack_is_reported_in_radians_of_heading(beam_model, noise):
+    """``last_heading_slack`` (rad): with the heading far beyond a 1 deg limit and turning away, the largest
+    excess of the plan's heading, simulated forward on the model (not read from the QP), over the tightened
+    bounds; 0 (to the solver's tolerance) when the heading is well inside the limit."""
+    from test_heading import drifting_state, predicted_heading
+
+    ctrl = RHCController(beam_model, *noise, horizon=10, heading_limit=1 * DEG,
+                         osqp_settings={"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True}, iteration_budget=20000)
+    rng = np.random.default_rng(2)
+    x0 = drifting_state(ctrl.model, rng, 20 * DEG, 1.0 * DEG)
+    U = ctrl.solve(x0, 0.0)
+    excess = float(np.max(np.abs(predicted_heading(ctrl.model, x0, U)) - ctrl.heading_bounds))
+    assert excess > 5 * DEG
+    assert ctrl.last_heading_slack == pytest.approx(excess, rel=1e-3)
+    ctrl.solve(np.zeros(beam_model.n), 0.0)
+    assert ctrl.last_heading_slack < 1e-9

@@ -44,6 +44,15 @@ def test_summaries_average_every_measure_of_the_records():
     for j, f in enumerate(numeric):
         assert entry[f] == pytest.approx(j + 1.0), f
         assert entry[f + "_std"] == pytest.approx(1.0), f
+    # One record, or one finite value of a field: its mean, and no SD (None, not 0).
+    one = summarise(recs[:1])[("rhc",)]
+    assert one["n"] == 1 and one["roll_rms_deg"] == 0.0 and one["roll_rms_deg_std"] is None
+    recs[1]["yaw_rms_deg"] = None
+    entry = summarise(recs)[("rhc",)]
+    j = numeric.index("yaw_rms_deg")
+    assert entry["yaw_rms_deg"] == float(j) and entry["yaw_rms_deg_std"] is None
+    recs[0]["yaw_rms_deg"] = math.nan
+    assert summarise(recs)[("rhc",)]["yaw_rms_deg"] is None
 
 
 def test_a_study_refuses_no_realisation_and_an_unknown_keep_results():

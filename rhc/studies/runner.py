@@ -103,6 +103,9 @@ def record(m: RunMeasures, horizon: int | None, realisation: int, scenario_name:
 def summarise(records: list[dict], key=("controller",)) -> dict:
     """Means (and standard deviations, suffix ``_std``) of the numeric fields, grouped by ``key`` fields.
 
+    A field's mean and (population) SD are over the records where it is finite; with none the mean is None,
+    with fewer than two the SD is None (one realisation has no spread to report).
+
     The result is keyed by tuples of the ``key`` fields' values (``rhc.studies.cli.output.nest_summary`` nests them
     for JSON).
     """
