@@ -126,3 +126,17 @@ def test_the_rudder_refuses_a_bad_argument_with_its_name_and_reason(call, error,
 ])
 def test_the_rudder_accepts_the_values_on_its_documented_boundaries(call):
     call()
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_a_non_finite_command_holds_the_rudder_where_it_is(bad):
+    """``advance`` with a non-finite command holds the present angle (its docstring), for any ``dt``, and the
+    next finite command moves on from there."""
+    mach = RudderMachinery(time_constant=0.5)
+    mach.advance(0.2, 5.0)
+    held = mach.delta
+    assert held == pytest.approx(0.2, abs=1e-4)
+    assert mach.advance(bad, 0.25) == held and mach.advance(bad, 10.0) == held and mach.delta == held
+    fresh = RudderMachinery(time_constant=0.5)
+    fresh.delta = held
+    assert mach.advance(0.0, 0.25) == fresh.advance(0.0, 0.25)
