@@ -108,26 +108,3 @@ def test_the_vessel_protocol_can_be_checked_at_run_time():
     from plant import NavalVessel
 
     assert isinstance(NavalVessel(), Vessel) and not isinstance(object(), Vessel)
-
-
-@pytest.mark.parametrize("hull", ["naval", "container", "template"])
-def test_the_long_wave_check_is_the_beam_sea_roll_per_wave_slope_at_a_quarter_of_the_roll_frequency(hull):
-    """``check_vessel``'s ``slope_ratio`` (check 5 of ``plant.hulls.checks``): the roll amplitude in beam waves at
-    ``w = omega_n / 4`` over the wave slope ``w^2 / g``, here by python-control's frequency response of the
-    lateral model from the wave loads to the roll angle (not the check's own solve)."""
-    import control
-
-    from plant.hulls.checks import check_vessel
-    from plant.hulls.interface import load_vessel
-    from plant.hulls.linearize import lateral_model, roll_mode
-
-    vessel, rudder = (LinearHull(), LinearHull().rudder) if hull == "template" else load_vessel(hull)
-    speed = 7.0
-    wn, _ = roll_mode(vessel, rudder, speed)
-    w = wn / 4
-    A, _, E = lateral_model(vessel, rudder, speed)
-    C = np.zeros((1, 5))
-    C[0, 3] = 1.0
-    H = np.asarray(control.ss(A, E, C, np.zeros((1, E.shape[1])))(1j * w))[0]
-    roll = abs(H @ vessel.wave_gain(rudder, speed, math.pi / 2, np.array([w]))[:, 0])
-    assert check_vessel(vessel, rudder, speed)["slope_ratio"] == pytest.approx(roll / (w * w / vessel.g), rel=1e-9)

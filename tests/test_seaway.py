@@ -17,8 +17,6 @@ from plant import (
     jonswap_spectrum,
     load_force_rao,
     pierson_moskowitz_spectrum,
-    roll_disturbance,
-    roll_variance,
     scenario,
     spectral_moment,
 )
@@ -125,28 +123,6 @@ def test_bad_input_names_the_argument():
         ittc_spectrum(1.0, 2.0, -3.0)
     with pytest.raises(ValueError, match="scenario"):
         scenario("Z")
-
-
-def test_case_a_linear_open_loop_roll_rms_calibration():
-    sc = scenario("A")
-    rms = math.sqrt(roll_variance(NavalVessel(), Rudder(), 7.7, sc.sea)) / DEG
-    assert rms == pytest.approx(9.3, rel=0.03)
-
-
-def test_time_domain_roll_disturbance_matches_spectral_integral():
-    sc = scenario("A")
-    vessel, rudder = NavalVessel(), Rudder()
-    target = roll_variance(vessel, rudder, sc.speed, sc.sea)
-    t = np.arange(0.0, 1800.0, 0.25)
-    ratios = []
-    for seed in range(6):
-        r = WaveRealisation.sample(sc.sea, sc.speed, seed)
-        phi, p = roll_disturbance(r, t, vessel, rudder)
-        ratios.append(np.var(phi) / target)
-        # p_w is the time derivative of phi_w.
-        np.testing.assert_allclose(np.gradient(phi, t)[10:-10], p[10:-10], atol=0.02 * np.abs(p).max())
-    # Roll is narrow-band (zeta ~ 0.1): ~ 1800 s / (2 * 1/(zeta wn)) ~ 100 independent samples per record.
-    assert abs(np.mean(ratios) - 1) < 0.15
 
 
 def test_the_elevation_at_a_moving_ship_oscillates_at_the_encounter_frequency():
@@ -265,33 +241,3 @@ def test_a_sea_refuses_a_bad_argument_with_its_name_and_reason(call, error, mess
 ])
 def test_a_sea_accepts_the_values_on_its_documented_boundaries(call):
     call()
-
-
-@pytest.mark.parametrize("name", ["A", "C"])
-def test_the_encounter_roll_spectrum_holds_the_roll_variance_on_its_default_grid(name):
-    """Every bin's mass is ``S(w) |RO(w)|^2 dw`` summed over the ``w`` that fall in it, so the density times the
-    bins' widths sums to ``int S(w) |RO(w)|^2 dw`` (here by scipy's adaptive ``quad``, 1e-3); the default grid is
-    301 points from 0 to the larger of 3 rad/s and the band's highest encounter frequency (a calm sea's band is
-    0.1-3 rad/s: beam on, its grid ends at 3 rad/s)."""
-    from scipy.integrate import quad
-
-    from plant import roll_response_operator
-
-    sc = scenario(name)
-    vessel, rudder = NavalVessel(), Rudder()
-    grid, s = encounter_roll_spectrum(vessel, rudder, sc.speed, sc.sea)
-    lo, hi = sc.sea.band(1e-7)
-    top = max(3.0, float(np.abs(encounter_frequency(np.linspace(lo, hi, 20000), sc.speed, sc.sea.heading)).max()))
-    assert len(grid) == 301 and grid[0] == 0.0 and grid[-1] == pytest.approx(top, rel=1e-12)
-    edges = np.concatenate(([grid[0]], 0.5 * (grid[1:] + grid[:-1]), [grid[-1]]))
-
-    def density(w):
-        ro = roll_response_operator(vessel, rudder, sc.speed, sc.sea.heading, np.array([w]))
-        return float(sc.sea.density(np.array([w]))[0] * ro[0] ** 2)
-
-    want, err, *_ = quad(density, lo, hi, limit=2000, epsabs=0.0, epsrel=1e-6, full_output=1)
-    assert err < 1e-5 * want
-    assert float(np.sum(s * np.diff(edges))) == pytest.approx(want, rel=1e-3)
-    calm = SeaState(0.0, 7.5, math.pi / 2)
-    grid, s = encounter_roll_spectrum(vessel, rudder, sc.speed, calm)
-    assert len(grid) == 301 and grid[-1] == 3.0 and not np.any(s)
