@@ -96,6 +96,7 @@ def test_rrs_run_writes_table_json_timeseries_and_figures(tmp_path, capsys):
     (["run", "--heading-limit", "0"], "--heading-limit"),
     (["run", "--heading-limit", "5", "--heading-margin", "-1"], "--heading-margin"),
     (["run", "--heading-limit", "120"], "--heading-limit"),
+    (["run", "--heading-limit", "90.5"], "--heading-limit: must be at most 90 deg, got 90.5"),
     (["run", "--rudder-area", "20000"], "rudder area / (L T) is 168.848, expected at most 0.25"),
     (["run", "--heading-limit", "0.087"], "a heading limit below 1 deg looks like radians; give degrees (0.087 rad "
                                           "would be 4.98 deg)"),
@@ -598,7 +599,8 @@ def test_the_option_parsers_edges_and_the_config_block_of_a_command_without_boun
     """A 90 deg heading limit is the documented top, as a preview correlation of 1 is; a rudder rate of 0 is not
     positive (refused as such, not as radians); a preview range is two numbers; the radar's settings are
     recorded when the command line (split as a shell splits it) asks for the radar; a subcommand without
-    --bound records bound false."""
+    --bound records bound false; the config block's yaw load is the load model's setting, and false for the
+    slides' model."""
     from rhc.studies.cli import build_parser
     from rhc.studies.cli.options import _base_config, _config_block, _describe_preview, _preview_block
 
@@ -620,6 +622,11 @@ def test_the_option_parsers_edges_and_the_config_block_of_a_command_without_boun
     assert _preview_block(base)["preview_noise"] == 0.2 and _describe_preview(base).startswith("radar, cells ")
     compare = parser.parse_args(["compare"])
     assert _config_block(compare, _base_config(compare), ["compare"])["bound"] is False
+    # The yaw load is the load model's only ("auto": chosen on the record): the slides' model records none.
+    for argv, yaw in ((["run"], "auto"), (["run", "--no-yaw-load"], False),
+                      (["run", "--disturbance", "slides"], False)):
+        args = parser.parse_args(argv)
+        assert _config_block(args, _base_config(args), argv)["yaw_load"] == yaw, argv
 
 
 def _sailed_config(args):
