@@ -800,7 +800,8 @@ def test_rrs_vessels_check_states_the_hulls_particulars_in_the_terminals_units()
 
 @pytest.mark.parametrize("name", ["naval", "container"])
 def test_rrs_vessels_check_sails_the_middle_of_the_speed_range_by_default(capsys, name):
-    """Without ``--speed`` the checks run at the middle of the hull's speed range, as its help says."""
+    """Without ``--speed`` the checks run at the middle of the hull's speed range, as its help says; the hull's
+    description names its deck point."""
     from plant.hulls.interface import load_vessel
 
     lo, hi = load_vessel(name)[0].speed_range
@@ -808,6 +809,11 @@ def test_rrs_vessels_check_sails_the_middle_of_the_speed_range_by_default(capsys
     assert main(["vessels", "--check", name]) == 0
     out = capsys.readouterr().out
     assert out.startswith(f"{name} at {middle / (1852 / 3600):.3g} kn ({middle:.4g} m/s): every check passed")
+    # The deck point of the MII as deck_point gives it (the naval vessel's is off the midship section).
+    from plant.hulls.interface import deck_point
+
+    x, z = deck_point(load_vessel(name)[0])
+    assert f"MII counted at deck point x = {x:g} m, z = {z:g} m (z down)" in " ".join(out.split())
 
 
 @pytest.mark.parametrize("name", ["naval", "container"])

@@ -557,3 +557,19 @@ def test_clean_stationary_frames_take_the_fast_path_and_a_fault_the_full_screeni
     kf.predict(0.0)
     kf.update(rng.normal(scale=0.01, size=4))
     assert calls == [1, 1]
+
+
+def test_a_reading_at_its_limit_is_in_range_and_one_beyond_is_not():
+    """The range screening accepts ``|y_i| <= limits_i`` (its docstring's "in range"): right after a reset (the
+    full screening, not the fast path) a channel exactly at its limit of 1 is used, one a hair beyond it is
+    counted out of range, on either sign."""
+    rng = np.random.default_rng(4)
+    model, Q, R = random_augmented(rng)
+    kf = AugmentedKalmanFilter(model.A, model.B, model.C, Q, R, limits=[1.0, 1.0, 1.0, 1.0])
+    for k, (value, out) in enumerate(((1.0, 0), (-1.0, 0), (np.nextafter(1.0, 2.0), 1), (-1.0 - 1e-12, 1))):
+        kf.reset()
+        y = np.zeros(4)
+        y[k % 4] = value
+        kf.update(y)
+        assert kf.rejections["out_of_range"] == out and bool(kf.last_rejected[k % 4]) == bool(out), value
+        assert kf.partial_updates == out

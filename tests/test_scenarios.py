@@ -46,6 +46,12 @@ def test_scenario_names_are_case_insensitive_and_the_disturbance_filter_is_eq_3_
     w = np.linspace(0.1, 3.0, 2901)
     mag = np.abs(H(1j * w))
     assert w[np.argmax(mag)] == pytest.approx(0.8, abs=1e-3) and mag.max() == pytest.approx(2.0, rel=1e-6)
+    # A thesis case's own filter: eq. 3.13 at its encounter frequency and damping, with the sigma it is given.
+    case = thesis_grid()[0]
+    for sigma in (1.0, 2.0):
+        num, den = (np.ravel(c) for c in control.tfdata(case.disturbance_filter(sigma)))
+        np.testing.assert_allclose(num, [2 * case.damping * case.omega_e * sigma, 0.0], rtol=1e-15)
+        np.testing.assert_allclose(den, [1.0, 2 * case.damping * case.omega_e, case.omega_e**2], rtol=1e-15)
 
 
 def test_each_hull_has_its_first_scenario():
