@@ -3,6 +3,7 @@ independent computation on the built-in hulls and the template (the refusals of 
 tests/test_user_hull.py)."""
 
 import math
+from dataclasses import replace
 
 import control
 import numpy as np
@@ -15,26 +16,31 @@ from plant.hulls.interface import load_vessel
 from plant.hulls.linearize import lateral_model, roll_mode
 
 HULLS = ["naval", "container", "template"]
+# A stiff template hull (GM 5 m) at 1 m/s, whose yaw mode is so slow that a tenth of its time constant (49 s) is
+# longer than four roll periods (20 s): the one hull here on which the steady heel's first rule binds.
+STIFF = replace(LinearHull(), GM=5.0, speed_range=(1.0, 11.0))
 
 
 def _hull(name):
+    if name == "stiff":
+        return STIFF, STIFF.rudder
     return (LinearHull(), LinearHull().rudder) if name == "template" else load_vessel(name)
 
 
-@pytest.mark.parametrize("hull", HULLS)
-def test_the_first_and_steady_heel_are_the_roll_of_the_rudder_step_response(hull):
+@pytest.mark.parametrize("hull, speed", [(h, 7.0) for h in HULLS] + [("stiff", 1.0)])
+def test_the_first_and_steady_heel_are_the_roll_of_the_rudder_step_response(hull, speed):
     """Check 3: ``first_heel_deg_per_deg`` is the roll angle 2 s after a unit rudder step and
     ``steady_heel_deg_per_deg`` the roll at a tenth of the slowest real mode's time constant (at most 60 s, at
     least four roll periods), both of the ``[v, p, r, phi]`` block of ``lateral_model`` integrated by scipy's
     ``solve_ivp`` (not the check's matrix exponential); opposite signs on every hull."""
     vessel, rudder = _hull(hull)
-    speed = 7.0
     A, B, _ = lateral_model(vessel, rudder, speed)
     A4, b4 = A[:4, :4], B[:4, 0]
     ev = np.linalg.eigvals(A4)
     real = [abs(e.real) for e in ev if abs(e.imag) < 1e-9 and e.real < 0]
     wn, _ = roll_mode(vessel, rudder, speed)
     t_steady = max(min(60.0, 0.1 / min(real)) if real else 60.0, 4 * 2 * math.pi / wn)
+    assert (t_steady > 4 * 2 * math.pi / wn) == (hull == "stiff")
     sol = solve_ivp(lambda t, x: A4 @ x + b4, (0.0, t_steady), np.zeros(4), t_eval=[2.0, t_steady], rtol=1e-10,
                     atol=1e-13, method="DOP853")
     out = check_vessel(vessel, rudder, speed)

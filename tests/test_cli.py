@@ -627,6 +627,11 @@ def test_the_option_parsers_edges_and_the_config_block_of_a_command_without_boun
                       (["run", "--disturbance", "slides"], False)):
         args = parser.parse_args(argv)
         assert _config_block(args, _base_config(args), argv)["yaw_load"] == yaw, argv
+    # The rudder's limits in deg and deg/s, the units their names say: the naval machinery's 25 and 20, or those given.
+    for argv, limits in ((["run"], (25.0, 20.0)), (["run", "--rudder-limits", "20,10"], (20.0, 10.0))):
+        args = parser.parse_args(argv)
+        block = _config_block(args, _base_config(args), argv)
+        assert (block["u_max_deg"], block["rate_deg_s"]) == pytest.approx(limits, rel=1e-12), argv
 
 
 def _sailed_config(args):

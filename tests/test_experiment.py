@@ -94,3 +94,25 @@ def test_the_documented_edges_of_the_servo_model_the_window_and_the_weights_scal
     assert s < 0.5  # a slow hull: every scaled weight moves
     assert w.Qp == pytest.approx(base.Qp / s**2, rel=1e-9) and w.Sp == pytest.approx(base.Sp / s**4, rel=1e-9)
     assert w.R == pytest.approx(base.R * a**2, rel=1e-12) and (w.Qphi, w.Qpsi) == (base.Qphi, base.Qpsi)
+
+
+def test_a_runs_bound_violations_count_commands_beyond_the_angle_and_steps_beyond_rate_times_ts():
+    """``measure``'s ``bound_violations``: commands beyond ``u_max`` plus steps between commands (from the one
+    handed over) beyond ``rate * Ts`` per sample, counted by hand on a command record put into an open-loop
+    run: 25 deg and 20 deg/s at 0.25 s allow 5 deg a sample."""
+    import numpy as np
+
+    from plant.units import DEG
+    from rhc.studies.experiment import Realisation, measure
+
+    config = ExperimentConfig(scenario=scenario("A"), duration=10.0, identification_time=60.0)
+    real = Realisation(config, 0)
+    real.evaluate("open")
+    res = real.results["open"]
+    assert (config.u_max, config.rate, config.Ts) == pytest.approx((25 * DEG, 20 * DEG, 0.25), rel=1e-12)
+    commands = np.zeros(res.command.size)
+    # Steps 4.9, 4.9, 4.99, 5.21, 6, -6, -4.5, -4.5, -4.5, -4.5, -2: three beyond 5 deg; 26 deg beyond 25.
+    commands[:10] = np.array([4.9, 9.8, 14.79, 20.0, 26.0, 20.0, 15.5, 11.0, 6.5, 2.0]) * DEG
+    res.command = commands
+    assert measure(res, res, "open", config, 0.0).bound_violations == 4
+    assert measure(res, res, "open", config, -1.0 * DEG).bound_violations == 5  # and the first step, 5.9 deg

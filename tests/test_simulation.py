@@ -286,3 +286,21 @@ def test_an_unstable_shaping_filter_estimate_is_scaled_to_spectral_radius_0995_i
     est._kf.x[:, 0] = (stable * 1.2 / est.spectral_radius).ravel()  # an identification that came out unstable
     model, _ = augmented_model(real.config, est)
     np.testing.assert_allclose(model.A[np.ix_(w, w)], est.A_w * 0.995 / 1.2, rtol=1e-12)
+
+
+def test_the_named_columns_are_the_motions_and_each_rate_the_central_difference_of_its_angle():
+    """``columns()`` (what ``to_csv`` writes): each derivative column is the central difference of its motion
+    (``v_dot`` of ``v``, ``p_dot`` of ``p``, ``r_dot`` of ``r``) to 2 % of its scale, on a wave-driven,
+    autopilot-steered run, and the motion columns are the state's named columns."""
+    sc = scenario("A")
+    sim = ShipSimulator(speed=sc.speed, loads=WaveLoads.from_realisation(WaveRealisation.sample(sc.sea, sc.speed, 9)))
+    res, _, _ = sim.run(CourseAutopilot(kp=0.5, kd=5.0), 30.0, t0=30.0)
+    cols = res.columns()
+    for name, col in zip(("u", "v", "p", "r", "phi", "psi"), res.state.T, strict=True):
+        np.testing.assert_array_equal(cols[name], col)
+    np.testing.assert_array_equal(cols["phi"], res.roll)
+    for rate, angle in (("v_dot", "v"), ("p_dot", "p"), ("r_dot", "r")):
+        diff = (cols[angle][2:] - cols[angle][:-2]) / (2 * sim.dt)
+        scale = np.abs(cols[rate]).max()
+        assert scale > 0, rate
+        np.testing.assert_allclose(cols[rate][1:-1], diff, atol=0.02 * scale, err_msg=rate)
