@@ -608,6 +608,7 @@ def test_the_option_parsers_edges_and_the_config_block_of_a_command_without_boun
     assert parser.parse_args(["run", "--heading-limit", "90"]).heading_limit == 90.0
     assert parser.parse_args(["run", "--heading-limit", "1"]).heading_limit == 1.0  # the bottom of [1, 90] deg
     assert parser.parse_args(["run", "--preview-correlation", "1"]).preview_correlation == 1.0  # (0, 1]
+    assert parser.parse_args(["run"]).preview_correlation == 0.93  # its help's default
     with pytest.raises(SystemExit):
         main(["run", "--preview-correlation", "0"])
     assert "--preview-correlation: must be in (0, 1], got '0'" in capsys.readouterr().err

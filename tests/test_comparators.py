@@ -318,3 +318,18 @@ def test_a_comparator_reports_no_solve():
     dc = DiscreteController(C, 0.25, prewarp=w)
     dc.step(np.array([0.0, 0.0, 0.01, 0.0]))
     assert dc.telemetry == Telemetry("n/a", 0, 0.0, False, 0, {})
+
+
+@pytest.mark.parametrize("k", [1.0, 2.0])
+def test_the_thesis_designs_are_the_documented_parameters(k):
+    """``thesis_design``: cheap control eq. 5.29 ``(pi/4, 0.25, 2.5, 10, 70)``, the notch eq. 6.10
+    ``(pi/4, 0.4, 3)``, the double notch eq. 6.19 ``(0.6, 1.4, 0.65, 3)`` at 1 rad/s, every frequency times
+    ``frequency_scale`` and every time constant over it: the same controllers, frequency by frequency."""
+    want = {"cheap": (cheap_control(G, k * math.pi / 4, 0.25, k * 2.5, 10.0 / k, 70.0 / k), k * math.pi / 4),
+            "notch": (single_notch(G, k * math.pi / 4, 0.4, 3.0), k * math.pi / 4),
+            "double-notch": (double_notch(G, k * 0.6, k * 1.4, 0.65, 3.0), k * 1.0)}
+    w = np.array([0.2, 0.5, 0.785, 1.0, 1.4, 3.0]) * k
+    for name, (C, prewarp) in want.items():
+        got, at = thesis_design(name, G, k)
+        assert at == pytest.approx(prewarp, rel=1e-15), name
+        np.testing.assert_allclose(got(1j * w), C(1j * w), rtol=1e-9, err_msg=name)

@@ -149,6 +149,20 @@ def test_exact_preview_is_the_true_load(sea_a):
                                rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.parametrize("t", [250.0, 251.3, 252.41])
+def test_a_preview_reaches_back_to_the_present_by_at_most_one_resolution_step(sea_a, t):
+    """Between updates the forecast ages, and its leads relative to ``t`` slide back: the preview keeps those from
+    one resolution step behind the present on, so that it always covers lead 0 (the QP reads the load now, by
+    interpolation), and it drops those further behind."""
+    _, loads, vessel = sea_a
+    sensor = ExactPreview(loads, vessel.restoring, update_period=2.5)
+    p = sensor.preview(t)
+    lead = np.asarray(p.lead)
+    assert -sensor.resolution <= lead[0] <= 0.0 and np.all(np.diff(lead) > 0)
+    all_leads = np.asarray(sensor._offsets) - p.age
+    np.testing.assert_allclose(lead, all_leads[all_leads >= -sensor.resolution], rtol=0, atol=1e-12)
+
+
 def test_preview_faults_schedule(sea_a):
     _, loads, vessel = sea_a
     s = PreviewFaults(ExactPreview(loads, vessel.restoring), [("lost", 10, 20), ("late", 20, 30),

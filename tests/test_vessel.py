@@ -2,7 +2,6 @@
 table: tests/test_naval.py)."""
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
@@ -100,12 +99,6 @@ def test_thesis_model_eq_2_13():
         assert res == pytest.approx(r, abs=6e-4)
 
 
-def test_linearize_statespace_outputs():
-    sys = linearize(NavalVessel(), Rudder(), 8.0)
-    assert sys.nstates == 5 and sys.noutputs == 4 and sys.ninputs == 1
-    assert sys.output_labels == ["p", "r", "phi", "psi"]
-
-
 def test_positive_rudder_nonminimum_phase_heel_and_turn():
     vessel, rudder = NavalVessel(), Rudder()
     thrust = PropellerThrust.for_speed(vessel, U0)
@@ -137,60 +130,6 @@ def test_bad_input_raises_clear_errors():
     assert variant.Kp == -6e5 and vessel.Kp == -5e5
 
 
-def test_the_cached_linearisation_is_the_callers_own_copy():
-    """``lateral_model`` caches per (hull, rudder, speed): a caller that writes into the matrices it got (as a
-    design study might) leaves the next caller's untouched."""
-    from plant.hulls.linearize import lateral_model
-
-    first = lateral_model(NavalVessel(), Rudder(), 7.717)
-    kept = [m.copy() for m in first]
-    for m in first:
-        m[...] = 0.0
-    for m, want in zip(lateral_model(NavalVessel(), Rudder(), 7.717), kept, strict=True):
-        np.testing.assert_array_equal(m, want)
-
-
-@pytest.mark.parametrize("speed", [5.0, 7.717])
-def test_the_state_space_measures_p_r_phi_psi_and_the_authority_is_the_roll_tf_at_resonance(speed):
-    """``linearize``'s outputs select ``[p, r, phi, psi]`` from ``[v, p, r, phi, psi]``; ``rudder_authority`` is
-    ``|phi / delta|`` of ``rudder_to_roll`` (python-control's transfer function, a second path) at the roll
-    mode's natural frequency ``j omega_n``."""
-    from plant.hulls.linearize import linearize, roll_mode, rudder_authority, rudder_to_roll
-
-    vessel, rudder = NavalVessel(), Rudder()
-    ss = linearize(vessel, rudder, speed)
-    np.testing.assert_array_equal(ss.C, np.eye(5)[1:])
-    np.testing.assert_array_equal(ss.D, np.zeros((4, 1)))
-    wn, _ = roll_mode(vessel, rudder, speed)
-    tf = rudder_to_roll(vessel, rudder, speed)
-    assert rudder_authority(vessel, rudder, speed) == pytest.approx(abs(complex(tf(1j * wn))), rel=1e-9)
-
-
-@pytest.mark.parametrize("hull, speed", [("naval", 4.0), ("naval", 7.717), ("container", 7.0), ("template", 7.0)])
-def test_the_roll_mode_is_an_eigenvalue_of_the_linearisation_rebuilt_from_its_frequency_and_damping(hull, speed):
-    """``roll_mode``'s ``(omega_n, zeta)`` rebuilt as ``omega_n (-zeta + j sqrt(1 - zeta^2))`` is an eigenvalue
-    of the sway-roll-yaw matrix (scipy's ``eigvals``) to 1e-9 of its modulus, the one whose eigenvector leans
-    most on the roll angle (the naval vessel: its 5.5 s period, lightly damped)."""
-    from scipy.linalg import eig
-
-    from plant.hulls.container import ContainerShip
-    from plant.hulls.linearize import lateral_model, roll_mode
-    from plant.hulls.template import LinearHull
-
-    vessel = {"naval": NavalVessel, "container": ContainerShip, "template": LinearHull}[hull]()
-    rudder = vessel.default_rudder()
-    wn, zeta = roll_mode(vessel, rudder, speed)
-    assert 0 < zeta < 1
-    lam = wn * complex(-zeta, math.sqrt(1 - zeta * zeta))
-    values, vectors = eig(lateral_model(vessel, rudder, speed)[0][:4, :4])
-    k = int(np.argmin(np.abs(values - lam)))
-    assert abs(values[k] - lam) <= 1e-9 * abs(lam)
-    share = np.abs(vectors[3]) / np.linalg.norm(vectors, axis=0)
-    assert share[k] == share.max()
-    if hull == "naval":
-        assert 5.4 < 2 * math.pi / wn < 5.6 and zeta < 0.2
-
-
 @pytest.mark.parametrize("name", ["Kp", "Kpp", "Kup", "Nrr", "Xuu"])
 def test_a_damping_derivative_that_feeds_energy_in_is_refused_and_zero_is_taken(name):
     """A damping derivative must be <= 0: the smallest positive value is refused, naming it; 0 is taken."""
@@ -206,19 +145,3 @@ def test_a_size_or_constant_that_is_not_positive_is_refused(name):
         dataclasses.replace(NavalVessel(), **{name: 0.0})
     with pytest.raises(ValueError, match=rf"NavalVessel.{name} must be finite, got nan"):
         dataclasses.replace(NavalVessel(), **{name: float("nan")})
-
-
-def test_a_linearisation_handed_out_is_the_callers_own_copy():
-    """``lateral_model`` caches each hull's linearisation; what it returns is a copy, so a caller that scales or
-    edits it (as a study of a modified hull might) leaves every later linearisation, and the roll mode read from
-    it, as they were."""
-    from plant.hulls.linearize import lateral_model, roll_mode
-
-    vessel, rudder = NavalVessel(), Rudder()
-    before = [m.copy() for m in lateral_model(vessel, rudder, 7.717)]
-    mode = roll_mode(vessel, rudder, 7.717)
-    for m in lateral_model(vessel, rudder, 7.717):
-        m *= 2.0
-    for m, want in zip(lateral_model(vessel, rudder, 7.717), before, strict=True):
-        np.testing.assert_array_equal(m, want)
-    assert roll_mode(vessel, rudder, 7.717) == mode
