@@ -7,17 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from plant import (
-    NavalVessel,
-    Rudder,
-    SeaState,
-    WaveRealisation,
-    encounter_frequency,
-    encounter_roll_spectrum,
-    roll_disturbance,
-    roll_variance,
-    scenario,
-)
+from plant import NavalVessel, Rudder, scenario
+from plant.sea.seaway import SeaState, WaveRealisation, encounter_frequency
+from plant.sea.wave_response import encounter_roll_spectrum, roll_disturbance, roll_variance
 from plant.units import DEG
 
 
