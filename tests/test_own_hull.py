@@ -296,3 +296,28 @@ def test_without_a_kg_the_template_takes_the_wall_sided_km_minus_gm():
     given = replace(hull, KG=km - GM)
     np.testing.assert_allclose(hull.matrices(hull.rudder, 6.0)[0], given.matrices(given.rudder, 6.0)[0], rtol=1e-12)
     assert replace(hull, KG=7.8).kg == 7.8
+
+
+def test_a_field_the_template_does_not_have_is_warned_of_and_changes_nothing():
+    """A subclass's misspelt field (``breadth`` for ``beam``) is named in a warning, and the template's beam stays:
+    what the warning says; a subclass that only sets the template's own fields is not warned of."""
+    import warnings
+
+    @dataclass(frozen=True)
+    class Osv(LinearHull):
+        name: str = "osv"
+        breadth: float = 20.0
+
+    with pytest.warns(UserWarning, match=r"^Osv adds fields the template does not read: breadth; unless a method "
+                                         r"of Osv reads them they change nothing"):
+        hull = Osv()
+    assert hull.beam == LinearHull().beam == 13.0
+
+    @dataclass(frozen=True)
+    class Wide(LinearHull):
+        name: str = "wide"
+        beam: float = 20.0
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert Wide().beam == 20.0

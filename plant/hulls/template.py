@@ -113,7 +113,7 @@ def roll_gyradius_for_period(period: float, GM: float, roll_added_inertia: float
 def _check_subclass(hull) -> None:
     """Refuse the two silent slips of a hull written as a subclass: values set on a class that is not itself a
     dataclass (the dataclass ``__init__`` then writes the template's defaults over them), and a subclass that
-    keeps the template's name."""
+    keeps the template's name; warn of a field the template does not have (a misspelt one changes nothing)."""
     cls = type(hull)
     if cls is LinearHull:
         return
@@ -126,6 +126,13 @@ def _check_subclass(hull) -> None:
     if hull.name == LinearHull.name:
         raise ValueError(f"{cls.__name__}.name is still {LinearHull.name!r}: give the hull its own name (tables, "
                          "rrs and the JSON records show it)")
+    # A misspelt field ("breadth" for beam) is a new field of the subclass that nothing reads, and the template's
+    # value stays in force; a field of the subclass's own (read by a method it overrides) is legitimate, so warn.
+    extra = [f.name for f in fields(cls) if f.name not in names]
+    if extra:
+        warnings.warn(f"{cls.__name__} adds fields the template does not read: {', '.join(extra)}; unless a method "
+                      f"of {cls.__name__} reads them they change nothing (a misspelt field leaves the template's "
+                      f"value)", UserWarning, stacklevel=4)
 
 
 @dataclass(frozen=True)
