@@ -551,6 +551,33 @@ def test_an_abbreviated_option_is_refused_not_taken_for_the_one_it_begins(argv, 
     assert f"rrs: error: unrecognized arguments: {option}" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("argv, says, parsed", [
+    ("run --controllers open rhc", "rhc (--controllers takes one value; a list is comma-separated, as in "
+                                   "--controllers open,rhc)", ("run", "controllers", ["open", "rhc"])),
+    ("--controllers=open rhc cheap", "rhc cheap (--controllers takes one value; a list is comma-separated, as in "
+                                     "--controllers open,rhc,cheap)", ("run", "controllers", ["open", "rhc", "cheap"])),
+    ("horizon-study --horizons 5 10", "10 (--horizons takes one value; a list is comma-separated, as in "
+                                      "--horizons 5,10)", ("horizon-study", "horizons", [5, 10])),
+    ("operability --speeds 5 10", "10 (--speeds takes one value; a list is comma-separated, as in --speeds 5,10)",
+     ("operability", "speeds", [5.0, 10.0])),
+    ("run --horizon 10 20", "20 (--horizon takes one value)", None),
+    ("run --bound x", "x", None),
+])
+def test_words_after_an_options_value_are_told_the_option_takes_one_value(argv, says, parsed, capsys):
+    """A list option's words given space-separated: the error names the option and the comma list it means, and
+    that comma list parses to those words; a word after a flag or a one-number option is refused plainly."""
+    from rhc.studies.cli import build_parser
+
+    with pytest.raises(SystemExit) as exc:
+        main(shlex.split(argv))
+    assert exc.value.code == 2
+    assert capsys.readouterr().err.strip() == f"rrs: error: unrecognized arguments: {says}"
+    if parsed is not None:
+        command, field, value = parsed
+        meant = says[says.index(" as in ") + len(" as in "):-1].split(" ")
+        assert getattr(build_parser().parse_args([command, *meant]), field) == value
+
+
 def test_the_parsers_boundaries_and_engine_choice():
     """A heading limit or rudder angle of 1 deg and more is degrees (below, radians are refused); headings
     START:STOP:STEP include STOP; one local worker runs in this process, the default on a local cluster."""

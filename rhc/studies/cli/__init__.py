@@ -65,6 +65,7 @@ def build_parser(prog: str = "rrs") -> argparse.ArgumentParser:
     own = {} if prog == "rrs" else {"prog": prog}
     for command in (run, horizon_study, compare, operability, vessels, export):
         command.add_parser(sub, own)
+    p.commands = sub.choices  # each subcommand's parser, by name: main's error messages read their options
     return p
 
 
@@ -73,10 +74,38 @@ def main(argv=None, prog: str = "rrs") -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version"):
         argv = ["run", *argv]
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        parser.error(_unrecognised(extra, argv, parser.commands.get(args.command)))
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         return _dispatch(args, argv)
+
+
+def _unrecognised(extra: list[str], argv: list[str], command: argparse.ArgumentParser | None) -> str:
+    """argparse's "unrecognized arguments", with the reason when they follow an option's value: every option takes
+    one value, a list being comma-separated (``--controllers open rhc`` means ``--controllers open,rhc``)."""
+    message = f"unrecognized arguments: {' '.join(extra)}"
+    words = []
+    for word in extra:
+        if word.startswith("-"):
+            break
+        words.append(word)
+    for i in range(1, len(argv) - len(words) + 1):
+        if not words or argv[i:i + len(words)] != words:
+            continue
+        option, _, value = argv[i - 1].partition("=") if "=" in argv[i - 1] else (argv[max(i - 2, 0)], "", argv[i - 1])
+        if not option.startswith("--") or not value or value.startswith("-"):
+            continue
+        action = next((a for a in (command._actions if command else []) if option in a.option_strings), None)
+        if action is None:
+            continue
+        # A parser of a comma list is annotated as returning a list (``options._floats``, ``_choices_list``).
+        if str(getattr(action.type, "__annotations__", {}).get("return", "")).startswith("list"):
+            return (f"{message} ({option} takes one value; a list is comma-separated, as in "
+                    f"{option} {','.join([value, *words])})")
+        return f"{message} ({option} takes one value)"
+    return message
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

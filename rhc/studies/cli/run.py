@@ -262,8 +262,9 @@ def add_parser(sub, own: dict) -> None:
                      help="RHC horizon N (samples); default 0.45 natural roll periods of the hull (10 on the naval "
                           "vessel), at least 30 with --heading-limit (rhc.settings)")
     run.add_argument("--bound", action="store_true",
-                     help="also compute each realisation's clairvoyant bound (rhc.studies.limits: one QP over the "
-                          "whole record per realisation, which takes longer than sailing it)")
+                     help="also compute each realisation's clairvoyant bound (rhc.studies.limits: a QP with one "
+                          "rudder command per Ts of the whole record, then nonlinear refinement steps, per "
+                          "realisation: several times as long as sailing it with every controller)")
     run.add_argument("--no-yaw-load", action="store_true",
                      help="the RHC's load model carries the wave roll moment only (default: the yaw moment too, a "
                           "second AR load through the hull's yaw column, unless it forecasts the roll worse)")
