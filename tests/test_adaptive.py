@@ -15,15 +15,6 @@ from rhc.adaptive import ReidentifyingRHC
 from rhc.studies.experiment import ExperimentConfig, Realisation
 
 
-def test_peak_frequency_is_the_ar2_spectral_peak():
-    """For AR(2), 1 / |1 - a1 e^{-jwT} - a2 e^{-2jwT}|^2 peaks where cos(wT) = a1 (a2 - 1) / (4 a2)."""
-    real = Realisation(replace(ExperimentConfig(), identification_time=120.0, duration=30.0), 0)
-    est = real.load_estimator(2)
-    a1, a2 = est.theta
-    expected = math.acos(a1 * (a2 - 1) / (4 * a2)) / 0.25
-    assert est.peak_frequency() == pytest.approx(expected, abs=math.pi / 0.25 / 999)
-
-
 def test_no_false_switch_in_half_an_hour_of_steady_beam_seas():
     real = Realisation(ExperimentConfig(duration=1800.0, reidentify=True), 7)
     ctrl = real.controller("rhc")

@@ -1,6 +1,6 @@
 """The checks of a hull on loading (plant.hulls.checks): the values ``check_vessel`` returns, each against an
-independent computation on the built-in hulls and the template (the refusals of a user's mistakes:
-tests/test_user_hull.py)."""
+independent computation on the built-in hulls and the template, and the speed range's Froude check at its top
+(the other refusals of a user's mistakes: tests/test_user_hull.py)."""
 
 import math
 from dataclasses import replace
@@ -64,3 +64,25 @@ def test_the_long_wave_check_is_the_beam_sea_roll_per_wave_slope_at_a_quarter_of
     H = np.asarray(control.ss(A, E, C, np.zeros((1, E.shape[1])))(1j * w))[0]
     roll = abs(H @ vessel.wave_gain(rudder, speed, math.pi / 2, np.array([w]))[:, 0])
     assert check_vessel(vessel, rudder, speed)["slope_ratio"] == pytest.approx(roll / (w * w / vessel.g), rel=1e-9)
+
+
+@pytest.mark.parametrize("top, refused", [(35.0, True), (0.999, False)])
+def test_the_froude_check_reads_the_top_of_the_speed_range(top, refused):
+    """``check_vessel`` refuses a speed range whose top ``U`` has a Froude number ``U / sqrt(g L)`` above 1 (a
+    range in knots reads 1.94 times too fast), named with that number, whatever its bottom: 35 m/s on the
+    template's 90 m hull is Fn 1.18; a top at Fn 0.999 passes that check (the template warns of both, beyond
+    its regressions' Fn 0.45)."""
+    hull = LinearHull(name="t")
+    fn_top = top if top < 1 else top / math.sqrt(9.81 * hull.length)
+    speeds = (2.0, top * math.sqrt(9.81 * hull.length) if top < 1 else top)
+    with pytest.warns(UserWarning, match=r"Froude number .* beyond 0.45 a displacement hull's regressions"):
+        fast = LinearHull(name="t", speed_range=speeds)
+    if refused:
+        with pytest.raises(ValueError, match=rf"the Froude number U / sqrt\(g L\) at the top of speed_range is "
+                                             rf"{fn_top:g}, expected at most 1"):
+            check_vessel(fast, fast.rudder, 6.0)
+    else:
+        try:
+            check_vessel(fast, fast.rudder, 6.0)
+        except ValueError as exc:
+            assert "Froude" not in str(exc)

@@ -116,3 +116,35 @@ def test_a_runs_bound_violations_count_commands_beyond_the_angle_and_steps_beyon
     res.command = commands
     assert measure(res, res, "open", config, 0.0).bound_violations == 4
     assert measure(res, res, "open", config, -1.0 * DEG).bound_violations == 5  # and the first step, 5.9 deg
+
+
+def test_a_runs_roll_measures_are_the_thesis_formulas_of_its_roll_record():
+    """``measure`` on a record whose roll is half the open loop's: the roll RMS is the SD of the roll, its
+    variance reduction 75 % (thesis eq. 4.7), and ``rro_5deg_pct`` the reduction of the probability of roll
+    peaks above 5 deg, ``100 (1 - exp(-phi*^2 / (2 s_on^2)) / exp(-phi*^2 / (2 s_off^2)))`` (Rayleigh peaks,
+    thesis eq. 4.8-4.9) with the two variances; the heading and rudder figures are those of their records."""
+    import copy
+
+    import numpy as np
+
+    from plant.units import DEG
+    from rhc.studies.experiment import Realisation, measure
+
+    config = ExperimentConfig(scenario=scenario("A"), duration=20.0, identification_time=60.0)
+    real = Realisation(config, 0)
+    real.evaluate("open")
+    open_res = real.results["open"]
+    res = copy.deepcopy(open_res)
+    res.state[:, 4] *= 0.5
+    m = measure(res, open_res, "half", config, 0.0)
+    v_on, v_off = np.var(0.5 * open_res.state[:, 4]), np.var(open_res.state[:, 4])
+    assert m.roll_rms == pytest.approx(math.sqrt(v_on), rel=1e-12)
+    assert m.roll_rms_open == pytest.approx(math.sqrt(v_off), rel=1e-12)
+    assert m.roll_var_reduction_pct == pytest.approx(75.0, rel=1e-12)
+    peaks_on, peaks_off = math.exp(-(5 * DEG) ** 2 / (2 * v_on)), math.exp(-(5 * DEG) ** 2 / (2 * v_off))
+    assert 5.0 < 100 * (1 - peaks_on / peaks_off) < 95.0  # a record where the figure tells something
+    assert m.rro_5deg_pct == pytest.approx(100 * (1 - peaks_on / peaks_off), rel=1e-9)
+    assert m.yaw_rms == pytest.approx(float(np.std(res.state[:, 5])), rel=1e-12)
+    assert m.max_abs_heading_deviation == float(np.abs(res.state[:, 5]).max())
+    assert m.rudder_rms == pytest.approx(float(np.std(res.delta)), rel=1e-12)
+    assert (m.max_abs_rudder, m.max_abs_rudder_rate) == (np.abs(res.delta).max(), np.abs(res.delta_rate).max())

@@ -1,6 +1,7 @@
 """The load-disturbance model: identification of a known AR load process and its forecasts (forecasting issue)."""
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -275,3 +276,20 @@ def test_the_load_noise_is_the_residual_variance_with_the_fitted_coefficients_ta
     want = np.zeros((2, 2))
     want[0, 0] = e @ e / (e.size - 2)
     np.testing.assert_allclose(Q, want, rtol=1e-10, atol=0)
+
+
+@pytest.mark.parametrize("Ts", [0.25, 0.5])
+def test_peak_frequency_is_the_ar2_spectral_peak(Ts):
+    """For AR(2), 1 / |1 - a1 e^{-jwT} - a2 e^{-2jwT}|^2 peaks where cos(wT) = a1 (a2 - 1) / (4 a2), within the
+    1000-point grid's spacing; an AR(4)'s peak is that of scipy's ``freqz`` of ``1 / A(z)`` on the same grid."""
+    from scipy.signal import freqz
+
+    model, y, u, _ = synthetic_record(0)
+    est = LoadFilterEstimator(*model, R, (1e-10,) * 5, order=2).fit(y, u)
+    a1, a2 = est.theta
+    expected = math.acos(a1 * (a2 - 1) / (4 * a2)) / Ts
+    assert est.peak_frequency(Ts) == pytest.approx(expected, abs=(math.pi / Ts - 0.02) / 999)
+    est4 = LoadFilterEstimator(*model, R, (1e-10,) * 5, order=4).fit(y, u)
+    w = np.linspace(0.02, math.pi / Ts, 1000)
+    _, h = freqz([1.0], np.concatenate(([1.0], -est4.theta)), worN=w * Ts)
+    assert est4.peak_frequency(Ts) == w[np.argmax(np.abs(h))]

@@ -262,28 +262,6 @@ def test_the_machinery_limits_are_accepted_up_to_their_documented_tops_and_refus
         check_vessel(Beyond(name="beyond"))
 
 
-@pytest.mark.parametrize("top, refused", [(35.0, True), (0.999, False)])
-def test_the_froude_check_reads_the_top_of_the_speed_range(top, refused):
-    """``check_vessel`` refuses a speed range whose top ``U`` has a Froude number ``U / sqrt(g L)`` above 1 (a
-    range in knots reads 1.94 times too fast), named with that number, whatever its bottom: 35 m/s on the
-    template's 90 m hull is Fn 1.18; a top at Fn 0.999 passes that check (the template warns of both, beyond
-    its regressions' Fn 0.45)."""
-    hull = LinearHull(name="t")
-    fn_top = top if top < 1 else top / math.sqrt(9.81 * hull.length)
-    speeds = (2.0, top * math.sqrt(9.81 * hull.length) if top < 1 else top)
-    with pytest.warns(UserWarning, match=r"Froude number .* beyond 0.45 a displacement hull's regressions"):
-        fast = LinearHull(name="t", speed_range=speeds)
-    if refused:
-        with pytest.raises(ValueError, match=rf"the Froude number U / sqrt\(g L\) at the top of speed_range is "
-                                             rf"{fn_top:g}, expected at most 1"):
-            check_vessel(fast, fast.rudder, 6.0)
-    else:
-        try:
-            check_vessel(fast, fast.rudder, 6.0)
-        except ValueError as exc:
-            assert "Froude" not in str(exc)
-
-
 def test_without_a_kg_the_template_takes_the_wall_sided_km_minus_gm():
     """``KG=None``: ``KG = KM - GM`` with the wall-sided ``KM = T/2 + B^2 / (12 C_B T)`` (the field's docstring:
     ``KB`` half the draught, ``BM = I_T / nabla`` with ``I_T = L B^3 / 12`` and ``nabla = C_B L B T``), worked by

@@ -48,6 +48,40 @@ def test_rk4_step_is_converged():
     assert coarse.roll.std() == pytest.approx(fine.roll.std(), rel=5e-4)
 
 
+def test_a_rudder_step_sails_as_an_adaptive_integrator_with_the_machinerys_exact_angle():
+    """A 0.3 rad command held from rest in calm water (the rudder ramps at its rate limit, then closes
+    exponentially): the RK4 run equals scipy's DOP853 (rtol 1e-11) on the hull's own right-hand side driven by the
+    machinery's closed-form angle at every instant, to 1e-4 of the roll's peak (the RK4 error at the default
+    0.125 s step is about 1e-5)."""
+    from types import SimpleNamespace
+
+    from scipy.integrate import solve_ivp
+
+    from plant.rudder import RudderMachinery
+
+    class Hold:
+        telemetry = SimpleNamespace(used_fallback=False, status="ok", fallback_count=0, fault_counts={})
+
+        def step(self, y, u_prev=None):
+            return 0.3
+
+        def reset(self, x0=None):
+            pass
+
+    sim = ShipSimulator(speed=7.717)
+    res, _, _ = sim.run(Hold(), 10.0)
+    x0, f = sim.vessel.simulation_rhs(sim.rudder, sim.speed)
+
+    def angle(t):
+        return RudderMachinery(**sim.machinery_settings).advance(0.3, t)
+
+    ref = solve_ivp(lambda t, x: f(list(x), angle(t), 0.0, 0.0, 0.0), (0.0, 10.0), x0, method="DOP853",
+                    rtol=1e-11, atol=1e-13, t_eval=res.t, max_step=0.01)
+    np.testing.assert_allclose(res.delta, [angle(t) for t in res.t], rtol=0, atol=1e-12)
+    assert np.abs(res.roll - ref.y[4]).max() < 1e-4 * np.abs(ref.y[4]).max()
+    assert np.all(np.abs(res.state - ref.y.T).max(axis=0) < 1e-4 * np.abs(ref.y.T).max(axis=0))
+
+
 def test_motion_superposition_adds_the_linear_roll_disturbance():
     sc = scenario("A")
     r = WaveRealisation.sample(sc.sea, sc.speed, 9)

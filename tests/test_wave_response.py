@@ -35,10 +35,12 @@ def test_time_domain_roll_disturbance_matches_spectral_integral():
     assert abs(np.mean(ratios) - 1) < 0.15
 
 
-@pytest.mark.parametrize("name", ["A", "C"])
+@pytest.mark.parametrize("name", ["A", "B", "C"])
 def test_the_encounter_roll_spectrum_holds_the_roll_variance_on_its_default_grid(name):
     """Every bin's mass is ``S(w) |RO(w)|^2 dw`` summed over the ``w`` that fall in it, so the density times the
-    bins' widths sums to ``int S(w) |RO(w)|^2 dw`` (here by scipy's adaptive ``quad``, 1e-3); the default grid is
+    bins' widths sums to ``int S(w) |RO(w)|^2 dw`` (here by scipy's adaptive ``quad``, 1e-3), the waves met from
+    behind (``we < 0``: in case B's quartering sea the ``w`` beyond ``g / (U cos chi)``, over 1 % of its roll
+    variance) folded in at ``|we|``; the default grid is
     301 points from 0 to the larger of 3 rad/s and the band's highest encounter frequency (a calm sea's band is
     0.1-3 rad/s: beam on, its grid ends at 3 rad/s)."""
     from scipy.integrate import quad
@@ -57,9 +59,15 @@ def test_the_encounter_roll_spectrum_holds_the_roll_variance_on_its_default_grid
         ro = roll_response_operator(vessel, rudder, sc.speed, sc.sea.heading, np.array([w]))
         return float(sc.sea.density(np.array([w]))[0] * ro[0] ** 2)
 
-    want, err, *_ = quad(density, lo, hi, limit=2000, epsabs=0.0, epsrel=1e-6, full_output=1)
-    assert err < 1e-5 * want
+    # Split where the encounter frequency changes sign: quad's error estimate holds on either side.
+    turn = 9.81 / (sc.speed * math.cos(sc.sea.heading)) if name == "B" else hi
+    parts = [quad(density, a, b, limit=2000, epsabs=0.0, epsrel=1e-6, full_output=1)[:2]
+             for a, b in ((lo, turn), (turn, hi)) if b > a]
+    want = sum(v for v, _ in parts)
+    assert all(err < 1e-5 * want for _, err in parts)
     assert float(np.sum(s * np.diff(edges))) == pytest.approx(want, rel=1e-3)
+    if name == "B":
+        assert parts[1][0] > 0.01 * want
     calm = SeaState(0.0, 7.5, math.pi / 2)
     grid, s = encounter_roll_spectrum(vessel, rudder, sc.speed, calm)
     assert len(grid) == 301 and grid[-1] == 3.0 and not np.any(s)
