@@ -37,6 +37,29 @@ def test_the_load_model_s_initial_state_puts_each_measurement_in_its_own_state()
     assert {k: x[slides.index(k)] for k in want} == want and np.count_nonzero(x) == 3
 
 
+def test_each_models_outputs_are_the_measured_motions_of_its_named_states():
+    """``y = C x = [p, r, phi, psi]``: slides eq. (7)-(9), the measured roll angle and rate are the ship's plus
+    the waves' (``p_c + p_w``, ``phi_c + phi_w``); the load model's are the hull's own; each model's initial state
+    from a measurement gives that measurement back (the slides' without its yaw rate, which it leaves at 0)."""
+    from conftest import AR_BEAM, AW_BEAM
+
+    from estimation import ar_companion
+    from plant import NavalVessel, Rudder
+    from rhc import AugmentedModel
+
+    x = np.random.default_rng(3).normal(size=7)
+    slides = AugmentedModel.for_ship(NavalVessel(), Rudder(), 7.717, AW_BEAM)
+    s = {name: x[slides.index(name)] for name in slides.states}
+    np.testing.assert_allclose(slides.C @ x, [s["p_c"] + s["p_w"], s["r"], s["phi_c"] + s["phi_w"], s["psi"]],
+                               rtol=1e-15)
+    load = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
+    z = np.random.default_rng(4).normal(size=load.n)
+    np.testing.assert_allclose(load.C @ z, [z[load.index(k)] for k in ("p", "r", "phi", "psi")], rtol=1e-15)
+    y = np.array([0.1, 0.2, 0.3, 0.4])
+    np.testing.assert_allclose(load.C @ load.initial_state(y), y, rtol=1e-15)
+    np.testing.assert_allclose(slides.C @ slides.initial_state(y), [0.1, 0.0, 0.3, 0.4], rtol=1e-15)
+
+
 def test_the_load_states_drive_the_hull_through_the_held_roll_and_yaw_moments():
     """The first load state enters the hull through the held roll moment's ZOH column, and with orders
     ``(q, q')`` the first yaw-load state through the yaw moment's; no other load state drives the hull. The
