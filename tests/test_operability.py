@@ -93,6 +93,29 @@ def test_lateral_acceleration_is_what_the_deck_point_feels_without_a_persons_hei
         assert lateral[k] == pytest.approx(9.81 * np.sin(phi) - a_y, rel=1e-12, abs=1e-12)
 
 
+def test_a_cells_figures_are_its_realisations_records_in_display_units():
+    """One cell, one realisation: its roll and yaw RMS are the SD of the roll and heading records in degrees, and
+    its ``lateral_acc_rms_g`` the SD of ``g sin(phi) - (v' + u r + x r' - z p')`` at the deck point in units of g
+    (9.81 m/s^2), from the records of the same sailing condition and cell seed sailed again."""
+    from dataclasses import replace
+
+    from rhc.studies.experiment import Realisation
+
+    out = run_operability([10], [60], [2.5], 7.5, controllers=("open",), realisations=1, seed=3, base=SHORT)
+    (cell,) = out["cells"]
+    assert cell["seeds"] == [cell_seed(3, 0, 0)]
+    real = Realisation(replace(SHORT, scenario=sailing_condition(10, 60, 2.5, 7.5)), cell["seeds"][0])
+    res = real.evaluate("open")
+    u, v, p, r, phi, psi = res.state.T
+    vd, pd, rd = res.accel.T
+    x, z = SHORT.deck_point
+    lateral = 9.81 * np.sin(phi) - (vd + u * r + x * rd - z * pd)
+    assert cell["lateral_acc_rms_g"] == pytest.approx(np.std(lateral) / 9.81, rel=1e-9)
+    assert 0.005 < cell["lateral_acc_rms_g"] < 0.5
+    assert cell["roll_rms_deg"] == pytest.approx(math.degrees(np.std(phi)), rel=1e-9)
+    assert cell["yaw_rms_deg"] == pytest.approx(math.degrees(np.std(psi)), rel=1e-9)
+
+
 @pytest.fixture(scope="module")
 def polar():
     kw = dict(speeds_kn=[10, 17], headings_deg=[0, 45, 90, 135, 180], hs=[2.5], period=7.5,
