@@ -90,6 +90,7 @@ MODULES = {
     "rhc/studies/limits.py": ("test_limits", "test_own_hull"),
     "rhc/studies/engine.py": ("test_engine", "test_operability", "test_tls"),
     "rhc/studies/latency.py": ("test_latency", "test_export"),
+    "rhc/studies/cli/__init__.py": ("test_cli", "test_cli_user_hull"),
     "rhc/studies/cli/options.py": ("test_cli", "test_cli_user_hull", "test_own_hull", "test_settings"),
     "rhc/studies/cli/run.py": ("test_cli", "test_cli_user_hull", "test_settings"),
     "rhc/studies/cli/vessels.py": ("test_cli", "test_cli_user_hull", "test_own_hull"),
