@@ -93,6 +93,32 @@ def test_infinite_previous_command_is_an_override_at_the_stop(beam_model, noise)
     assert ctrl.fault_counts["u_prev_ignored"] == 1
 
 
+@pytest.mark.parametrize("u_prev, clipped", [(1.0, 1), (-0.5, 1), (25 * DEG, 0), (-25 * DEG, 0), (0.1, 0)])
+def test_a_previous_command_beyond_the_angle_bound_is_clipped_and_counted(beam_model, noise, u_prev, clipped):
+    """A finite ``u_prev`` beyond ``+-u_max`` (25 deg) is taken at the bound and counted as ``u_prev_clipped``;
+    one on the bound or within it is taken as given, uncounted; the command is then one rate step from it."""
+    ctrl = RHCController(beam_model, *noise)
+    assert ctrl.u_max == pytest.approx(25 * DEG, rel=1e-15)
+    u = ctrl.step([0.0, 0.0, 0.0, 0.0], u_prev=u_prev)
+    taken = min(max(u_prev, -ctrl.u_max), ctrl.u_max)
+    assert ctrl.fault_counts["u_prev_clipped"] == clipped
+    assert abs(u - taken) <= ctrl.du_max and abs(u) <= ctrl.u_max
+
+
+def test_a_stuck_sensor_repeats_the_last_sample_it_delivered_unspoilt():
+    """``FaultySensors`` (noise-free) on a ramp: a stuck sample repeats the last one delivered without a fault,
+    through a run of stuck samples and past another kind of fault; the next clean sample is the ramp's own."""
+    from plant.sensors.motion import FaultySensors
+
+    sensors = FaultySensors({5: "stuck", 6: "stuck", 7: "bias_phi", 8: "stuck"}, noise_std=(0.0,) * 4, seed=0)
+    out = [sensors.measure(0.1 * k, 0.2 * k, 0.3 * k, 0.4 * k) for k in range(10)]
+    ramp = [np.array([0.1, 0.2, 0.3, 0.4]) * k for k in range(10)]
+    for k in (5, 6, 8):
+        np.testing.assert_allclose(out[k], ramp[4], rtol=1e-15, err_msg=f"sample {k}")
+    np.testing.assert_allclose(out[7], ramp[7] + [0, 0, 10 * DEG, 0], rtol=1e-15)
+    np.testing.assert_allclose(out[9], ramp[9], rtol=1e-15)
+
+
 def test_project_terminates_out_of_range_and_rejects_nan(beam_model, noise):
     ctrl = RHCController(beam_model, *noise)
     v = ctrl.project(0.0, 1.0)

@@ -14,9 +14,13 @@ from rhc.comparators import cheap_control, minimum_variance, sensitivity
 
 
 def test_rms_significant_amplitude_and_reductions_of_a_sinusoid():
+    """A sinusoid's RMS is its amplitude over sqrt 2, offset or not: ``rms`` removes the record's mean (a heel
+    is not roll motion)."""
     t = np.linspace(0, 100, 100001)
     x = 3.0 * np.sin(2 * np.pi * 0.2 * t)
     assert sk.rms(x) == pytest.approx(3.0 / math.sqrt(2), rel=1e-4)
+    assert sk.rms(x + 0.5) == pytest.approx(3.0 / math.sqrt(2), rel=1e-4)
+    assert sk.rms([1.0, 2.0, 3.0, 4.0]) == pytest.approx(math.sqrt(1.25), rel=1e-15)
     assert sk.significant_amplitude(x) == pytest.approx(2 * 3.0 / math.sqrt(2), rel=1e-4)
     assert sk.reduction(1.0, 4.0) == pytest.approx(75.0)
     with pytest.raises(ValueError, match="off"):
