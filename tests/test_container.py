@@ -196,11 +196,9 @@ def test_the_load_input_columns_are_the_inverse_mass_matrix_of_mss(linear):
 @pytest.mark.parametrize("heading_deg", [30.0, 60.0, 90.0, 135.0, 170.0])
 def test_the_wave_roll_moment_off_beam_is_the_slope_averaged_along_the_hull(heading_deg):
     """``K_w = r rho g nabla GM`` times the wave slope ``k sin(chi) e^{-j k x cos(chi)}`` averaged over the
-    length (trapezoids over 20001 stations, error below 1e-7), a quarter period ahead of the elevation; no
-    sway force, no yaw moment. At 90 deg the average is the slope itself; the sinc's zeros (k L cos(chi) / 2 =
-    pi) give none."""
-    from plant.hulls.container import EFFECTIVE_SLOPE
-
+    length (trapezoids over 20001 stations, error below 1e-7), a quarter period ahead of the elevation, with
+    the documented effective-slope factor ``r = 0.84`` (IMO weather criterion); no sway force, no yaw moment. At
+    90 deg the average is the slope itself; the sinc's zeros (k L cos(chi) / 2 = pi) give none."""
     ship = ContainerShip()
     chi = math.radians(heading_deg)
     omega = np.array([0.2, 0.35, 0.5, 0.8, 1.1])
@@ -209,7 +207,7 @@ def test_the_wave_roll_moment_off_beam_is_the_slope_averaged_along_the_hull(head
     x = np.linspace(-L / 2, L / 2, 20001)
     slope = k[:, None] * math.sin(chi) * np.exp(-1j * np.outer(k, x) * math.cos(chi))
     mean = np.trapezoid(slope, x, axis=1) / L
-    want = 1j * EFFECTIVE_SLOPE * ship.restoring * mean
+    want = 1j * 0.84 * ship.restoring * mean
     np.testing.assert_allclose(gain[1], want, rtol=1e-6, atol=1e-6 * np.abs(want).max())
     assert not np.any(gain[0]) and not np.any(gain[2])
 

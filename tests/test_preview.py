@@ -276,6 +276,25 @@ def test_a_preview_with_its_variance_is_fused_by_minimum_variance(load_model, no
     np.testing.assert_allclose(fusion.fuse(preview, x0)[1], p - c * ar, rtol=1e-12)
 
 
+def test_a_preview_noisier_than_its_load_is_shrunk_no_further_than_five_percent(load_model, noise):
+    """Where a lead's variance ``v`` is near or above the load's ``s^2`` the shrinkage ``c = 1 - v / s^2`` is held
+    at the documented floor of 0.05 (a forecast knowing 5 % of the load's variance), so ``w = G (p / c - d^AR)``
+    with ``G = r s^2 / (r s^2 + v / c)``, here by hand."""
+    _, fusion, x0 = _fusion(load_model, noise)
+    lead = fusion.lead.copy()
+    p = 0.01 + 0.004 * np.sin(lead)
+    v = np.full(lead.size, 2e-5)
+    v[[2, 5, 9]] = 3e-4  # beyond s^2: 1 - v / s^2 < 0 there
+    preview = _preview(lead, p, roll_variance=v, age=0.0, latency=0.0, update_period=0.25)
+    ar = fusion.ar_rows @ x0
+    s2 = (p @ p + v.sum()) / p.size
+    assert np.all((1 - v / s2 < 0.05) == (v > 1e-4))
+    c = np.where(v > 1e-4, 0.05, 1 - v / s2)
+    fusion.relative_ar_variance = np.full(lead.size, 0.4)
+    G = 0.4 * s2 / (0.4 * s2 + v / c)
+    np.testing.assert_allclose(fusion.fuse(preview, x0)[1], G * (p / c - ar), rtol=1e-12, atol=1e-16)
+
+
 def test_reset_forgets_the_preview_count(load_model, noise):
     ctrl = RHCController(load_model, *noise, horizon=10)
     exact = _preview(np.linspace(0, 5, 21), np.full(21, 0.01), age=0.0, latency=0.0, update_period=0.25)
@@ -298,6 +317,25 @@ def test_calibration_refuses_a_record_too_short_or_of_the_wrong_shape(load_model
         fusion.calibrate(np.zeros((60, 3)), np.zeros(60))
     with pytest.raises(ValueError, match="X and load must be finite"):
         fusion.calibrate(np.full((60, n), np.nan), np.zeros(60))
+
+
+def test_calibration_is_the_running_largest_forecast_error_over_the_loads_mean_square(load_model, noise):
+    """``r_j`` by hand on a short random record: the mean square of ``d_{k+j} - e_d' A^j x_k`` (numpy's matrix
+    powers) over ``k < n - N``, over the record's mean square, made non-decreasing in ``j`` (the running largest:
+    a longer lead never forecasts better) and clipped to 1; the record is one whose raw ratio dips with lead."""
+    _, fusion, _ = _fusion(load_model, noise)
+    rng = np.random.default_rng(5)
+    n, N = 60, 12
+    m = n - N
+    X, d = rng.normal(size=(n, load_model.n)) * 0.001, rng.normal(size=n) * 0.01
+    d[m:] *= 2  # the record's end louder: the leads' windows below its mean square
+    e = load_model.states.index("d_0")
+    raw = np.array([np.mean([(d[k + j] - np.linalg.matrix_power(load_model.A, j)[e] @ X[k]) ** 2
+                             for k in range(m)]) for j in range(N)]) / np.mean(d * d)
+    assert np.any(np.diff(raw) < 0) and raw[0] < 1
+    want = np.minimum([raw[:j + 1].max() for j in range(N)], 1.0)
+    np.testing.assert_allclose(fusion.calibrate(X, d), want, rtol=1e-12)
+    np.testing.assert_allclose(fusion.relative_ar_variance, want, rtol=1e-12)
 
 
 def test_the_exact_preview_is_the_loads_at_its_leads_on_and_off_the_grid(sea_a):
@@ -339,6 +377,26 @@ def test_the_surrogates_biases_and_current_are_what_they_say(sea_a):
     k = real.omega**2 / 9.81  # plant.units.G
     gain = np.asarray(loads.gain)[1] / vessel.restoring
     phase = np.outer(t + p.lead, real.omega_e) + np.outer(lead_obs, k * current)
+    want = np.real(np.exp(1j * phase) @ (gain * real.complex_amplitude))
+    np.testing.assert_allclose(p.roll, want, rtol=1e-8, atol=1e-10 * np.abs(want).max())
+
+
+def test_the_surrogates_current_runs_each_component_by_its_wavenumber_in_a_quartering_sea():
+    """Case B (quartering, 45 deg): the encounter frequency is not the wave's, and the current's phase advance
+    per second of lead is still ``k U_c`` with ``k = w^2 / g`` of the absolute frequency ``w`` (the wave's length
+    is set by ``w``), the components met at ``w_e`` - summed directly in numpy."""
+    from plant import NavalVessel, Rudder, WaveLoads, WaveRealisation, scenario
+
+    sc = scenario("B")
+    real = WaveRealisation.sample(sc.sea, sc.speed, np.random.default_rng(7))
+    assert np.abs(real.omega_e - real.omega).max() > 0.3
+    vessel = NavalVessel()
+    loads = WaveLoads.for_vessel(vessel, Rudder(), real)
+    t, t_obs, current = 40.0, 37.5, -0.6
+    p = SurrogatePreview(loads, vessel.restoring, 1.0, seed=0, current=current).preview(t)
+    k = real.omega**2 / 9.81
+    gain = np.asarray(loads.gain)[1] / vessel.restoring
+    phase = np.outer(t + p.lead, real.omega_e) + np.outer(t + p.lead - t_obs, k * current)
     want = np.real(np.exp(1j * phase) @ (gain * real.complex_amplitude))
     np.testing.assert_allclose(p.roll, want, rtol=1e-8, atol=1e-10 * np.abs(want).max())
 
