@@ -4,6 +4,7 @@ import json
 import math
 import re
 import shlex
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -562,6 +563,8 @@ def test_an_abbreviated_option_is_refused_not_taken_for_the_one_it_begins(argv, 
      ("operability", "speeds", [5.0, 10.0])),
     ("run --horizon 10 20", "20 (--horizon takes one value)", None),
     ("run --bound x", "x", None),
+    ("run --bound --no-yaw-load x", "x", None),
+    ("run x --bound", "x", None),
 ])
 def test_words_after_an_options_value_are_told_the_option_takes_one_value(argv, says, parsed, capsys):
     """A list option's words given space-separated: the error names the option and the comma list it means, and
@@ -576,6 +579,14 @@ def test_words_after_an_options_value_are_told_the_option_takes_one_value(argv, 
         command, field, value = parsed
         meant = says[says.index(" as in ") + len(" as in "):-1].split(" ")
         assert getattr(build_parser().parse_args([command, *meant]), field) == value
+
+
+def test_without_arguments_main_reads_the_command_line_after_the_programs_name(monkeypatch, capsys):
+    """``main()`` parses ``sys.argv[1:]``: ``rrs export --help`` prints the export subcommand's help."""
+    monkeypatch.setattr(sys, "argv", ["rrs", "export", "--help"])
+    with pytest.raises(SystemExit) as exc:
+        main()
+    assert exc.value.code == 0 and capsys.readouterr().out.startswith("usage: rrs export")
 
 
 def test_the_parsers_boundaries_and_engine_choice():

@@ -34,6 +34,7 @@ Sources: the thesis [Macovez2008], the slides [DeDona2004], the container ship [
 from __future__ import annotations
 
 import argparse
+import itertools
 import sys
 import warnings
 
@@ -76,30 +77,27 @@ def main(argv=None, prog: str = "rrs") -> int:
         argv = ["run", *argv]
     args, extra = parser.parse_known_args(argv)
     if extra:
-        parser.error(_unrecognised(extra, argv, parser.commands.get(args.command)))
+        parser.error(_unrecognised(extra, argv, parser.commands[args.command]))
     with warnings.catch_warnings():
         warnings.showwarning = _show_warning
         return _dispatch(args, argv)
 
 
-def _unrecognised(extra: list[str], argv: list[str], command: argparse.ArgumentParser | None) -> str:
+def _unrecognised(extra: list[str], argv: list[str], command: argparse.ArgumentParser) -> str:
     """argparse's "unrecognized arguments", with the reason when they follow an option's value: every option takes
     one value, a list being comma-separated (``--controllers open rhc`` means ``--controllers open,rhc``)."""
     message = f"unrecognized arguments: {' '.join(extra)}"
-    words = []
-    for word in extra:
-        if word.startswith("-"):
-            break
-        words.append(word)
-    for i in range(1, len(argv) - len(words) + 1):
+    words = list(itertools.takewhile(lambda word: not word.startswith("-"), extra))
+    # argv[0] is the subcommand, so an option's value is at 2 at the earliest (``--option=value`` there) and the
+    # words it was given follow it.
+    for i in range(2, len(argv)):
         if not words or argv[i:i + len(words)] != words:
             continue
-        option, _, value = argv[i - 1].partition("=") if "=" in argv[i - 1] else (argv[max(i - 2, 0)], "", argv[i - 1])
+        before = argv[i - 1]
+        option, _, value = before.partition("=") if "=" in before else (argv[i - 2], "", before)
         if not option.startswith("--") or not value or value.startswith("-"):
             continue
-        action = next((a for a in (command._actions if command else []) if option in a.option_strings), None)
-        if action is None:
-            continue
+        action = next(a for a in command._actions if option in a.option_strings)
         # A parser of a comma list is annotated as returning a list (``options._floats``, ``_choices_list``).
         if str(getattr(action.type, "__annotations__", {}).get("return", "")).startswith("list"):
             return (f"{message} ({option} takes one value; a list is comma-separated, as in "
@@ -121,8 +119,6 @@ def _dispatch(args, argv) -> int:
             args.scenarios = _scenario_names(args)
         if getattr(args, "scenario", "absent") is None:
             args.scenario = _scenario_names(args)[0]
-        if args.command != "horizon-study" and len(args.disturbance) > 1:
-            raise ValueError("--disturbance takes one model here (a comma list only for horizon-study)")
         _prepare_outputs(args)
         command = {"run": run.cmd_run, "horizon-study": horizon_study.cmd_horizon_study, "compare": compare.cmd_compare,
                    "operability": operability.cmd_operability, "export": export.cmd_export}[args.command]
