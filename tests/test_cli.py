@@ -512,6 +512,26 @@ def test_a_hulls_own_scenarios_are_its_studies_default():
     assert _scenario_names(parser.parse_args(shlex.split("compare --vessel naval"))) == ["A", "B", "C"]
 
 
+@pytest.mark.parametrize("argv, field, want", [
+    ("horizon-study", "scenarios", ["A", "B", "C"]),
+    ("horizon-study --scenarios b", "scenarios", ["B"]),
+    ("compare --vessel container", "scenarios", ["S1", "S2"]),
+    ("run", "scenario", "A"),
+    ("run --vessel container", "scenario", "S1"),
+    ("run --scenario c", "scenario", "C"),
+])
+def test_each_subcommand_is_handed_the_scenarios_asked_for_or_its_hulls(argv, field, want, monkeypatch, tmp_path):
+    """What ``main`` hands a subcommand: the scenarios given (in any case), else the hull's (its first one for
+    ``rrs run``, every one but the moderate M for the studies)."""
+    from rhc.studies.cli import compare, horizon_study, run
+
+    monkeypatch.chdir(tmp_path)  # the default output folder is made before the subcommand runs
+    handed = []
+    for module, name in ((run, "cmd_run"), (horizon_study, "cmd_horizon_study"), (compare, "cmd_compare")):
+        monkeypatch.setattr(module, name, lambda args, argv: handed.append(getattr(args, field)) or 0)
+    assert main(shlex.split(argv)) == 0 and handed == [want]
+
+
 def test_rudder_limits_up_to_the_machinerys_own_in_degrees():
     """The naval vessel's own 25 deg, 20 deg/s are accepted as given; a hair beyond, or a rate in rad/s, is not."""
     from rhc.studies.cli import build_parser
@@ -761,15 +781,16 @@ def test_a_study_of_fewer_than_three_realisations_a_cell_is_warned_of(capsys, re
 
 
 def test_rrs_horizon_study_states_n10_against_n1_from_its_own_summary(tmp_path, capsys):
-    """One realisation of case A at N = 1 and 10: the JSON's ``n10_vs_n1`` block is the summary's two roll
-    reductions, their difference in points and that difference over the N = 1 reduction in percent, recomputed
-    here from the summary; the printed line says the same."""
+    """One realisation of case A (``--scenarios A``: that case alone) at N = 1 and 10: the JSON's ``n10_vs_n1``
+    block is the summary's two roll reductions, their difference in points and that difference over the N = 1
+    reduction in percent, recomputed here from the summary; the printed line says the same."""
     js = tmp_path / "h.json"
     assert main(["horizon-study", "--scenarios", "A", "--horizons", "1,10", "--realisations", "1",
                  "--duration", "30", "--identification", "60", "--workers", "1", "--json", str(js),
                  "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     data = json.loads(js.read_text())
+    assert list(data["summary"]) == ["A"] and data["config"]["scenarios"] == ["A"]  # the one asked for, no other
     rhc = data["summary"]["A"]["rhc"]["load"]
     r1, r10 = rhc["1"]["roll_rms_reduction_pct"], rhc["10"]["roll_rms_reduction_pct"]
     assert r1 > 0 and r10 != r1

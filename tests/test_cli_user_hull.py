@@ -104,6 +104,32 @@ def test_wide_table_and_the_slides_line_only_for_the_naval_vessels_case_a(tmp_pa
     assert code == 0 and "Slides" not in out  # not case A's sea
 
 
+def test_a_users_hulls_own_error_of_any_type_is_one_line_and_a_fault_of_the_package_its_traceback(
+        tmp_path, capsys, monkeypatch):
+    """An exception of any type raised in a user's hull file (here a ZeroDivisionError in its matrices, unchecked)
+    is one line naming its file and line, status 2; one raised inside the package itself (here a TypeError of a
+    subcommand called with the wrong arguments) is not caught: its traceback is for the package's developers."""
+    import math
+
+    from rhc.studies.cli import run as run_command
+
+    old = "        wn = math.sqrt(self.restoring / Ix)"
+    source = variant().replace(old, "        wn = math.sqrt(self.restoring / Ix) / 0.0")
+    path = tmp_path / "hull_cli_zero.py"
+    path.write_text(source)
+    try:
+        code, _, err = rrs(["run", "--vessel", f"{path}:Patrol", "--no-check", *QUICK, "--out", str(tmp_path)],
+                           capsys)
+    finally:
+        sys.modules.pop("hull_cli_zero", None)
+    line = line_of("        wn = math.sqrt(self.restoring / Ix) / 0.0", source)
+    assert code == 2 and err == (f"rrs: error: ZeroDivisionError: float division by zero (raised at {path}, line "
+                                 f"{line}, in matrices)")
+    monkeypatch.setattr(run_command, "cmd_run", math.sqrt)
+    with pytest.raises(TypeError):
+        main(["run", "--controllers", "open", *QUICK, "--out", str(tmp_path)])
+
+
 def test_failed_tasks_give_status_2_and_are_listed(hull, tmp_path, capsys):
     vessel, js = hull("wave gain shape"), tmp_path / "f.json"
     code, out, err = rrs(["run", "--vessel", vessel, "--no-check", "--controllers", "open", "--realisations", "2",
