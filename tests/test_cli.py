@@ -575,6 +575,8 @@ def test_an_abbreviated_option_is_refused_not_taken_for_the_one_it_begins(argv, 
 @pytest.mark.parametrize("argv, says, parsed", [
     ("run --controllers open rhc", "rhc (--controllers takes one value; a list is comma-separated, as in "
                                    "--controllers open,rhc)", ("run", "controllers", ["open", "rhc"])),
+    ("run --seed 1 --controllers open rhc", "rhc (--controllers takes one value; a list is comma-separated, as in "
+                                            "--controllers open,rhc)", ("run", "controllers", ["open", "rhc"])),
     ("--controllers=open rhc cheap", "rhc cheap (--controllers takes one value; a list is comma-separated, as in "
                                      "--controllers open,rhc,cheap)", ("run", "controllers", ["open", "rhc", "cheap"])),
     ("horizon-study --horizons 5 10", "10 (--horizons takes one value; a list is comma-separated, as in "
