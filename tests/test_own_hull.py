@@ -299,3 +299,39 @@ def test_a_field_the_template_does_not_have_is_warned_of_and_changes_nothing():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert Wide().beam == 20.0
+
+
+def test_template_refuses_bad_particulars():
+    with pytest.raises(ValueError, match="block_coefficient"):
+        LinearHull(block_coefficient=1.2)
+    with pytest.raises(ValueError, match="GM|beam"):
+        LinearHull(beam=-3.0)
+    with pytest.raises(ValueError, match="unknown keys"):
+        LinearHull(derivatives={"Yvv": -0.01})
+    # Values in the wrong unit, refused naming the member: percent, degrees, deg/s, milliseconds, knots order.
+    for field, value in (("roll_damping", 6.0), ("max_angle", 35.0), ("max_rate", 12.0),
+                         ("servo_time_constant", 500.0), ("speed_range", (10.0, 3.0))):
+        with pytest.raises(ValueError, match=field):
+            LinearHull(**{field: value})
+    LinearHull(roll_damping=0.99, max_angle=math.pi / 2, max_rate=1.0, servo_time_constant=10.0)
+    # A servo time constant below 0 is no servo (0 is the ideal, purely rate-limited one).
+    for value in (-0.4, -1e-9):
+        with pytest.raises(ValueError, match=rf"LinearHull.servo_time_constant must be >= 0 s, got {value!r}"):
+            LinearHull(servo_time_constant=value)
+    assert LinearHull(servo_time_constant=0.0).machinery()["time_constant"] == 0.0
+
+
+def test_the_load_columns_are_the_inverse_sway_yaw_mass_matrix_and_the_roll_inertia():
+    """``E`` maps the loads ``[Y, K, N]`` to accelerations: with the template's added masses (Clarke's
+    ``Y_vdot'`` .. ``N_rdot'`` made dimensional by ``rho / 2 L^3 .. L^5``), ``M [v', r']' = [Y, N]'`` with
+    ``M = [[m - Y_vdot, -Y_rdot], [-N_vdot, I_z - N_rdot]]``, so ``M`` times E's sway and yaw rows is the identity
+    on the sway force and yaw moment; the roll moment reaches the roll rate alone, as ``1 / I_x``."""
+    hull = SmallFrigate()
+    _, _, E = hull.matrices(hull.default_rudder(), U0)
+    c, L, half = hull.coefficients(), hull.length, 0.5 * hull.rho
+    M = np.array([[hull.mass - half * L**3 * c["Yvdot"], -half * L**4 * c["Yrdot"]],
+                  [-half * L**4 * c["Nvdot"], hull.yaw_inertia - half * L**5 * c["Nrdot"]]])
+    assert abs(M[0, 1] - M[1, 0]) > 0.01 * abs(M[0, 1])  # not symmetric: a transposed inverse shows
+    np.testing.assert_allclose(M @ E[[0, 2]][:, [0, 2]], np.eye(2), rtol=0, atol=1e-12)
+    assert E[1, 1] == pytest.approx(1 / hull.roll_inertia, rel=1e-15)
+    assert not E[1, [0, 2]].any() and not E[[0, 2], 1].any() and not E[3:].any()

@@ -120,21 +120,6 @@ def test_template_sway_yaw_stability_is_clarkes_criterion():
         -math.pi * 0.04**2 * (1 + 0.4 * 0.5 * 13 / 4), rel=1e-12)
 
 
-def test_template_refuses_bad_particulars():
-    with pytest.raises(ValueError, match="block_coefficient"):
-        LinearHull(block_coefficient=1.2)
-    with pytest.raises(ValueError, match="GM|beam"):
-        LinearHull(beam=-3.0)
-    with pytest.raises(ValueError, match="unknown keys"):
-        LinearHull(derivatives={"Yvv": -0.01})
-    # Values in the wrong unit, refused naming the member: percent, degrees, deg/s, milliseconds, knots order.
-    for field, value in (("roll_damping", 6.0), ("max_angle", 35.0), ("max_rate", 12.0),
-                         ("servo_time_constant", 500.0), ("speed_range", (10.0, 3.0))):
-        with pytest.raises(ValueError, match=field):
-            LinearHull(**{field: value})
-    LinearHull(roll_damping=0.99, max_angle=math.pi / 2, max_rate=1.0, servo_time_constant=10.0)
-
-
 @pytest.mark.parametrize("vessel", [OPV70(), PATROL_BOAT], ids=["opv70", "patrol35"])
 def test_no_hull_s_defaults_roll_it_more_than_the_open_loop(vessel):
     """A short closed loop (120 s, seed 7) with the defaults on hulls no setting was chosen on: the RHC rolls
