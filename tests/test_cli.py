@@ -143,6 +143,17 @@ def test_version_and_help(capsys):
     assert "(default: 5)" in out  # defaults are shown
 
 
+@pytest.mark.parametrize("prog", ["aa_bench.py", "zz_bench.py"])
+def test_a_script_wrapping_a_subcommand_shows_its_own_name_and_rrs_its_subcommands(prog):
+    """``build_parser(prog)``: a benchmark script (any name, sorting before or after "rrs") names each
+    subcommand's usage by its own name; ``rrs`` names them ``rrs run`` and so on."""
+    from rhc.studies.cli import build_parser
+
+    assert {name: p.prog for name, p in build_parser(prog).commands.items()} == dict.fromkeys(
+        ("run", "horizon-study", "compare", "operability", "vessels", "export"), prog)
+    assert build_parser().commands["horizon-study"].prog == "rrs horizon-study"
+
+
 def test_bare_options_mean_run(tmp_path, capsys):
     assert main(["--realisations", "1", "--duration", "10", "--identification", "60", "--controllers", "open",
                  "--workers", "1", "--out", str(tmp_path)]) == 0
