@@ -757,6 +757,21 @@ def test_every_subcommand_parses_the_documented_defaults_and_refuses_a_zero_hori
     assert _pm({"x": 40.0}, "x") == "  40.0 +-    n/a"
 
 
+def test_the_bound_line_gives_the_bound_and_each_controllers_share_but_the_open_loops():
+    """``rrs run --bound``'s line: the clairvoyant bound's roll RMS reduction to 0.1 point and the share of it
+    each controller reached in percent (n/a where none), the open loop left out (its share is no controller's);
+    none without a bound."""
+    from rhc.studies.cli.output import _bound_line
+
+    summary = {"open": {"bound_roll_rms_reduction_pct": 52.94, "fraction_of_bound": None},
+               "rhc": {"bound_roll_rms_reduction_pct": 52.94, "fraction_of_bound": 0.7371},
+               "notch": {"bound_roll_rms_reduction_pct": 52.94, "fraction_of_bound": None}}
+    assert " ".join(_bound_line(summary, ["open", "rhc", "notch"]).split()) == (
+        "Clairvoyant bound (exact loads, both rudder bounds): 52.9 % roll RMS reduction; share of it reached: "
+        "rhc 73.7%, notch n/a")
+    assert _bound_line({"open": {}, "rhc": {"bound_roll_rms_reduction_pct": None}}, ["open", "rhc"]) is None
+
+
 def test_a_time_series_csv_holds_each_quantity_in_its_headers_unit(tmp_path, capsys):
     """``--timeseries``: a run's roll, roll rate, yaw, command and rudder angle in rad (rad/s) are written in
     deg (deg/s) beside the time in s, numpy's degrees of each to the file's 6 significant digits, the command
