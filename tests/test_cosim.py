@@ -1,14 +1,19 @@
-"""The libcosim closed loop's system structure (rhc.studies.cosim): read back by an XML parser, and the ship
-FMU's parameters checked before libcosim sees them. The closed loop itself runs in tests/test_export.py, which
-builds the controller FMU it needs."""
+"""The libcosim closed loop (rhc.studies.cosim): its system structure read back by an XML parser, the ship FMU's
+parameters checked before libcosim sees them, and the loop itself against the Python loop with the same latency
+(its controller FMU built as tests/test_export.py builds it)."""
 
 import xml.etree.ElementTree as ET
 from dataclasses import replace
+from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
+from test_export import TOLERANCE, _libcosim, _unavailable
 
 from plant.hulls.container import ContainerShip
 from plant.scenarios import scenario
+from rhc.export import find_compiler
 from rhc.studies.cosim import SHIP_INPUTS, _base_step, ship_config, system_structure
 from rhc.studies.experiment import ExperimentConfig
 
@@ -63,3 +68,56 @@ def test_the_ship_fmu_sails_rrs_runs_experiment_of_its_parameters():
     assert ship_config("c", "", 6.5).scenario == replace(scenario("C"), speed=6.5)
     own = ship_config("S1", "container", 0.0)
     assert isinstance(own.vessel, ContainerShip) and own.scenario == scenario("S1")
+
+
+def test_the_libcosim_closed_loop_sails_as_the_python_loop_with_its_latency(tmp_path):
+    """The controller FMU (built with command_delay 1) against the ship FMU (rhc.studies.cosim) in libcosim from
+    the shipped system structure file: the commands of the Python loop with the same latency
+    (``ExperimentConfig.command_delay``, libcosim's Jacobi master) on the same realisation, within the step's
+    tolerance until a fallback only one side takes; the same roll RMS."""
+    if find_compiler() is None:
+        _unavailable("no C compiler found (cc, gcc or clang; or CC)")
+    try:
+        import libcosimpy  # noqa: F401
+        import pythonfmu  # noqa: F401
+    except ImportError:
+        _unavailable("the closed loop needs pythonfmu and libcosimpy (pip install '.[fmu]')")
+    from plant import seakeeping as sk
+    from plant.hulls.interface import load_vessel
+    from plant.scenarios import scenario
+    from rhc.export.fmu import export_fmu
+    from rhc.studies.cosim import build_ship_fmu, system_structure
+    from rhc.studies.experiment import ExperimentConfig, Realisation
+
+    shipped = Path(__file__).resolve().parents[1] / "docs" / "cosim" / "OspSystemStructure.xml"
+    assert shipped.read_text() == system_structure("rhc.fmu", "RrsShip.fmu", "A", 0)
+    # The hull named as rrs run --vessel names it, at a speed not the scenario's (the ship FMU's parameters).
+    vessel, rudder = load_vessel("naval")
+    # A budget no solve of these 160 steps reaches: with the default one a step at the hand-over's transient
+    # can stop at the budget on one side only (rounding of 1e-14 decides), which parts the two runs.
+    real = Realisation(ExperimentConfig(scenario=replace(scenario("A"), speed=6.5), vessel=vessel, rudder=rudder,
+                                        duration=40.0, command_delay=1, iteration_budget=20000), 0)
+    export_fmu(real.controller("rhc"), tmp_path / "rhc.fmu")
+    build_ship_fmu(tmp_path)
+    (tmp_path / "OspSystemStructure.xml").write_text(system_structure("rhc.fmu", "RrsShip.fmu", "A", 0,
+                                                                      vessel="naval", speed=6.5))
+    rec = SimpleNamespace(**{k: np.asarray(v) if isinstance(v, list) else v
+                             for k, v in _libcosim("loop", str(tmp_path / "OspSystemStructure.xml"), "40.0").items()})
+    late = real.controller("rhc")
+    py = real.run_controller(late, "late", {"controller": "rhc"})
+    # After libcosim's step k the controller has stepped on the measurement of sample k (the Python step at k)
+    # and its command is the one the late Python loop applies at sample k + 1.
+    fell_back = np.array([s == "fallback" for s in py.status[:rec.command.size]])
+    assert not fell_back.any() and not rec.used_fallback.any() and rec.fallback_count == 0
+    assert np.max(np.abs(rec.command[:-1] - py.command[1:rec.command.size])) <= TOLERANCE
+    # The RMS over the RK4 grid, every point once (the step end counted by the next step), as the Python run
+    # sums it: the trajectories agree to the commands' tolerance, the RMS to 1e-8 of itself.
+    assert rec.roll_rms == pytest.approx(sk.rms(py.roll), rel=1e-6)
+    # The recorded roll after each step is the true roll at that step's end, not the noisy measured one: within
+    # 2e-5 rad, where the commands' 0.002 deg part the runs by up to 1e-6 rad and the roll sensor's noise is
+    # 0.05 deg (8.7e-4 rad).
+    periods = np.round((py.t - py.t[0]) / 0.25, 9)
+    ends = py.roll[(periods >= 1) & (periods % 1 == 0)][:rec.roll.size]
+    assert ends.size == rec.roll.size
+    np.testing.assert_allclose(rec.roll, ends, rtol=0, atol=2e-5)
+    assert late.telemetry.fallback_count == 0

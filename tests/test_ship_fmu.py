@@ -46,3 +46,18 @@ def test_the_ships_roll_and_running_roll_rms_are_one_runs_over_the_same_commands
                                      quiet, 0.25)
         assert rms[k - 1] == pytest.approx(sk.rms(res.roll), rel=1e-12, abs=1e-15)
         assert roll[k - 1] == pytest.approx(x_end[4], rel=1e-12, abs=1e-15)
+
+
+def test_the_ships_measurements_are_those_rrs_run_draws_for_the_same_realisation(ship):
+    """The ship's noisy outputs p, r, phi, psi at the start and after each of seven steps are the measurements
+    of ``rrs run``'s evaluation of the same realisation (``Realisation.run_controller``: the same sensor-noise
+    draws) over the same commands, to rounding."""
+    commands = 0.2 * np.sin(np.arange(8))
+    got = [(ship.p, ship.r, ship.phi, ship.psi)]
+    for c in commands[:7]:
+        ship.rudder_command = float(c)
+        assert ship.do_step(0.0, 0.25)
+        got.append((ship.p, ship.r, ship.phi, ship.psi))
+    res = Realisation(ship_config("A", "", 0.0), 0).run_controller(Plan(commands), "plan")
+    np.testing.assert_allclose(got, res.y[:8], rtol=0, atol=1e-14)
+    assert np.abs(np.diff(res.y[:8, 2])).max() > 1e-3  # the roll moves: the comparison is not of constants
