@@ -956,6 +956,41 @@ def test_rrs_compare_prints_the_thesis_grid_its_json_holds_and_the_largest_gaps(
     assert (tmp_path / "thesis_grid.png").stat().st_size > 10_000
 
 
+def test_rrs_compare_prints_each_cases_table_from_that_cases_runs(tmp_path, capsys):
+    """``rrs compare --scenarios A,B``: each case's table holds that case's runs alone, its open-loop roll RMS
+    the JSON's runs of that scenario (one realisation each, to the table's 0.01 deg)."""
+    js = tmp_path / "c.json"
+    assert main(["compare", "--scenarios", "A,B", "--realisations", "1", "--duration", "10", "--identification", "60",
+                 "--scheduler", "none", "--json", str(js), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    runs = json.loads(js.read_text())["runs"]
+    printed = {}
+    for sc in ("A", "B"):
+        block = out.split(f"Case {sc}:\n", 1)[1]
+        row = next(line for line in block.splitlines() if line.startswith("open "))
+        (want,) = [r["roll_rms_deg"] for r in runs if r["scenario"] == sc and r["controller"] == "open"]
+        printed[sc] = float(row.split()[1])
+        assert printed[sc] == pytest.approx(want, abs=0.0051)
+    assert abs(printed["A"] - printed["B"]) > 1.0
+
+
+def test_the_wide_tables_bound_columns_follow_the_roll_reduction_they_bound():
+    """``--wide --bound``: the clairvoyant bound and the share of it reached stand right after the roll RMS
+    reduction (controller, roll RMS, open, RMS red, bound, % of bound, then the MII columns), each row's own."""
+    from rhc.studies.cli.output import format_table
+
+    summary = {"open": {"roll_rms_deg": 7.45, "roll_rms_open_deg": 7.45, "roll_rms_reduction_pct": 0.0,
+                        "bound_roll_rms_reduction_pct": 52.94, "fraction_of_bound": None},
+               "rhc": {"roll_rms_deg": 4.45, "roll_rms_open_deg": 7.45, "roll_rms_reduction_pct": 40.4,
+                       "bound_roll_rms_reduction_pct": 52.94, "fraction_of_bound": 0.763}}
+    lines = format_table(summary, ["open", "rhc"], wide=True).splitlines()
+    heads = [h.strip() for h in lines[0].split(" | ")]
+    assert heads[:7] == ["controller", "roll RMS [deg]", "open [deg]", "RMS red [%]", "bound [%]", "% of bound",
+                         "MII/min"]
+    rhc = [c.strip() for c in lines[3].split(" | ")]
+    assert rhc[:6] == ["rhc", "4.45", "7.45", "40.4", "52.9", "76.3%"]
+
+
 def test_a_list_default_is_shown_as_the_comma_list_that_parses_back_to_it():
     """``--help`` shows a list default as one would type it (``1,2,5,10,15,20``, not ``[1, 2, ...]``), and typing
     what it shows gives the default back, for every option of every command."""
