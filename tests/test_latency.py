@@ -58,20 +58,15 @@ def test_the_late_controller_returns_each_command_one_step_later_starting_from_t
     assert [amidships.step(None) for _ in range(2)] == [0.0, 0.01]
 
 
-def test_a_reset_hands_its_state_to_the_controller_and_restarts_from_its_reset_command():
+def test_a_reset_hands_its_state_to_the_controller_and_restarts_from_its_reset_command(beam_model, noise):
     """``reset(x0)`` resets the wrapped controller with that very state (the RHC's filter restarts from it),
     then the command in flight is the controller's reset ``u_prev``; an RHC wrapped and reset from a state
     plans as the same RHC reset from that state, one period later."""
-    from conftest import AR_BEAM
+    from rhc import RHCController
 
-    from estimation import ar_companion
-    from plant import NavalVessel, Rudder
-    from rhc import AugmentedModel, RHCController
-
-    model = AugmentedModel.for_ship_load(NavalVessel(), Rudder(), 7.717, ar_companion(AR_BEAM))
-    Q, R = np.diag([1e-6, 1e-7, 1e-8, 1e-7, 1e-8, 1e-5, 1e-4]), np.diag([1e-6] * 4)
+    model, (Q, R) = beam_model, noise
     x0 = np.zeros(model.n)
-    x0[model.index("phi")], x0[model.index("p")] = 0.1, 0.05
+    x0[1], x0[3] = 0.05, 0.1  # the hull's roll rate and angle
     alone, late = RHCController(model, Q, R), OnePeriodLate(RHCController(model, Q, R))
     alone.reset(x0)
     late.reset(x0)

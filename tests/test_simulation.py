@@ -53,23 +53,13 @@ def test_a_rudder_step_sails_as_an_adaptive_integrator_with_the_machinerys_exact
     exponentially): the RK4 run equals scipy's DOP853 (rtol 1e-11) on the hull's own right-hand side driven by the
     machinery's closed-form angle at every instant, to 1e-4 of the roll's peak (the RK4 error at the default
     0.125 s step is about 1e-5)."""
-    from types import SimpleNamespace
-
     from scipy.integrate import solve_ivp
 
     from plant.rudder import RudderMachinery
-
-    class Hold:
-        telemetry = SimpleNamespace(used_fallback=False, status="ok", fallback_count=0, fault_counts={})
-
-        def step(self, y, u_prev=None):
-            return 0.3
-
-        def reset(self, x0=None):
-            pass
+    from rhc.studies.limits import Plan
 
     sim = ShipSimulator(speed=7.717)
-    res, _, _ = sim.run(Hold(), 10.0)
+    res, _, _ = sim.run(Plan([0.3]), 10.0)
     x0, f = sim.vessel.simulation_rhs(sim.rudder, sim.speed)
 
     def angle(t):
