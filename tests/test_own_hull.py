@@ -277,8 +277,9 @@ def test_without_a_kg_the_template_takes_the_wall_sided_km_minus_gm():
 
 
 def test_a_field_the_template_does_not_have_is_warned_of_and_changes_nothing():
-    """A subclass's misspelt field (``breadth`` for ``beam``) is named in a warning, and the template's beam stays:
-    what the warning says; a subclass that only sets the template's own fields is not warned of."""
+    """A subclass's misspelt field (``breadth`` for ``beam``) is named in a warning pointing at the line that built
+    the hull, and the template's beam stays: what the warning says; a subclass that only sets the template's own
+    fields is not warned of."""
     import warnings
 
     @dataclass(frozen=True)
@@ -287,9 +288,12 @@ def test_a_field_the_template_does_not_have_is_warned_of_and_changes_nothing():
         breadth: float = 20.0
 
     with pytest.warns(UserWarning, match=r"^Osv adds fields the template does not read: breadth; unless a method "
-                                         r"of Osv reads them they change nothing"):
+                                         r"of Osv reads them they change nothing") as caught:
         hull = Osv()
     assert hull.beam == LinearHull().beam == 13.0
+    # The warning points at the line that built the hull (here), not inside the dataclass machinery.
+    assert [(w.filename, w.lineno) for w in caught] == [(__file__, caught[0].lineno)]
+    assert open(__file__).read().splitlines()[caught[0].lineno - 1].strip() == "hull = Osv()"
 
     @dataclass(frozen=True)
     class Wide(LinearHull):
